@@ -1,0 +1,40 @@
+# cereal3d: two commands. `make run` sets up and runs the demo batch; `make test` sets up and runs the tests.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.cereal3d-installed
+CORES  ?= 2
+
+.PHONY: setup system run test lint format bench clean
+
+setup: system $(STAMP)
+
+system:
+	@tools/install_system_packages.sh
+
+# Re-installs only when the pins or the package metadata change, so a second run is instant.
+$(STAMP): requirements.txt pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip==26.3
+	$(BIN)/python -m pip install -q -r requirements.txt
+	$(BIN)/python -m pip install -q --no-deps -e .
+	touch $(STAMP)
+
+run: setup
+	$(BIN)/snakemake --cores $(CORES) --keep-going
+
+test: setup
+	XDG_CACHE_HOME=$(CURDIR)/.pytest_cache/xdg $(BIN)/python -m pytest
+
+lint: setup
+	$(BIN)/snakemake --lint
+	$(BIN)/snakefmt --check Snakefile rules
+
+format: setup
+	$(BIN)/snakefmt Snakefile rules
+
+bench: setup
+	$(BIN)/python -m bench
+
+clean:
+	rm -rf results logs benchmarks .snakemake

@@ -1,0 +1,15 @@
+"""User-facing errors: each says which input is wrong, what is wrong, and what to do."""
+
+from __future__ import annotations
+
+
+class InputError(Exception):
+    """A problem with a user's input that the user can fix.
+
+    The message names the sample (or file), the problem, and the remedy, so that a log line alone
+    tells a user what to do.
+    """
+
+    def __init__(self, what: str, problem: str, remedy: str) -> None:
+        self.what, self.problem, self.remedy = what, problem, remedy
+        super().__init__(f"{what}: {problem}; {remedy}")

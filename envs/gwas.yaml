@@ -1,0 +1,16 @@
+# Conda environment for the gwas stage (for users who run with --software-deployment-method conda).
+# The exact pins match requirements.txt.
+channels:
+  - conda-forge
+  - bioconda
+dependencies:
+  - python=3.11
+  - pip
+  - gemma=0.98.5
+  - pip:
+      - numpy==2.4.6
+      - scipy==1.17.1
+      - pandas==3.1.2
+      - pyyaml==6.0.4
+      - matplotlib==3.11.2
+      - statsmodels==0.15.0

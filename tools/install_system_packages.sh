@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Ensure the Debian packages cereal3d needs are present.
+# Installs them with apt-get when run as root; otherwise prints the exact command and fails.
+set -euo pipefail
+missing=()
+command -v gemma >/dev/null 2>&1 || missing+=(gemma)
+ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || missing+=(libusb-1.0-0)
+if [ ${#missing[@]} -eq 0 ]; then
+    exit 0
+fi
+if [ "$(id -u)" -eq 0 ]; then
+    echo "cereal3d setup: installing Debian packages: ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
+else
+    echo "cereal3d setup: missing Debian packages: ${missing[*]}" >&2
+    echo "run:  sudo apt-get install -y ${missing[*]}   then re-run make" >&2
+    exit 1
+fi
