@@ -16,6 +16,7 @@ import json
 import os
 import shutil
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -151,8 +152,11 @@ def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
     )
 
 
-def stage_atomically(build, staging: Path) -> Any:
-    """Run `build(tmp)` to fill a sibling folder, then rename it onto `staging` if it succeeds."""
+def atomic_directory(build: Callable[[Path], Any], staging: Path) -> Any:
+    """Run `build(tmp)` to fill a sibling folder, then rename it onto `staging` if it succeeds.
+
+    Returns what `build` returns; a failed build leaves neither folder behind.
+    """
     tmp = staging.parent / f".{staging.name}.partial"
     for path in (tmp, staging):
         if path.is_symlink() or path.is_file():

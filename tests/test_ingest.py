@@ -14,7 +14,7 @@ import yaml
 from PIL import Image
 
 from cereal3d.errors import InputError
-from cereal3d.ingest import IngestParams, check_usable, ingest_capture, stage_atomically
+from cereal3d.ingest import IngestParams, check_usable, ingest_capture, atomic_directory
 
 CONFIG = yaml.safe_load(Path(__file__).parents[1].joinpath("config/config.yaml").read_text())
 PARAMS = dataclasses.replace(IngestParams.from_config(CONFIG["ingest"]), min_images=5)
@@ -52,7 +52,7 @@ def write_photo_folder(folder: Path, big: np.ndarray, n: int) -> None:
 
 def run_ingest(tmp_path: Path, images: Path, depth: Path, params: IngestParams = PARAMS) -> dict:
     staging = tmp_path / "results" / "images"
-    return stage_atomically(lambda tmp: ingest_capture("T01", images, depth, tmp, params), staging)
+    return atomic_directory(lambda tmp: ingest_capture("T01", images, depth, tmp, params), staging)
 
 
 def verdicts(manifest: dict) -> dict[str, tuple[str, str | None]]:

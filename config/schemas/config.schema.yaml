@@ -43,7 +43,8 @@ properties:
   ingest:
     type: object
     additionalProperties: false
-    required: [min_images]
+    required: [min_images, min_side_px, sharpness_max_side_px, blur_relative_min,
+               depth_min_valid_fraction, jpeg_quality, video]
     properties:
       min_images: {type: integer, minimum: 3}
 
@@ -51,7 +52,9 @@ properties:
   sfm:
     type: object
     additionalProperties: false
-    required: [pairing]
+    required: [pairing, sequential_overlap, retrieval_neighbors, retrieval_words,
+               retrieval_descriptors_per_image, depth_pairs, max_image_size_px, max_num_features,
+               phone_camera_model, depth_camera_intrinsics, min_registered_fraction, seed]
     properties:
       pairing: {type: string, enum: [sequential_loop, exhaustive]}
 
@@ -95,3 +98,16 @@ properties:
     properties:
       genotypes: {type: string, description: PLINK prefix (.bed/.bim/.fam)}
       maf: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+      sequential_overlap: {type: integer, minimum: 1}
+      retrieval_neighbors: {type: integer, minimum: 0}
+      retrieval_words: {type: integer, minimum: 2}
+      retrieval_descriptors_per_image: {type: integer, minimum: 10}
+      depth_pairs: {type: integer, minimum: 0, description: 0 means every phone image}
+      max_image_size_px: {type: integer, minimum: 200}
+      max_num_features: {type: integer, minimum: 100}
+      phone_camera_model:
+        type: string
+        enum: [SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV]
+      depth_camera_intrinsics: {type: string, enum: [fixed, prior]}
+      min_registered_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+      seed: {type: integer, minimum: 0}

@@ -1,0 +1,364 @@
+"""Structure from motion with pycolmap (CPU): SIFT, matching on chosen image pairs, incremental mapping.
+
+Matching every pair of ~300 images costs ~45,000 pair matches, so by default pairs come from the
+capture itself: each phone image is matched with the next few in capture (name) order, and with
+the few images most similar to it by a global descriptor built from the capture's own SIFT
+features (VLAD on a vocabulary clustered from those features), which closes loops when the phone
+comes back to a viewpoint. The depth camera's colour frame is a single image with another lens,
+so it is matched with every phone image (or with its most similar ones). Exhaustive matching stays
+available (`sfm.pairing: exhaustive`). The depth colour camera takes its factory intrinsics from
+calibration.json, held fixed or used as a prior.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pycolmap
+
+from cereal3d.errors import InputError
+
+PHONE, DEPTH = "phone", "depth"
+
+
+@dataclass(frozen=True)
+class SfmParams:
+    """Config section `sfm`."""
+
+    pairing: str  # sequential_loop | exhaustive
+    sequential_overlap: int
+    retrieval_neighbors: int
+    retrieval_words: int
+    retrieval_descriptors_per_image: int
+    depth_pairs: int  # 0 = every phone image
+    max_image_size_px: int
+    max_num_features: int
+    phone_camera_model: str
+    depth_camera_intrinsics: str  # fixed | prior
+    min_registered_fraction: float
+    seed: int
+
+    @classmethod
+    def from_config(cls, cfg: dict[str, Any]) -> SfmParams:
+        return cls(**cfg)
+
+
+@dataclass(frozen=True)
+class SfmResult:
+    """The largest model and what was done to get it."""
+
+    reconstruction: pycolmap.Reconstruction
+    summary: dict[str, Any]
+
+
+def run_sfm(
+    sample: str,
+    image_dir: Path,
+    manifest: dict[str, Any],
+    work_dir: Path,
+    params: SfmParams,
+    threads: int,
+) -> SfmResult:
+    """Extract, pair, match and map one capture; return the largest model and its summary."""
+    pycolmap.set_random_seed(params.seed)
+    work_dir.mkdir(parents=True, exist_ok=True)
+    database = work_dir / "database.db"
+    if database.exists():
+        database.unlink()
+    timings: dict[str, float] = {}
+    start = time.perf_counter()
+    camera_ids = extract_features(database, image_dir, manifest, params, threads)
+    timings["extraction_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    pairs = choose_pairs(database, params) if params.pairing != "exhaustive" else None
+    timings["pairing_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    match_pairs(database, pairs, work_dir, params, threads)
+    timings["matching_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    reconstruction = map_largest_model(database, image_dir, work_dir, camera_ids, params, threads)
+    timings["mapping_s"] = time.perf_counter() - start
+    with pycolmap.Database.open(database) as db:
+        n_pairs = len(pairs) if pairs is not None else _n_exhaustive(db.num_images())
+        n_verified = db.num_verified_image_pairs()
+    summary = summarise(sample, reconstruction, manifest, n_pairs, n_verified, timings, params)
+    return SfmResult(reconstruction, summary)
+
+
+# ---------------------------------------------------------------------------- features
+
+
+def extract_features(
+    database: Path, image_dir: Path, manifest: dict[str, Any], params: SfmParams, threads: int
+) -> dict[str, list[int]]:
+    """SIFT for every staged image, one camera per group and image size; returns group -> camera ids.
+
+    Phone images share a camera per (size, EXIF focal) with the EXIF focal length as a prior; the
+    depth colour frames share one PINHOLE camera with the calibration.json intrinsics.
+    """
+    extraction = pycolmap.FeatureExtractionOptions(
+        max_image_size=params.max_image_size_px, num_threads=threads, use_gpu=False
+    )
+    extraction.sift.max_num_features = params.max_num_features
+    camera_ids: dict[str, list[int]] = defaultdict(list)
+    for group, names, reader in _camera_batches(manifest, params):
+        pycolmap.extract_features(
+            database,
+            image_dir,
+            image_names=names,
+            camera_mode=pycolmap.CameraMode.SINGLE,
+            reader_options=reader,
+            extraction_options=extraction,
+            device=pycolmap.Device.cpu,
+        )
+        with pycolmap.Database.open(database) as db:
+            camera_ids[group].append(db.read_image_with_name(names[0]).camera_id)
+    return dict(camera_ids)
+
+
+def _camera_batches(
+    manifest: dict[str, Any], params: SfmParams
+) -> list[tuple[str, list[str], pycolmap.ImageReaderOptions]]:
+    """Images grouped by the camera they share, each with the reader options that create it."""
+    batches: dict[tuple, list[str]] = defaultdict(list)
+    for image in manifest["images"]:
+        focal = image.get("focal_px") if image["group"] == PHONE else None
+        key = (image["group"], image["width"], image["height"], round(focal, 1) if focal else None)
+        batches[key].append(image["name"])
+    result = []
+    for (group, width, height, focal), names in sorted(batches.items(), key=lambda kv: str(kv[0])):
+        reader = pycolmap.ImageReaderOptions(camera_model=params.phone_camera_model)
+        calibration = manifest.get("calibration")
+        if group == DEPTH and calibration is not None:
+            reader.camera_model = "PINHOLE"
+            reader.camera_params = ",".join(
+                str(float(calibration[k])) for k in ("fx", "fy", "cx", "cy")
+            )
+        elif focal is not None:
+            reader.camera_params = _prior_params(params.phone_camera_model, focal, width, height)
+        result.append((group, sorted(names), reader))
+    return result
+
+
+def _prior_params(model: str, focal_px: float, width: int, height: int) -> str:
+    """COLMAP camera parameters for `model` with a known focal length and a centred principal point."""
+    camera = pycolmap.Camera.create_from_model_name(0, model, focal_px, width, height)
+    return camera.params_to_string()
+
+
+# ---------------------------------------------------------------------------- pairs
+
+
+def choose_pairs(database: Path, params: SfmParams) -> list[tuple[str, str]]:
+    """Sequential neighbours + retrieved look-alikes for phone images, and the depth frames' pairs."""
+    with pycolmap.Database.open(database) as db:
+        images = sorted(db.read_all_images(), key=lambda image: image.name)
+        descriptors = [_descriptors(db, image.image_id) for image in images]
+    names = [image.name for image in images]
+    phone = [i for i, name in enumerate(names) if name.startswith(f"{PHONE}/")]
+    depth = [i for i, name in enumerate(names) if name.startswith(f"{DEPTH}/")]
+    similarity = global_similarity(descriptors, params)
+    pairs: set[tuple[int, int]] = set()
+    for rank, i in enumerate(phone):
+        for j in phone[rank + 1 : rank + 1 + params.sequential_overlap]:
+            pairs.add((i, j))
+    window = {i: set(phone[max(0, r - params.sequential_overlap) : r + params.sequential_overlap + 1])
+              for r, i in enumerate(phone)}
+    for i in phone:
+        order = [j for j in np.argsort(-similarity[i], kind="stable") if j in phone and j not in window[i]]
+        for j in order[: params.retrieval_neighbors]:
+            pairs.add((min(i, int(j)), max(i, int(j))))
+    for i in depth:
+        order = [int(j) for j in np.argsort(-similarity[i], kind="stable") if j in phone]
+        chosen = order if params.depth_pairs == 0 else order[: params.depth_pairs]
+        pairs.update((min(i, j), max(i, j)) for j in chosen)
+    return [(names[i], names[j]) for i, j in sorted(pairs)]
+
+
+def _descriptors(db: pycolmap.Database, image_id: int) -> np.ndarray:
+    data = np.asarray(db.read_descriptors(image_id).data, dtype=np.float32)
+    return data / np.maximum(np.linalg.norm(data, axis=1, keepdims=True), 1e-12)
+
+
+def global_similarity(descriptors: list[np.ndarray], params: SfmParams) -> np.ndarray:
+    """Cosine similarity of VLAD image descriptors built on a vocabulary from these images.
+
+    No vocabulary tree can be downloaded here, and one trained on other scenes would be no better
+    for a tiller in front of a marker wall than one clustered from the capture's own SIFT.
+    """
+    rng = np.random.default_rng(params.seed)
+    sample = np.concatenate(
+        [d[rng.choice(len(d), min(len(d), params.retrieval_descriptors_per_image), replace=False)]
+         for d in descriptors if len(d)]
+    )
+    words = _kmeans(sample, params.retrieval_words, rng)
+    vlad = np.stack([_vlad(d, words) for d in descriptors])
+    return vlad @ vlad.T
+
+
+def _kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 15) -> np.ndarray:
+    """Spherical k-means (unit vectors, cosine assignment) with a seeded start: deterministic."""
+    centres = points[rng.choice(len(points), min(k, len(points)), replace=False)].astype(np.float64)
+    points = points.astype(np.float64)
+    for _ in range(iterations):
+        labels = np.argmax(points @ centres.T, axis=1)
+        for word in range(len(centres)):
+            members = points[labels == word]
+            if len(members):
+                mean = members.sum(axis=0)
+                centres[word] = mean / max(np.linalg.norm(mean), 1e-12)
+    return centres.astype(np.float32)
+
+
+def _vlad(descriptors: np.ndarray, words: np.ndarray) -> np.ndarray:
+    """VLAD with intra- and power normalisation, L2-normalised (zero vector for no features)."""
+    vlad = np.zeros_like(words)
+    if len(descriptors):
+        labels = np.argmax(descriptors @ words.T, axis=1)
+        np.add.at(vlad, labels, descriptors - words[labels])
+    vlad /= np.maximum(np.linalg.norm(vlad, axis=1, keepdims=True), 1e-12)
+    flat = np.sign(vlad) * np.sqrt(np.abs(vlad))
+    return (flat / max(np.linalg.norm(flat), 1e-12)).ravel()
+
+
+# ---------------------------------------------------------------------------- matching and mapping
+
+
+def match_pairs(
+    database: Path,
+    pairs: list[tuple[str, str]] | None,
+    work_dir: Path,
+    params: SfmParams,
+    threads: int,
+) -> None:
+    """Match and geometrically verify the chosen pairs (all pairs when `pairs` is None)."""
+    matching = pycolmap.FeatureMatchingOptions(num_threads=threads, use_gpu=False)
+    verification = pycolmap.TwoViewGeometryOptions()
+    verification.ransac.random_seed = params.seed
+    if pairs is None:
+        pycolmap.match_exhaustive(
+            database, matching_options=matching, verification_options=verification,
+            device=pycolmap.Device.cpu,
+        )
+        return
+    pair_file = work_dir / "pairs.txt"
+    pair_file.write_text("".join(f"{a} {b}\n" for a, b in pairs))
+    pycolmap.match_image_pairs(
+        database,
+        matching_options=matching,
+        pairing_options=pycolmap.ImportedPairingOptions(match_list_path=os.fspath(pair_file)),
+        verification_options=verification,
+        device=pycolmap.Device.cpu,
+    )
+
+
+def map_largest_model(
+    database: Path,
+    image_dir: Path,
+    work_dir: Path,
+    camera_ids: dict[str, list[int]],
+    params: SfmParams,
+    threads: int,
+) -> pycolmap.Reconstruction:
+    """Incremental mapping; the model with the most registered images is kept."""
+    options = pycolmap.IncrementalPipelineOptions(
+        num_threads=threads, random_seed=params.seed, extract_colors=True
+    )
+    options.mapper.random_seed = params.seed
+    options.triangulation.random_seed = params.seed
+    if params.depth_camera_intrinsics == "fixed":
+        options.constant_cameras = set(camera_ids.get(DEPTH, []))
+    models_dir = work_dir / "models"
+    models_dir.mkdir(exist_ok=True)
+    models = pycolmap.incremental_mapping(database, image_dir, models_dir, options=options)
+    if not models:
+        return pycolmap.Reconstruction()
+    return max(models.values(), key=lambda model: (model.num_reg_images(), model.num_points3D()))
+
+
+def _n_exhaustive(n_images: int) -> int:
+    return n_images * (n_images - 1) // 2
+
+
+# ---------------------------------------------------------------------------- summary and checks
+
+
+def summarise(
+    sample: str,
+    reconstruction: pycolmap.Reconstruction,
+    manifest: dict[str, Any],
+    n_pairs: int,
+    n_verified_pairs: int,
+    timings: dict[str, float],
+    params: SfmParams,
+) -> dict[str, Any]:
+    """sfm.json: registered/total per group, the depth frames, errors, track length, timings."""
+    registered = {reconstruction.images[i].name for i in reconstruction.reg_image_ids()}
+    groups = {}
+    for group in (PHONE, DEPTH):
+        names = [image["name"] for image in manifest["images"] if image["group"] == group]
+        groups[group] = {"registered": sum(n in registered for n in names), "total": len(names)}
+    depth_frames = [
+        {"frame": f["frame"], "image_name": f["image_name"], "registered": f["image_name"] in registered}
+        for f in manifest["depth_frames"]
+    ]
+    total = sum(g["total"] for g in groups.values())
+    return {
+        "sample": sample,
+        "pairing": params.pairing,
+        "registered": len(registered),
+        "total": total,
+        "registered_fraction": len(registered) / total if total else 0.0,
+        "groups": groups,
+        "depth_frames": depth_frames,
+        "depth_frame_registered": any(f["registered"] for f in depth_frames),
+        "unregistered": sorted(i["name"] for i in manifest["images"] if i["name"] not in registered),
+        "cameras": {
+            str(camera_id): {"model": camera.model.name, "width": camera.width,
+                             "height": camera.height, "params": list(camera.params)}
+            for camera_id, camera in sorted(reconstruction.cameras.items())
+        },
+        "points3D": reconstruction.num_points3D(),
+        "mean_reprojection_error_px": _or_none(reconstruction, "compute_mean_reprojection_error"),
+        "mean_track_length": _or_none(reconstruction, "compute_mean_track_length"),
+        "mean_observations_per_image": _or_none(
+            reconstruction, "compute_mean_observations_per_reg_image"
+        ),
+        "image_pairs": n_pairs,
+        "verified_pairs": n_verified_pairs,
+        "timings_s": {k: round(v, 3) for k, v in timings.items()},
+    }
+
+
+def _or_none(reconstruction: pycolmap.Reconstruction, method: str) -> float | None:
+    return float(getattr(reconstruction, method)()) if reconstruction.num_reg_images() else None
+
+
+def check_registration(summary: dict[str, Any], image_dir: Path, params: SfmParams) -> None:
+    """Fail, naming the sample and the counts, when too few images or no depth frame registered."""
+    sample = f"sample {summary['sample']}"
+    counts = ", ".join(f"{g}: {v['registered']}/{v['total']}" for g, v in summary["groups"].items())
+    if summary["registered_fraction"] < params.min_registered_fraction:
+        raise InputError(
+            sample,
+            f"structure from motion registered only {summary['registered']} of {summary['total']} "
+            f"images from {image_dir} ({counts}; at least {params.min_registered_fraction:.0%} "
+            "needed)",
+            "the views overlap too little or the scene lacks texture: add views between the "
+            "existing ones, keep the marker wall in frame, avoid motion blur; or try "
+            "sfm.pairing: exhaustive",
+        )
+    if not summary["depth_frame_registered"]:
+        raise InputError(
+            sample,
+            f"no depth-camera colour frame registered in the model ({counts}); the scale comes "
+            "from it",
+            "take the depth frame from a viewpoint that the phone images also cover, with the "
+            "marker wall in view",
+        )
