@@ -47,6 +47,19 @@ properties:
                depth_min_valid_fraction, jpeg_quality, video]
     properties:
       min_images: {type: integer, minimum: 3}
+      min_side_px: {type: integer, minimum: 16}
+      sharpness_max_side_px: {type: integer, minimum: 64}
+      blur_relative_min: {type: number, minimum: 0, maximum: 1}
+      depth_min_valid_fraction: {type: number, minimum: 0, maximum: 1}
+      jpeg_quality: {type: integer, minimum: 50, maximum: 100}
+      video:
+        type: object
+        additionalProperties: false
+        required: [target_frames, candidates_per_window, duplicate_max_difference]
+        properties:
+          target_frames: {type: integer, minimum: 3}
+          candidates_per_window: {type: integer, minimum: 1}
+          duplicate_max_difference: {type: number, minimum: 0, maximum: 1}
 
   # ---------------------------------------------------------------- sfm
   sfm:
@@ -57,6 +70,19 @@ properties:
                phone_camera_model, depth_camera_intrinsics, min_registered_fraction, seed]
     properties:
       pairing: {type: string, enum: [sequential_loop, exhaustive]}
+      sequential_overlap: {type: integer, minimum: 1}
+      retrieval_neighbors: {type: integer, minimum: 0}
+      retrieval_words: {type: integer, minimum: 2}
+      retrieval_descriptors_per_image: {type: integer, minimum: 10}
+      depth_pairs: {type: integer, minimum: 0, description: 0 means every phone image}
+      max_image_size_px: {type: integer, minimum: 200}
+      max_num_features: {type: integer, minimum: 100}
+      phone_camera_model:
+        type: string
+        enum: [SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV]
+      depth_camera_intrinsics: {type: string, enum: [fixed, prior]}
+      min_registered_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+      seed: {type: integer, minimum: 0}
 
   # ---------------------------------------------------------------- dense
   dense:
