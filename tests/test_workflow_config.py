@@ -1,0 +1,149 @@
+"""The workflow validates its config and sample sheet when it loads, plans the demo, and reruns
+exactly the rules whose parameters changed (issue 2: config, rules, tests)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from helpers_workflow import (
+    copy_workflow,
+    create_placeholder_outputs,
+    dry_run,
+    snakemake,
+    write_yaml,
+)
+
+pytestmark = pytest.mark.workflow
+
+PARAMS_CHANGED = "Params have changed"
+
+
+@pytest.fixture(scope="module")
+def workflow(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A copy of the workflow that the load-time tests share (they only read it)."""
+    return copy_workflow(tmp_path_factory.mktemp("workflow"))
+
+
+def demo_sheet(workflow: Path) -> pd.DataFrame:
+    return pd.read_csv(workflow / "config" / "samples.tsv", sep="\t", dtype=str, comment="#")
+
+
+def load_error(workflow: Path, name: str, overrides: dict) -> str:
+    """Plan with `overrides` as an extra config file; return what the failure it must cause printed
+    (Snakemake 9 logs errors to stdout)."""
+    configfile = write_yaml(workflow / "overrides" / f"{name}.yaml", overrides)
+    result = snakemake(workflow, "-n", "--configfile", str(configfile))
+    assert result.returncode != 0, f"{name}: the workflow loaded:\n{result.stdout}"
+    return result.stdout + result.stderr
+
+
+def sheet_error(workflow: Path, name: str, sheet: pd.DataFrame) -> str:
+    path = workflow / "overrides" / f"{name}.tsv"
+    path.parent.mkdir(exist_ok=True)
+    sheet.to_csv(path, sep="\t", index=False)
+    return load_error(workflow, name, {"samples": str(path)})
+
+
+# ------------------------------------------------------------------------- config validation
+
+
+def test_config_value_of_wrong_type_fails_naming_the_key(workflow: Path) -> None:
+    message = load_error(workflow, "wrong_type", {"demo": {"seed": "twenty"}})
+    assert "'twenty' is not of type 'integer'" in message
+    assert "['demo']['seed']" in message
+
+
+def test_unknown_config_key_fails_naming_the_key(workflow: Path) -> None:
+    message = load_error(workflow, "unknown_key", {"demo": {"seeed": 1}})
+    assert "'seeed' was unexpected" in message
+
+
+def test_config_value_outside_its_choices_fails_naming_the_key(workflow: Path) -> None:
+    message = load_error(workflow, "bad_enum", {"dense": {"backend": "quantum"}})
+    assert "'quantum' is not one of" in message
+    assert "['dense']['backend']" in message
+
+
+# --------------------------------------------------------------------- sample-sheet validation
+
+
+def test_sample_sheet_missing_a_column_fails_naming_it(workflow: Path) -> None:
+    message = sheet_error(workflow, "no_depth", demo_sheet(workflow).drop(columns="depth"))
+    assert "no_depth.tsv" in message
+    assert "'depth' is a required property" in message
+
+
+def test_duplicate_sample_fails_naming_it(workflow: Path) -> None:
+    sheet = demo_sheet(workflow)
+    repeated = sheet.iloc[-1]["sample"]
+    message = sheet_error(workflow, "duplicate", pd.concat([sheet, sheet.iloc[[-1]]]))
+    assert f"repeated: {repeated}" in message
+
+
+def test_non_numeric_manual_length_fails_naming_row_and_column(workflow: Path) -> None:
+    sheet = demo_sheet(workflow)
+    sheet.loc[1, "manual_tiller_length_cm"] = "112cm"
+    message = sheet_error(workflow, "not_a_number", sheet)
+    # Line 3 of the file: the header, then the second sample.
+    assert "line 3: column 'manual_tiller_length_cm' holds '112cm'" in message
+
+
+def test_missing_user_input_path_fails_naming_sample_and_column(workflow: Path) -> None:
+    sheet = demo_sheet(workflow)
+    sample = sheet.loc[1, "sample"]
+    sheet.loc[1, "images"] = "/nonexistent/phone_photos"
+    message = sheet_error(workflow, "missing_path", sheet)
+    assert f"sample {sample}: images path '/nonexistent/phone_photos' does not exist" in message
+
+
+# ----------------------------------------------------------------------------- demo planning
+
+
+def test_demo_dry_run_plans_every_per_sample_rule_once_per_sample(workflow: Path) -> None:
+    samples = set(demo_sheet(workflow)["sample"])
+    plan = dry_run(workflow)
+
+    assert dict(plan.counts()) == plan.job_table, "job blocks and the Job stats table disagree"
+    assert plan.counts()["simulate_population"] == 1
+    assert plan.counts()["all"] == 1
+    per_sample = {job.rule for job in plan.jobs if "sample" in job.wildcards}
+    assert "simulate_capture" in per_sample
+    for rule in per_sample:
+        planned = [job.wildcards.get("sample") for job in plan.of_rule(rule)]
+        assert sorted(planned) == sorted(samples), f"rule {rule} plans samples {planned}"
+
+
+# ------------------------------------------------------------------- reruns after an edit
+
+
+def plan_after_edit(workdir: Path, name: str, overrides: dict):
+    configfile = write_yaml(workdir / "overrides" / f"{name}.yaml", overrides)
+    return dry_run(workdir, "--configfile", str(configfile))
+
+
+def triggered_by_params(plan) -> set[str]:
+    return {job.rule for job in plan.jobs if PARAMS_CHANGED in job.reason}
+
+
+def test_config_edit_reruns_only_the_rules_that_use_it(tmp_path: Path) -> None:
+    workdir = copy_workflow(tmp_path / "workflow")
+    samples = set(demo_sheet(workdir)["sample"])
+    # Mark the whole demo as done: stand-in outputs, then --touch records each job's params.
+    create_placeholder_outputs(workdir, dry_run(workdir, "--forceall"))
+    touched = snakemake(workdir, "--touch", "--forceall", "--cores", "1")
+    assert touched.returncode == 0, touched.message
+    assert dry_run(workdir).jobs == (), "the touched demo is not up to date"
+
+    population = plan_after_edit(workdir, "n_snps", {"demo": {"population": {"n_snps": 150}}})
+    assert triggered_by_params(population) == {"simulate_population"}
+    assert "simulate_capture" in population.rules(), "dependants of the population do not rerun"
+    for job in population.jobs:
+        assert job.rule == "simulate_population" or PARAMS_CHANGED not in job.reason
+
+    capture = plan_after_edit(workdir, "n_images", {"demo": {"capture": {"n_images": 9}}})
+    assert triggered_by_params(capture) == {"simulate_capture"}
+    assert {job.wildcards["sample"] for job in capture.of_rule("simulate_capture")} == samples
+    assert "simulate_population" not in capture.rules()
