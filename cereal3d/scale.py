@@ -1,0 +1,303 @@
+"""Physical scale of an SfM model from depth-sensor ratios: the peak of a Gaussian KDE.
+
+Each usable sparse point seen by the depth camera gives a ratio k_i = s_i / d_i (SfM units per mm:
+its depth in the SfM camera frame over the sensor depth at its pixel). Good points cluster tightly
+around the true k; bad ones (mismatched depth, edges, wrong matches) scatter widely. The mode of the
+ratio distribution is therefore a far more robust scale than their mean or median: we take the peak
+of a Gaussian kernel density estimate whose bandwidth is chosen by likelihood cross-validation over
+a grid relative to the data's robust spread, locate that peak with a bounded scalar optimisation,
+and bootstrap it for a confidence interval. The model is scaled by mm_per_sfm_unit = 1 / k.
+
+Functions here take arrays and a settings object and return frozen dataclasses; they know nothing
+of files or Snakemake.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+from scipy.signal import fftconvolve, find_peaks
+
+from cereal3d.errors import InputError
+
+# Grid spacing of the binned density, in bandwidths: fine enough that the best grid point is
+# within an eighth of a bandwidth of the true peak before the exact refinement.
+_GRID_STEPS_PER_BANDWIDTH = 8
+# The Gaussian kernel is sampled to this many bandwidths either side (beyond: < 1e-7 of its peak).
+_KERNEL_HALF_WIDTH_BANDWIDTHS = 6
+# Normalises the median absolute deviation to a standard deviation for Gaussian data.
+_MAD_TO_SIGMA = 1.4826
+
+
+@dataclass(frozen=True)
+class KdeSettings:
+    """How the KDE peak, its bandwidth and its CI are found (built from config `scale`)."""
+
+    min_points: int
+    bandwidth_factors: tuple[float, ...]  # bandwidth grid, in multiples of the robust spread
+    cv_folds: int
+    cv_background_weight: float  # weight of the uniform background in the CV likelihood
+    n_bootstrap: int
+    ci_level: float
+    seed: int
+    max_ci_width_rel: float  # flag when (CI high - CI low) / scale exceeds this
+    bimodal_min_prominence_rel: float  # a second KDE peak this prominent (vs the main) flags
+    max_frame_disagreement_rel: float  # flag when a frame's scale differs from the pooled by more
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any]) -> KdeSettings:
+        grid = cfg["bandwidth_grid"]
+        factors = np.geomspace(grid["min_factor"], grid["max_factor"], grid["n"])
+        return cls(
+            min_points=int(cfg["min_points"]),
+            bandwidth_factors=tuple(float(f) for f in factors),
+            cv_folds=int(cfg["cv_folds"]),
+            cv_background_weight=float(cfg["cv_background_weight"]),
+            n_bootstrap=int(cfg["bootstrap"]["n"]),
+            ci_level=float(cfg["bootstrap"]["ci_level"]),
+            seed=int(cfg["bootstrap"]["seed"]),
+            max_ci_width_rel=float(cfg["flags"]["max_ci_width_rel"]),
+            bimodal_min_prominence_rel=float(cfg["flags"]["bimodal_min_prominence_rel"]),
+            max_frame_disagreement_rel=float(cfg["flags"]["max_frame_disagreement_rel"]),
+        )
+
+
+@dataclass(frozen=True)
+class ScaleEstimate:
+    """The scale of one set of ratios: the KDE peak, its bootstrap CI and quality flags.
+
+    `sfm_units_per_mm` is the ratio peak k; `mm_per_sfm_unit` = 1 / k is what scales the model.
+    The CI bounds are of mm_per_sfm_unit (the bootstrap percentiles of k, inverted).
+    """
+
+    sfm_units_per_mm: float
+    mm_per_sfm_unit: float
+    ci_low_mm_per_sfm_unit: float
+    ci_high_mm_per_sfm_unit: float
+    ci_level: float
+    bandwidth_sfm_units_per_mm: float
+    bandwidth_at_grid_edge: bool
+    n_used: int
+    flags: tuple[str, ...]
+
+    @property
+    def ci_width_rel(self) -> float:
+        return (self.ci_high_mm_per_sfm_unit - self.ci_low_mm_per_sfm_unit) / self.mm_per_sfm_unit
+
+
+@dataclass(frozen=True)
+class FrameScale:
+    """One depth frame's own estimate (None when it has too few usable points)."""
+
+    frame: str
+    n_used: int
+    estimate: ScaleEstimate | None
+    note: str  # why there is no estimate, or ""
+
+
+@dataclass(frozen=True)
+class PooledScale:
+    """The sample's scale: pooled over all depth frames, with each frame's own value beside it."""
+
+    pooled: ScaleEstimate
+    frames: tuple[FrameScale, ...]
+    max_frame_deviation_rel: float  # largest |frame - pooled| / pooled over frames with estimates
+    flags: tuple[str, ...]  # the pooled estimate's flags plus frame disagreement
+
+
+def robust_spread(ratios: np.ndarray) -> float:
+    """The normalised MAD of the ratios (a standard deviation for the inliers, despite outliers)."""
+    median = float(np.median(ratios))
+    spread = _MAD_TO_SIGMA * float(np.median(np.abs(ratios - median)))
+    if spread > 0:
+        return spread
+    # More than half the ratios identical: fall back to a tiny spread relative to the value.
+    return 1e-6 * abs(median)
+
+
+def cv_bandwidth(ratios: np.ndarray, settings: KdeSettings) -> tuple[float, bool]:
+    """Bandwidth by likelihood cross-validation: the one that maximises the held-out
+    log-likelihood over K folds.
+
+    The grid is `settings.bandwidth_factors` times the robust spread, so it follows the data
+    whatever its units. Each held-out ratio is scored under the training KDE mixed with a small
+    uniform background over the data's range (weight `settings.cv_background_weight`), so that a
+    few isolated gross outliers, which no bandwidth explains, cannot drag the bandwidth up. The
+    KDEs are binned (O(G log G) per fold), which keeps this fast for thousands of ratios where an
+    exact O(n^2) search (scikit-learn's GridSearchCV over KernelDensity) takes seconds to minutes.
+    Returns the bandwidth and whether it sits at an end of the grid (the grid did not bracket
+    the optimum).
+    """
+    grid = robust_spread(ratios) * np.asarray(settings.bandwidth_factors)
+    fold = np.random.default_rng(settings.seed).permutation(len(ratios)) % settings.cv_folds
+    background = settings.cv_background_weight / max(float(np.ptp(ratios)), grid[0])
+    scores = []
+    for bandwidth in grid:
+        binned = _BinnedKde.build(ratios, bandwidth)
+        score = 0.0
+        for k in range(settings.cv_folds):
+            held_out = fold == k
+            density = binned.density((~held_out).astype(float))
+            at_held_out = binned.interpolate(density)[held_out]
+            mixed = (1 - settings.cv_background_weight) * np.maximum(at_held_out, 0) + background
+            score += float(np.log(mixed).sum())
+        scores.append(score)
+    best = int(np.argmax(scores))
+    return float(grid[best]), best in (0, len(grid) - 1)
+
+
+@dataclass(frozen=True)
+class _BinnedKde:
+    """The KDE on a regular grid by linear binning and FFT convolution (O(G log G))."""
+
+    origin: float
+    step: float
+    left_bin: np.ndarray  # per ratio: index of the grid point at or left of it
+    right_weight: np.ndarray  # per ratio: share of its unit mass given to the right neighbour
+    kernel: np.ndarray
+    n_grid: int
+
+    @classmethod
+    def build(cls, ratios: np.ndarray, bandwidth: float) -> _BinnedKde:
+        step = bandwidth / _GRID_STEPS_PER_BANDWIDTH
+        half = _KERNEL_HALF_WIDTH_BANDWIDTHS * _GRID_STEPS_PER_BANDWIDTH
+        origin = float(ratios.min()) - half * step
+        position = (ratios - origin) / step
+        left = np.floor(position).astype(np.int64)
+        n_grid = int(left.max()) + 2 + half
+        offsets = np.arange(-half, half + 1) / _GRID_STEPS_PER_BANDWIDTH
+        kernel = np.exp(-0.5 * offsets**2) / (np.sqrt(2 * np.pi) * bandwidth)
+        return cls(origin, step, left, position - left, kernel, n_grid)
+
+    def density(self, weights: np.ndarray) -> np.ndarray:
+        """Density on the grid for per-ratio weights (ones: the sample; counts: a resample)."""
+        mass = np.bincount(self.left_bin, weights * (1 - self.right_weight), self.n_grid)
+        mass += np.bincount(self.left_bin + 1, weights * self.right_weight, self.n_grid)
+        return fftconvolve(mass / weights.sum(), self.kernel, mode="same")
+
+    def interpolate(self, density: np.ndarray) -> np.ndarray:
+        """The gridded density read back at each ratio (linear interpolation)."""
+        return (1 - self.right_weight) * density[self.left_bin] + self.right_weight * density[
+            self.left_bin + 1
+        ]
+
+    def x(self, index: np.ndarray | int) -> np.ndarray | float:
+        return self.origin + self.step * index
+
+
+def _parabolic_peak(density: np.ndarray, binned: _BinnedKde) -> float:
+    """Grid maximum refined by a parabola through it and its neighbours."""
+    i = int(np.clip(np.argmax(density), 1, len(density) - 2))
+    left, mid, right = density[i - 1 : i + 2]
+    curvature = left - 2 * mid + right
+    shift = 0.5 * (left - right) / curvature if curvature < 0 else 0.0
+    return float(binned.x(i + shift))
+
+
+def kde_peak(ratios: np.ndarray, bandwidth: float, start: float) -> float:
+    """Exact KDE maximum near `start` by bounded scalar optimisation within one bandwidth."""
+
+    def negative_density(x: float) -> float:
+        return -float(np.exp(-0.5 * ((x - ratios) / bandwidth) ** 2).sum())
+
+    result = minimize_scalar(
+        negative_density,
+        bounds=(start - bandwidth, start + bandwidth),
+        method="bounded",
+        options={"xatol": 1e-6 * bandwidth},
+    )
+    return float(result.x)
+
+
+def is_bimodal(density: np.ndarray, min_prominence_rel: float) -> bool:
+    """True when the KDE has a second peak at least `min_prominence_rel` as prominent as the
+    main peak is high: two clusters of ratios (two surfaces, or a mis-registered frame)."""
+    peaks, props = find_peaks(density, prominence=min_prominence_rel * density.max())
+    return len(peaks) > 1
+
+
+def estimate_scale(ratios: np.ndarray, settings: KdeSettings, what: str) -> ScaleEstimate:
+    """Scale from ratios k_i = SfM depth / sensor depth (SfM units per mm).
+
+    `what` names the sample or frame in errors. Raises InputError when too few ratios remain.
+    """
+    ratios = np.asarray(ratios, dtype=float)
+    ratios = ratios[np.isfinite(ratios) & (ratios > 0)]
+    if len(ratios) < settings.min_points:
+        raise InputError(
+            what,
+            f"only {len(ratios)} sparse points have a usable sensor depth, "
+            f"{settings.min_points} are needed for a scale",
+            "capture the depth frame closer to the marker wall and tiller, with more overlap "
+            "with the phone images, or lower scale.min_points",
+        )
+    bandwidth, at_edge = cv_bandwidth(ratios, settings)
+    binned = _BinnedKde.build(ratios, bandwidth)
+    ones = np.ones_like(ratios)
+    density = binned.density(ones)
+    peak = kde_peak(ratios, bandwidth, _parabolic_peak(density, binned))
+
+    rng = np.random.default_rng(settings.seed)
+    counts = rng.multinomial(len(ratios), np.full(len(ratios), 1 / len(ratios)), settings.n_bootstrap)
+    boot = np.array([_parabolic_peak(binned.density(c.astype(float)), binned) for c in counts])
+    tail = 50 * (1 - settings.ci_level)
+    k_low, k_high = np.percentile(boot, [tail, 100 - tail])
+
+    flags = []
+    mm_per_sfm_unit = 1 / peak
+    ci_low, ci_high = 1 / k_high, 1 / k_low
+    if (ci_high - ci_low) / mm_per_sfm_unit > settings.max_ci_width_rel:
+        flags.append("ci_too_wide")
+    if is_bimodal(density, settings.bimodal_min_prominence_rel):
+        flags.append("bimodal")
+    if at_edge:
+        flags.append("bandwidth_at_grid_edge")
+    return ScaleEstimate(
+        sfm_units_per_mm=peak,
+        mm_per_sfm_unit=mm_per_sfm_unit,
+        ci_low_mm_per_sfm_unit=float(ci_low),
+        ci_high_mm_per_sfm_unit=float(ci_high),
+        ci_level=settings.ci_level,
+        bandwidth_sfm_units_per_mm=bandwidth,
+        bandwidth_at_grid_edge=at_edge,
+        n_used=len(ratios),
+        flags=tuple(flags),
+    )
+
+
+def pool_frames(
+    ratios_by_frame: Mapping[str, np.ndarray], settings: KdeSettings, sample: str
+) -> PooledScale:
+    """Per-frame scales, their agreement, and the estimate from all frames' ratios pooled.
+
+    A frame with too few usable points gets no estimate of its own (its points still join the
+    pool); the pool itself must have enough, or InputError.
+    """
+    frames: list[FrameScale] = []
+    for frame, ratios in ratios_by_frame.items():
+        if len(ratios) < settings.min_points:
+            note = f"{len(ratios)} usable points (< scale.min_points = {settings.min_points})"
+            frames.append(FrameScale(frame, len(ratios), None, note))
+            continue
+        estimate = estimate_scale(ratios, settings, f"sample {sample}, depth frame {frame}")
+        frames.append(FrameScale(frame, len(ratios), estimate, ""))
+    if len(frames) == 1 and frames[0].estimate is not None:
+        pooled = frames[0].estimate
+    else:
+        pooled_ratios = np.concatenate([np.asarray(r, dtype=float) for r in ratios_by_frame.values()])
+        pooled = estimate_scale(pooled_ratios, settings, f"sample {sample}")
+    deviations = [
+        abs(f.estimate.mm_per_sfm_unit - pooled.mm_per_sfm_unit) / pooled.mm_per_sfm_unit
+        for f in frames
+        if f.estimate is not None
+    ]
+    max_deviation = max(deviations, default=0.0)
+    flags = list(pooled.flags)
+    if max_deviation > settings.max_frame_disagreement_rel:
+        flags.append("frames_disagree")
+    return PooledScale(pooled, tuple(frames), max_deviation, tuple(flags))
+
