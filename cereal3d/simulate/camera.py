@@ -60,12 +60,11 @@ class PinholeCamera:
         A ray hit at parameter t along such a direction lies at z-depth t, which is what depth
         sensors report.
         """
-        pixels = np.asarray(pixels, float)
-        cam = np.stack(
-            [(pixels[:, 0] - self.cx) / self.fx, (pixels[:, 1] - self.cy) / self.fy, np.ones(len(pixels))],
-            axis=1,
-        )
-        return cam @ self.R
+        pixels = np.asarray(pixels, np.float32)
+        R = np.asarray(self.R, np.float32)
+        x = (pixels[:, 0:1] - np.float32(self.cx)) / np.float32(self.fx)
+        y = (pixels[:, 1:2] - np.float32(self.cy)) / np.float32(self.fy)
+        return x * R[0] + y * R[1] + R[2]  # R^T (x, y, 1), in float32 to keep renders fast
 
     def with_size(self, width: int, height: int) -> PinholeCamera:
         """The same lens and pose at another resolution (intrinsics scaled)."""

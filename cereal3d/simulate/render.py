@@ -63,38 +63,41 @@ def render(scene: Scene, camera: PinholeCamera, options: RenderOptions) -> Rende
 def _shade(scene: Scene, camera: PinholeCamera, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Colour (N x 3), z-depth (N, 0 for none) and geometry id (N) of the rays through `pixels`."""
     directions = camera.ray_directions(pixels)
-    origins = np.broadcast_to(camera.centre, directions.shape)
-    rays = np.concatenate([origins, directions], axis=1).astype(np.float32)
-    hit = scene.raycasting.cast_rays(o3d.core.Tensor(rays))
-    t = hit["t_hit"].numpy().astype(float)
+    rays = np.empty((len(pixels), 6), np.float32)
+    rays[:, :3] = camera.centre
+    rays[:, 3:] = directions
+    hit = scene.raycasting.cast_rays(o3d.core.Tensor.from_numpy(rays))
+    t = hit["t_hit"].numpy()
     gid = hit["geometry_ids"].numpy()
-    valid = gid != NO_HIT
+    valid = np.nonzero(gid != NO_HIT)[0]
     lighting = scene.lighting
-    rgb = np.empty((len(pixels), 3))
+    rgb = np.empty((len(pixels), 3), np.float32)
     rgb[:] = lighting.background_rgb
-    if valid.any():
-        normals = hit["primitive_normals"].numpy()[valid].astype(float)
+    if len(valid):
+        normals = hit["primitive_normals"].numpy()[valid]
         normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
         dirs = directions[valid]
+        tv = t[valid]
+        facing = np.einsum("ij,ij->i", normals, dirs)
         # Two-sided surfaces (leaves): shade the side that faces the camera.
-        normals *= -np.sign(np.einsum("ij,ij->i", normals, dirs))[:, None]
-        light = np.asarray(lighting.key_direction, float)
+        normals *= -np.sign(facing)[:, None]
+        light = np.asarray(lighting.key_direction, np.float32)
         light /= np.linalg.norm(light)
         irradiance = lighting.ambient + lighting.key * np.clip(normals @ light, 0.0, None)
-        points = camera.centre + dirs * t[valid, None]
+        points = camera.centre + dirs.astype(float) * tv[:, None].astype(float)
         ray_len = np.linalg.norm(dirs, axis=1)
-        cos_incidence = np.clip(np.abs(np.einsum("ij,ij->i", normals, dirs)) / ray_len, 0.2, 1.0)
-        footprint = t[valid] * ray_len / camera.fx / cos_incidence
-        prim = hit["primitive_ids"].numpy()[valid].astype(np.int64)
-        bary = hit["primitive_uvs"].numpy()[valid].astype(float)
-        albedo = np.empty((valid.sum(), 3))
+        cos_incidence = np.clip(np.abs(facing) / ray_len, 0.2, 1.0)
+        footprint = tv * ray_len / np.float32(camera.fx) / cos_incidence
+        prim = hit["primitive_ids"].numpy()[valid]
+        bary = hit["primitive_uvs"].numpy()[valid]
         ids = gid[valid]
+        albedo = np.empty((len(valid), 3), np.float32)
         for index in np.unique(ids):
-            sel = ids == index
+            sel = np.nonzero(ids == index)[0]
             albedo[sel] = scene.surfaces[int(index)].colour(
-                SurfaceHits(points[sel], prim[sel], bary[sel], footprint[sel]))
+                SurfaceHits(points[sel], prim[sel].astype(np.int64), bary[sel], footprint[sel]))
         rgb[valid] = albedo * irradiance[:, None]
-    depth = np.where(valid, t, 0.0)
+    depth = np.where(gid != NO_HIT, t, np.float32(0.0))
     return rgb, depth, gid
 
 

@@ -2,7 +2,7 @@
 
 A scene is a tuple of `Surface`s (vertices in mm, uint32-able triangles, and a colour function that
 gives the albedo at ray hits) and a `Lighting`. Builders here make the pieces of a capture scene:
-the wall of colourful 20 x 20 cm paper markers (the features SfM lives on), cylinders and tubes
+the wall with colourful 20 x 20 cm paper markers (the features SfM lives on), cylinders and tubes
 (stems, poles), boxes (clamps) and the T-frame. Plant organs are built in `cereal3d.simulate.tiller`.
 
 World frame: mm, z up; the marker wall is the plane y = 0 facing +y; things stand in front of it at
@@ -269,31 +269,40 @@ def marker_wall(
     height_mm: float,
     rng: np.random.Generator,
     marker_mm: float = 200.0,
+    pitch_mm: float = 280.0,
     texels_per_marker: int = 256,
     margin_mm: float = 3.0,
     x0_mm: float | None = None,
     z0_mm: float = 0.0,
+    wall_rgb: Sequence[float] = (0.86, 0.85, 0.81),
     name: str = "marker_wall",
 ) -> Surface:
-    """A wall (plane y = 0, facing +y) tiled with distinct colourful markers of `marker_mm` square.
+    """A painted wall (plane y = 0, facing +y) with distinct colourful markers of `marker_mm` square.
 
-    The wall spans x in [x0, x0 + width] (centred on x = 0 by default) and z in [z0, z0 + height];
-    every marker is a different random pattern, so no two places on the wall look alike.
+    Markers sit on a grid of `pitch_mm` (pitch = marker size tiles the wall completely); the wall
+    spans x in [x0, x0 + width] (centred on x = 0 by default) and z in [z0, z0 + height]. Every
+    marker is a different random pattern, so no two places on the wall look alike.
     """
-    cols, rows = int(np.ceil(width_mm / marker_mm)), int(np.ceil(height_mm / marker_mm))
-    x0 = -cols * marker_mm / 2 if x0_mm is None else x0_mm
-    margin_px = max(1, int(round(margin_mm / marker_mm * texels_per_marker)))
-    atlas = np.zeros((rows * texels_per_marker, cols * texels_per_marker, 3), np.uint8)
+    if pitch_mm < marker_mm:
+        raise ValueError(f"marker pitch {pitch_mm} mm is smaller than the marker size {marker_mm} mm")
+    cols, rows = int(np.ceil(width_mm / pitch_mm)), int(np.ceil(height_mm / pitch_mm))
+    x0 = -cols * pitch_mm / 2 if x0_mm is None else x0_mm
+    mm_per_texel = marker_mm / texels_per_marker
+    cell = int(round(pitch_mm / mm_per_texel))
+    pad = (cell - texels_per_marker) // 2
+    margin_px = max(1, int(round(margin_mm / mm_per_texel)))
+    atlas = np.empty((rows * cell, cols * cell, 3), np.uint8)
+    atlas[:] = np.round(np.asarray(wall_rgb) * 255).astype(np.uint8)
     for r in range(rows):
         for c in range(cols):
-            atlas[r * texels_per_marker:(r + 1) * texels_per_marker,
-                  c * texels_per_marker:(c + 1) * texels_per_marker] = marker_pattern(rng, texels_per_marker, margin_px)
-    top = z0_mm + rows * marker_mm
-    mm_per_texel = marker_mm / texels_per_marker
-    levels = int(np.log2(texels_per_marker)) + 1
-    texture = PlaneTexture(texture_pyramid(atlas, levels), np.array([x0, WALL_Y_MM, top]),
+            top_px, left_px = r * cell + pad, c * cell + pad
+            atlas[top_px:top_px + texels_per_marker, left_px:left_px + texels_per_marker] = marker_pattern(
+                rng, texels_per_marker, margin_px)
+    size_x, size_z = cols * cell * mm_per_texel, rows * cell * mm_per_texel
+    levels = int(np.log2(cell)) + 1
+    texture = PlaneTexture(texture_pyramid(atlas, levels), np.array([x0, WALL_Y_MM, z0_mm + size_z]),
                            np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, -1.0]), mm_per_texel)
-    vertices, triangles = quad([x0, WALL_Y_MM, z0_mm], [cols * marker_mm, 0, 0], [0, 0, rows * marker_mm])
+    vertices, triangles = quad([x0, WALL_Y_MM, z0_mm], [size_x, 0, 0], [0, 0, size_z])
     return Surface(name, vertices, triangles, texture)
 
 

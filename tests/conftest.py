@@ -1,0 +1,44 @@
+"""Shared fixtures. `small_capture` renders one small synthetic tiller capture per test session."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL_CAPTURE_YAML = ROOT / "tests" / "data" / "small_capture.yaml"
+
+
+def _deep_update(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            _deep_update(base[key], value)
+        else:
+            base[key] = value
+    return base
+
+
+def small_capture_config() -> dict[str, Any]:
+    """The small test capture's settings: {"capture": demo.capture config, "sample", "landrace",
+    "seed", "traits"}; config/config.yaml's demo.capture with tests/data/small_capture.yaml applied."""
+    defaults = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["demo"]["capture"]
+    small = yaml.safe_load(SMALL_CAPTURE_YAML.read_text())
+    small["capture"] = _deep_update(copy.deepcopy(defaults), small["capture"])
+    return small
+
+
+@pytest.fixture(scope="session")
+def small_capture(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A capture folder (images/, depth/, truth/) in the demo layout: 36 phone images at 600x800 and
+    one 1280x720 RGB-D frame of one tiller, rendered once per session (about 40 s on 2 cores)."""
+    from cereal3d.simulate.capture import CaptureConfig, write_capture
+
+    settings = small_capture_config()
+    out = tmp_path_factory.mktemp("small_capture") / settings["sample"]
+    write_capture(out, settings["traits"], settings["landrace"], settings["sample"],
+                  CaptureConfig.from_config(settings["capture"]), settings["seed"])
+    return out
