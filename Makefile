@@ -10,7 +10,7 @@ CORES  ?= 2
 setup: system $(STAMP)
 
 system:
-	@tools/install_system_packages.sh
+	@PYTHON=$(PYTHON) tools/install_system_packages.sh
 
 # Re-installs only when the pins or the package metadata change, so a second run is instant.
 $(STAMP): requirements.txt pyproject.toml

@@ -45,9 +45,7 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
 
 
 SAMPLES = read_sheet(config["samples"], "../config/schemas/samples.schema.yaml", "sample")
-GRAIN_SCANS = read_sheet(
-    config["grain_scans"], "../config/schemas/grain_scans.schema.yaml", "scan"
-)
+GRAIN_SCANS = read_sheet(config["grain_scans"], "../config/schemas/grain_scans.schema.yaml", "scan")
 DEMO_OUTDIR = config["demo"]["outdir"]
 
 
@@ -70,6 +68,7 @@ def check_inputs_exist() -> None:
 
 
 check_inputs_exist()
+
 
 wildcard_constraints:
     sample="|".join(map(re.escape, SAMPLES.index)) if len(SAMPLES) else "[^/]+",

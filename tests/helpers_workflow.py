@@ -66,6 +66,7 @@ class PlannedJob:
     wildcards: dict[str, str]
     outputs: tuple[str, ...]
     reason: str
+    resources: str
 
 
 @dataclass(frozen=True)
@@ -104,7 +105,11 @@ def parse_plan(text: str) -> Plan:
                 item.split("=", 1) for item in block.get("wildcards", "").split(", ") if item
             )
             outputs = tuple(p for p in block.get("output", "").split(", ") if p)
-            jobs.append(PlannedJob(rule, wildcards, outputs, block.get("reason", "")))
+            jobs.append(
+                PlannedJob(
+                    rule, wildcards, outputs, block.get("reason", ""), block.get("resources", "")
+                )
+            )
 
     for line in text.splitlines():
         if line.startswith("Job stats:"):

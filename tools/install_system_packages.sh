@@ -2,9 +2,14 @@
 # Ensure the Debian packages cereal3d needs are present.
 # Installs them with apt-get when run as root; otherwise prints the exact command and fails.
 set -euo pipefail
+python="${PYTHON:-python3}"
 missing=()
+# Debian's python3 makes venvs only with python3-venv (ensurepip) installed.
+"$python" -c 'import ensurepip, venv' >/dev/null 2>&1 || missing+=(python3-venv)
 command -v gemma >/dev/null 2>&1 || missing+=(gemma)
-ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || missing+=(libusb-1.0-0)
+# ldconfig lives in /sbin, which is not on every user's PATH.
+ldconfig="$(command -v ldconfig || echo /sbin/ldconfig)"
+"$ldconfig" -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || missing+=(libusb-1.0-0)
 if [ ${#missing[@]} -eq 0 ]; then
     exit 0
 fi
