@@ -198,14 +198,17 @@ def _parabolic_peak(density: np.ndarray, binned: _BinnedKde) -> float:
     return float(binned.x(i + shift))
 
 
+def kde_density(ratios: np.ndarray, bandwidth: float, x: np.ndarray) -> np.ndarray:
+    """The exact Gaussian KDE of the ratios at points x."""
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    z = (x[:, None] - ratios[None, :]) / bandwidth
+    return np.exp(-0.5 * z**2).sum(axis=1) / (len(ratios) * bandwidth * np.sqrt(2 * np.pi))
+
+
 def kde_peak(ratios: np.ndarray, bandwidth: float, start: float) -> float:
     """Exact KDE maximum near `start` by bounded scalar optimisation within one bandwidth."""
-
-    def negative_density(x: float) -> float:
-        return -float(np.exp(-0.5 * ((x - ratios) / bandwidth) ** 2).sum())
-
     result = minimize_scalar(
-        negative_density,
+        lambda x: -kde_density(ratios, bandwidth, x)[0],
         bounds=(start - bandwidth, start + bandwidth),
         method="bounded",
         options={"xatol": 1e-6 * bandwidth},
