@@ -320,7 +320,7 @@ def _write_truth(folder: Path, cs: CaptureScene, cameras: dict[str, Any], traits
         "landrace": landrace,
         "units": "mm",
         "mm_per_unit": 1.0,
-        "world_frame": "mm; z up; marker wall in the plane y = 0 facing +y; tiller hung panicle-down",
+        "world_frame": "mm; z up; floor z = 0; marker wall in the plane y = 0 facing +y; tiller hung panicle-down",
         "traits": traits,
         "traits_requested": {k: float(traits_in[k]) for k in INPUT_TRAITS},
         "tiller_wall_distance_mm": cs.wall_distance_mm,
