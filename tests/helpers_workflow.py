@@ -60,13 +60,27 @@ def write_yaml(path: Path, content: dict[str, Any]) -> Path:
 
 @dataclass(frozen=True)
 class PlannedJob:
-    """One job of a dry-run plan, as Snakemake prints it."""
+    """One job of a dry-run plan: its rule and the fields Snakemake prints under it."""
 
     rule: str
-    wildcards: dict[str, str]
-    outputs: tuple[str, ...]
-    reason: str
-    resources: str
+    fields: dict[str, str]
+
+    @property
+    def wildcards(self) -> dict[str, str]:
+        items = self.fields.get("wildcards", "").split(", ")
+        return dict(item.split("=", 1) for item in items if item)
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return tuple(path for path in self.fields.get("output", "").split(", ") if path)
+
+    @property
+    def reason(self) -> str:
+        return self.fields.get("reason", "")
+
+    @property
+    def resources(self) -> str:
+        return self.fields.get("resources", "")
 
 
 @dataclass(frozen=True)
@@ -101,15 +115,7 @@ def parse_plan(text: str) -> Plan:
 
     def close_block() -> None:
         if block is not None:
-            wildcards = dict(
-                item.split("=", 1) for item in block.get("wildcards", "").split(", ") if item
-            )
-            outputs = tuple(p for p in block.get("output", "").split(", ") if p)
-            jobs.append(
-                PlannedJob(
-                    rule, wildcards, outputs, block.get("reason", ""), block.get("resources", "")
-                )
-            )
+            jobs.append(PlannedJob(rule, block))
 
     for line in text.splitlines():
         if line.startswith("Job stats:"):
