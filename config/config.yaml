@@ -14,7 +14,79 @@ demo:
     n_landraces: 231
     n_snps: 20000
   capture:
-    n_images: 40
+    n_images: 48                  # phone photos per demo capture (the paper took ~300)
+    phone:
+      image_size: [900, 1200]     # width, height in px (4:3; portrait frames a hanging tiller)
+      focal_length_35mm: 26.0     # 35 mm-equivalent focal length (EXIF FocalLengthIn35mmFilm)
+      focal_length_mm: 4.7        # actual focal length (EXIF FocalLength)
+      make: cereal3d
+      model: SimPhone 26mm
+      jpeg_quality: 92
+    path:
+      sweep_deg: 160              # half circle in front of the wall the phone walks along
+      full_fraction: 0.4          # share of images that are full-coverage views
+      stem_fraction: 0.35         # share of slow stem-sweep views (the rest: close panicle views)
+      full_distance_margin: 1.15  # full views stand back this much more than the tiller needs
+      stem_distance_mm: 420
+      panicle_distance_mm: 340
+      jitter_deg: 1.5             # hand-held aim and roll jitter (sigma)
+    rig:
+      wall_width_mm: 3200         # marker wall: x from -1600 to 1600 mm, floor to above the clamp
+      marker_mm: 200              # 20 x 20 cm printed colourful markers
+      marker_pitch_mm: 260        # marker grid; the 6 cm between markers is painted wall
+      texels_per_marker: 256
+      tiller_wall_distance_mm: [100, 300]  # drawn per capture
+      panicle_floor_clearance_mm: 250
+      leaf_plane_jitter_deg: 20   # leaves spread roughly parallel to the wall, within this
+    render:
+      supersampling: 3            # edge pixels average 3 x 3 rays (anti-aliasing)
+      depth_edge_fraction: 0.02
+      blur_px: 0.5                # optics blur (Gaussian sigma)
+      read_noise_dn: 1.5          # sensor noise, 8-bit levels
+      shot_noise_dn: 0.35
+    depth_camera:                 # Azure Kinect colour camera at 720p; depth is aligned to it
+      n_frames: 1
+      width: 1280
+      height: 720
+      fx: 605.3
+      fy: 605.1
+      cx: 638.2
+      cy: 366.9
+      distance_margin: 1.1        # stands back this much more than needed to see the whole tiller
+      spread_deg: 30              # angle between the first and last frame when n_frames > 1
+      jpeg_quality: 90
+    depth_model:
+      min_range_mm: 500           # Azure Kinect NFOV unbinned operating range
+      max_range_mm: 3860
+      noise_mm_at_1m: 1.5         # sigma at 1 m ...
+      noise_exponent: 1.5         # ... growing as (z / 1 m) ** this
+      bias_mm: 0.0
+      bias_fraction: 0.0
+      edge_jump_fraction: 0.03    # a relative depth jump this large between neighbours is an edge
+      edge_band_px: 2             # pixels this close to an edge are invalid (0): thin stems vanish
+      flying_pixel_fraction: 0.05 # edge pixels that survive with a depth between the two sides
+      dropout_fraction: 0.002
+    video:
+      enabled: false              # also write video.mp4 of a continuous path
+      n_frames: 120
+      fps: 15
+      image_size: [720, 960]
+    tiller:                       # shape settings that are not traits; pairs are drawn ranges
+      n_nodes: 4                  # nodes below the panicle (so 5 internodes)
+      internode_decay: 0.7        # each lower internode is this fraction of the one above
+      stem_diameter_mm: [4.4, 3.4]  # at the base, at the panicle base
+      node_swelling: 1.35
+      node_bend_deg: 4.0
+      sheath_fraction: [0.55, 0.8]
+      blade_width_mm: [14, 18]
+      lower_leaf_length_ratio: [1.05, 1.35]
+      blade_straight_mm: 40
+      blade_droop_deg: [20, 60]
+      blade_twist_deg: [-40, 40]
+      panicle_curvature_deg: [5, 25]
+      primary_branches: [9, 13]
+      spikelets_per_branch: [7, 11]
+      spikelet_size_mm: [7.5, 3.2, 2.3]  # length, width, thickness
 
 # ---------------------------------------------------------------- ingest
 ingest:

@@ -35,9 +35,122 @@ properties:
       capture:
         type: object
         additionalProperties: false
-        required: [n_images]
+        required: [n_images, phone, path, rig, render, depth_camera, depth_model, video, tiller]
         properties:
-          n_images: {type: integer, minimum: 8}
+          n_images: {type: integer, minimum: 8, description: phone photos per demo capture}
+          phone:
+            type: object
+            additionalProperties: false
+            required: [image_size, focal_length_35mm, focal_length_mm, make, model, jpeg_quality]
+            properties:
+              image_size: &image_size_4_3 {type: array, items: {type: integer, minimum: 16}, minItems: 2, maxItems: 2, description: "width, height in px; 4:3 either way"}
+              focal_length_35mm: {type: number, exclusiveMinimum: 0}
+              focal_length_mm: {type: number, exclusiveMinimum: 0}
+              make: {type: string, minLength: 1}
+              model: {type: string, minLength: 1}
+              jpeg_quality: {type: integer, minimum: 50, maximum: 100}
+          path:
+            type: object
+            additionalProperties: false
+            required: [sweep_deg, full_fraction, stem_fraction, full_distance_margin, stem_distance_mm,
+                       panicle_distance_mm, jitter_deg]
+            properties:
+              sweep_deg: {type: number, minimum: 10, maximum: 180}
+              full_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+              stem_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+              full_distance_margin: {type: number, minimum: 1}
+              stem_distance_mm: {type: number, minimum: 100}
+              panicle_distance_mm: {type: number, minimum: 100}
+              jitter_deg: {type: number, minimum: 0}
+          rig:
+            type: object
+            additionalProperties: false
+            required: [wall_width_mm, marker_mm, marker_pitch_mm, texels_per_marker, tiller_wall_distance_mm,
+                       panicle_floor_clearance_mm, leaf_plane_jitter_deg]
+            properties:
+              wall_width_mm: {type: number, minimum: 500}
+              marker_mm: {type: number, exclusiveMinimum: 0}
+              marker_pitch_mm: {type: number, exclusiveMinimum: 0}
+              texels_per_marker: {type: integer, minimum: 16}
+              tiller_wall_distance_mm: &range_positive {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+              panicle_floor_clearance_mm: {type: number, minimum: 0}
+              leaf_plane_jitter_deg: {type: number, minimum: 0, maximum: 90}
+          render:
+            type: object
+            additionalProperties: false
+            required: [supersampling, depth_edge_fraction, blur_px, read_noise_dn, shot_noise_dn]
+            properties:
+              supersampling: {type: integer, minimum: 1, maximum: 8}
+              depth_edge_fraction: {type: number, exclusiveMinimum: 0}
+              blur_px: {type: number, minimum: 0}
+              read_noise_dn: {type: number, minimum: 0}
+              shot_noise_dn: {type: number, minimum: 0}
+          depth_camera:
+            type: object
+            additionalProperties: false
+            required: [n_frames, width, height, fx, fy, cx, cy, distance_margin, spread_deg, jpeg_quality]
+            properties:
+              n_frames: {type: integer, minimum: 1}
+              width: {type: integer, minimum: 16}
+              height: {type: integer, minimum: 16}
+              fx: {type: number, exclusiveMinimum: 0}
+              fy: {type: number, exclusiveMinimum: 0}
+              cx: {type: number}
+              cy: {type: number}
+              distance_margin: {type: number, minimum: 1}
+              spread_deg: {type: number, minimum: 0, maximum: 120}
+              jpeg_quality: {type: integer, minimum: 50, maximum: 100}
+          depth_model:
+            type: object
+            additionalProperties: false
+            required: [min_range_mm, max_range_mm, noise_mm_at_1m, noise_exponent, bias_mm, bias_fraction,
+                       edge_jump_fraction, edge_band_px, flying_pixel_fraction, dropout_fraction]
+            properties:
+              min_range_mm: {type: number, minimum: 0}
+              max_range_mm: {type: number, exclusiveMinimum: 0, maximum: 65535}
+              noise_mm_at_1m: {type: number, minimum: 0}
+              noise_exponent: {type: number, minimum: 0}
+              bias_mm: {type: number}
+              bias_fraction: {type: number, minimum: -0.5, maximum: 0.5}
+              edge_jump_fraction: {type: number, exclusiveMinimum: 0}
+              edge_band_px: {type: integer, minimum: 0}
+              flying_pixel_fraction: {type: number, minimum: 0, maximum: 1}
+              dropout_fraction: {type: number, minimum: 0, maximum: 1}
+          video:
+            type: object
+            additionalProperties: false
+            required: [enabled, n_frames, fps, image_size]
+            properties:
+              enabled: {type: boolean}
+              n_frames: {type: integer, minimum: 2}
+              fps: {type: number, exclusiveMinimum: 0}
+              image_size: *image_size_4_3
+          tiller:
+            type: object
+            additionalProperties: false
+            required: [n_nodes, internode_decay, stem_diameter_mm, node_swelling, node_bend_deg, sheath_fraction,
+                       blade_width_mm, lower_leaf_length_ratio, blade_straight_mm, blade_droop_deg, blade_twist_deg,
+                       panicle_curvature_deg, primary_branches, spikelets_per_branch, spikelet_size_mm]
+            properties:
+              n_nodes: {type: integer, minimum: 3, description: "leaves sit at nodes 1-3, so at least 3"}
+              internode_decay: {type: number, exclusiveMinimum: 0, maximum: 1}
+              stem_diameter_mm: *range_positive
+              node_swelling: {type: number, minimum: 1}
+              node_bend_deg: {type: number, minimum: 0, maximum: 30}
+              sheath_fraction: &range_fraction {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 2, maxItems: 2}
+              blade_width_mm: *range_positive
+              lower_leaf_length_ratio: *range_positive
+              blade_straight_mm: {type: number, exclusiveMinimum: 0}
+              blade_droop_deg: &range_number {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+              blade_twist_deg: *range_number
+              panicle_curvature_deg: *range_number
+              primary_branches: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2}
+              spikelets_per_branch: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2}
+              spikelet_size_mm:
+                type: array
+                items: {type: number, exclusiveMinimum: 0}
+                minItems: 3
+                maxItems: 3
 
   # ---------------------------------------------------------------- ingest
   ingest:
