@@ -112,6 +112,11 @@ class CaptureConfig:
         def build(kind: type, section: Mapping[str, Any]) -> Any:
             return kind(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in section.items()})
 
+        for key in ("phone", "video"):
+            width, height = cfg[key]["image_size"]
+            if 3 * max(width, height) != 4 * min(width, height):
+                raise ValueError(f"config demo.capture.{key}.image_size {width}x{height} is not 4:3 "
+                                 "(phones shoot 4:3); use e.g. [1200, 900] or [900, 1200]")
         return cls(
             n_images=int(cfg["n_images"]),
             phone=build(PhoneConfig, cfg["phone"]),
