@@ -29,6 +29,11 @@ from cereal3d.errors import InputError
 _GRID_STEPS_PER_BANDWIDTH = 8
 # The Gaussian kernel is sampled to this many bandwidths either side (beyond: < 1e-7 of its peak).
 _KERNEL_HALF_WIDTH_BANDWIDTHS = 6
+# The binned grid ignores this share of the ratios at either end, and has at most this many points.
+_TAIL_QUANTILE = 0.001
+_MAX_GRID = 2**16
+# Bootstrap resamples are binned this many at a time (memory: chunk x grid points).
+_BOOTSTRAP_CHUNK = 50
 # Normalises the median absolute deviation to a standard deviation for Gaussian data.
 _MAD_TO_SIGMA = 1.4826
 
@@ -134,68 +139,99 @@ def cv_bandwidth(ratios: np.ndarray, settings: KdeSettings) -> tuple[float, bool
     """
     grid = robust_spread(ratios) * np.asarray(settings.bandwidth_factors)
     fold = np.random.default_rng(settings.seed).permutation(len(ratios)) % settings.cv_folds
+    training = (fold[None, :] != np.arange(settings.cv_folds)[:, None]).astype(float)
     background = settings.cv_background_weight / max(float(np.ptp(ratios)), grid[0])
     scores = []
     for bandwidth in grid:
         binned = _BinnedKde.build(ratios, bandwidth)
-        score = 0.0
-        for k in range(settings.cv_folds):
-            held_out = fold == k
-            density = binned.density((~held_out).astype(float))
-            at_held_out = binned.interpolate(density)[held_out]
-            mixed = (1 - settings.cv_background_weight) * np.maximum(at_held_out, 0) + background
-            score += float(np.log(mixed).sum())
-        scores.append(score)
+        at_ratios = binned.interpolate(binned.density(training))  # (folds, n)
+        held_out = at_ratios[fold, np.arange(len(ratios))]  # each ratio under its own fold's KDE
+        mixed = (1 - settings.cv_background_weight) * np.maximum(held_out, 0) + background
+        scores.append(float(np.log(mixed).sum()))
     best = int(np.argmax(scores))
     return float(grid[best]), best in (0, len(grid) - 1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _BinnedKde:
-    """The KDE on a regular grid by linear binning and FFT convolution (O(G log G))."""
+    """The KDE on a regular grid by linear binning and FFT convolution (O(G log G)).
+
+    The grid spans the ratios bar the extreme 0.1 % tails on either side (too sparse to hold the
+    peak; they still count in the normalisation), so that a few wild outliers cannot blow up its
+    size; it is coarsened beyond _MAX_GRID points.
+    """
 
     origin: float
     step: float
-    left_bin: np.ndarray  # per ratio: index of the grid point at or left of it
-    right_weight: np.ndarray  # per ratio: share of its unit mass given to the right neighbour
+    inside: np.ndarray  # per ratio: binned (within the grid)
+    left_bin: np.ndarray  # per ratio: index of the grid point at or left of it (0 if outside)
+    right_weight: np.ndarray  # per ratio: share of its mass given to the right neighbour
     kernel: np.ndarray
     n_grid: int
 
     @classmethod
     def build(cls, ratios: np.ndarray, bandwidth: float) -> _BinnedKde:
-        step = bandwidth / _GRID_STEPS_PER_BANDWIDTH
-        half = _KERNEL_HALF_WIDTH_BANDWIDTHS * _GRID_STEPS_PER_BANDWIDTH
-        origin = float(ratios.min()) - half * step
-        position = (ratios - origin) / step
-        left = np.floor(position).astype(np.int64)
-        n_grid = int(left.max()) + 2 + half
-        offsets = np.arange(-half, half + 1) / _GRID_STEPS_PER_BANDWIDTH
-        kernel = np.exp(-0.5 * offsets**2) / (np.sqrt(2 * np.pi) * bandwidth)
-        return cls(origin, step, left, position - left, kernel, n_grid)
+        pad = _KERNEL_HALF_WIDTH_BANDWIDTHS * bandwidth
+        low, high = np.quantile(ratios, [_TAIL_QUANTILE, 1 - _TAIL_QUANTILE])
+        low, high = float(low) - pad, float(high) + pad
+        step = max(bandwidth / _GRID_STEPS_PER_BANDWIDTH, (high - low) / _MAX_GRID)
+        n_grid = int(np.ceil((high - low) / step)) + 2
+        position = (ratios - low) / step
+        inside = (position >= 0) & (position < n_grid - 1)
+        left = np.where(inside, np.floor(position), 0).astype(np.int64)
+        half = int(np.ceil(pad / step))
+        kernel = np.exp(-0.5 * (np.arange(-half, half + 1) * step / bandwidth) ** 2)
+        kernel /= np.sqrt(2 * np.pi) * bandwidth
+        right = np.where(inside, position - left, 0.0)
+        return cls(low, step, inside, left, right, kernel, n_grid)
 
     def density(self, weights: np.ndarray) -> np.ndarray:
-        """Density on the grid for per-ratio weights (ones: the sample; counts: a resample)."""
-        mass = np.bincount(self.left_bin, weights * (1 - self.right_weight), self.n_grid)
-        mass += np.bincount(self.left_bin + 1, weights * self.right_weight, self.n_grid)
-        return fftconvolve(mass / weights.sum(), self.kernel, mode="same")
+        """Densities on the grid (m, G) for rows of per-ratio weights (m, n): ones for the
+        sample, fold masks for cross-validation, counts for bootstrap resamples."""
+        weights = np.atleast_2d(weights)
+        rows = np.arange(len(weights))[:, None] * self.n_grid
+        binned = weights * self.inside
+        mass = np.bincount(
+            np.concatenate([(rows + self.left_bin).ravel(), (rows + self.left_bin + 1).ravel()]),
+            np.concatenate([(binned * (1 - self.right_weight)).ravel(), (binned * self.right_weight).ravel()]),
+            len(weights) * self.n_grid,
+        ).reshape(len(weights), self.n_grid)
+        mass /= weights.sum(axis=1, keepdims=True)
+        return fftconvolve(mass, self.kernel[None, :], mode="same", axes=1)
 
     def interpolate(self, density: np.ndarray) -> np.ndarray:
-        """The gridded density read back at each ratio (linear interpolation)."""
-        return (1 - self.right_weight) * density[self.left_bin] + self.right_weight * density[
-            self.left_bin + 1
-        ]
+        """The gridded densities (m, G) read back at each ratio (m, n); 0 outside the grid."""
+        left = density[:, self.left_bin]
+        right = density[:, self.left_bin + 1]
+        return np.where(self.inside, (1 - self.right_weight) * left + self.right_weight * right, 0.0)
 
-    def x(self, index: np.ndarray | int) -> np.ndarray | float:
+    def x(self, index: np.ndarray | float) -> np.ndarray | float:
         return self.origin + self.step * index
 
 
-def _parabolic_peak(density: np.ndarray, binned: _BinnedKde) -> float:
-    """Grid maximum refined by a parabola through it and its neighbours."""
-    i = int(np.clip(np.argmax(density), 1, len(density) - 2))
-    left, mid, right = density[i - 1 : i + 2]
+def _parabolic_peaks(density: np.ndarray, binned: _BinnedKde) -> np.ndarray:
+    """Per row of densities (m, G): the grid maximum refined by a parabola through it and its
+    neighbours."""
+    i = np.clip(np.argmax(density, axis=1), 1, density.shape[1] - 2)
+    rows = np.arange(len(density))
+    left, mid, right = density[rows, i - 1], density[rows, i], density[rows, i + 1]
     curvature = left - 2 * mid + right
-    shift = 0.5 * (left - right) / curvature if curvature < 0 else 0.0
-    return float(binned.x(i + shift))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = np.where(curvature < 0, 0.5 * (left - right) / curvature, 0.0)
+    return binned.x(i + shift)
+
+
+def bootstrap_peaks(ratios: np.ndarray, binned: _BinnedKde, settings: KdeSettings) -> np.ndarray:
+    """KDE peaks of `settings.n_bootstrap` resamples (seeded), bandwidth fixed at the sample's."""
+    rng = np.random.default_rng(settings.seed)
+    n = len(ratios)
+    peaks = []
+    for start in range(0, settings.n_bootstrap, _BOOTSTRAP_CHUNK):
+        m = min(_BOOTSTRAP_CHUNK, settings.n_bootstrap - start)
+        draws = rng.integers(0, n, (m, n)) + np.arange(m)[:, None] * n
+        counts = np.bincount(draws.ravel(), minlength=m * n).reshape(m, n).astype(float)
+        peaks.append(_parabolic_peaks(binned.density(counts), binned))
+    return np.concatenate(peaks)
 
 
 def kde_density(ratios: np.ndarray, bandwidth: float, x: np.ndarray) -> np.ndarray:
@@ -240,22 +276,17 @@ def estimate_scale(ratios: np.ndarray, settings: KdeSettings, what: str) -> Scal
         )
     bandwidth, at_edge = cv_bandwidth(ratios, settings)
     binned = _BinnedKde.build(ratios, bandwidth)
-    ones = np.ones_like(ratios)
-    density = binned.density(ones)
-    peak = kde_peak(ratios, bandwidth, _parabolic_peak(density, binned))
-
-    rng = np.random.default_rng(settings.seed)
-    counts = rng.multinomial(len(ratios), np.full(len(ratios), 1 / len(ratios)), settings.n_bootstrap)
-    boot = np.array([_parabolic_peak(binned.density(c.astype(float)), binned) for c in counts])
+    density = binned.density(np.ones_like(ratios))
+    peak = kde_peak(ratios, bandwidth, float(_parabolic_peaks(density, binned)[0]))
     tail = 50 * (1 - settings.ci_level)
-    k_low, k_high = np.percentile(boot, [tail, 100 - tail])
+    k_low, k_high = np.percentile(bootstrap_peaks(ratios, binned, settings), [tail, 100 - tail])
 
     flags = []
     mm_per_sfm_unit = 1 / peak
     ci_low, ci_high = 1 / k_high, 1 / k_low
     if (ci_high - ci_low) / mm_per_sfm_unit > settings.max_ci_width_rel:
         flags.append("ci_too_wide")
-    if is_bimodal(density, settings.bimodal_min_prominence_rel):
+    if is_bimodal(density[0], settings.bimodal_min_prominence_rel):
         flags.append("bimodal")
     if at_edge:
         flags.append("bandwidth_at_grid_edge")
