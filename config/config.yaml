@@ -13,6 +13,43 @@ demo:
   population:
     n_landraces: 231
     n_snps: 20000
+    subpopulation_fractions: {indica: 0.40, aus: 0.12, temperate_japonica: 0.26, tropical_japonica: 0.22}
+    admixed_fraction: 0.10
+    fst: 0.25
+    ld_block_kb: 150
+    founders_per_block: 6
+    clusters_per_subpopulation: 4
+    cluster_concentration: 1.0
+    heterozygous_block_rate: 0.02
+    genotype_error_rate: 0.002
+    missing_rate: 0.005
+    maf_min: 0.05
+    qtl_min_maf: 0.2
+    qtl_max_structure_r2: 0.1
+    qtl_min_distance_mb: 5
+    polygenic_n_snps: 300
+    polygenic_variance_fraction: 0.3
+    phenotype_missing_fraction: 0.02
+    intergenic_gap_kb: 7
+    gene_length_kb: [1, 6]
+    n_known_genes_elsewhere: 10
+    traits:
+      flag_leaf_length_cm:
+        {mean: 29.0, sd: 6.8, min: 10, max: 47, measurement_sd: 0.5, qtl_variance_fractions: [0.25, 0.08]}
+      panicle_length_cm:
+        {mean: 20.0, sd: 3.2, min: 11, max: 30, measurement_sd: 0.3, qtl_variance_fractions: [0.30]}
+      first_internode_length_cm:
+        {mean: 32.0, sd: 4.5, min: 18, max: 46, measurement_sd: 0.4, qtl_variance_fractions: [0.22, 0.06]}
+      stem_length_cm:
+        {mean: 100.0, sd: 16.0, min: 55, max: 150, measurement_sd: 1.0, qtl_variance_fractions: [0.35, 0.10]}
+      flag_leaf_angle_deg:
+        {mean: 30.0, sd: 9.0, min: 10, max: 60, measurement_sd: 2.0, qtl_variance_fractions: [0.25]}
+      second_leaf_angle_deg:
+        {mean: 40.0, sd: 10.0, min: 15, max: 75, measurement_sd: 2.0, qtl_variance_fractions: [0.20, 0.05]}
+      third_leaf_angle_deg:
+        {mean: 48.0, sd: 11.0, min: 20, max: 85, measurement_sd: 2.0, qtl_variance_fractions: [0.28]}
+      null_trait:
+        {mean: 0.0, sd: 1.0, min: -5, max: 5, measurement_sd: 0.1, qtl_variance_fractions: []}
   capture:
     n_images: 48                  # phone photos per demo capture (the paper took ~300)
     phone:
@@ -135,5 +172,27 @@ validation:
 
 # ---------------------------------------------------------------- gwas
 gwas:
-  genotypes: resources/demo/population/genotypes
-  maf: 0.05
+  genotypes: resources/demo/population/genotypes   # PLINK prefix (.bed/.bim/.fam)
+  annotation: resources/demo/population/genes.gff3
+  known_genes: resources/demo/population/known_genes.tsv   # null: no known-genes table
+  gemma: gemma                  # GEMMA 0.98.5 executable
+  traits: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
+           flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, null_trait]
+  maf: 0.05                     # keep SNPs with MAF >= this (the paper: MAF > 0.05)
+  max_missing: 0.05             # keep SNPs with at most this fraction of missing calls
+  phenotypes:
+    measured: true              # use results/tables/tiller_traits.tsv (the captured landraces)
+    external: resources/demo/population/phenotypes.tsv   # null: measured traits alone
+    precedence: measured        # for a landrace in both tables: measured | external wins
+    missing_values: ["NA", "NaN", "-9"]   # besides empty cells
+    drop_flagged: true          # drop measured values that carry QC flags
+    outliers: {method: sd, threshold: 3}  # none | sd (mean +- k SD) | mad (median +- k robust SD)
+  lmm:
+    test: wald                  # wald | lrt | score
+    n_pcs: 3                    # top kinship eigenvectors as covariates (Q+K; 0 = kinship alone)
+  significance:
+    bonferroni_alpha: 0.05
+    suggestive_log10p: 5
+  clump:
+    threshold: bonferroni       # leads from SNPs at: bonferroni | suggestive
+    window_kb: 200              # a locus is lead +- this; candidate genes overlap it

@@ -28,10 +28,57 @@ properties:
       population:
         type: object
         additionalProperties: false
-        required: [n_landraces, n_snps]
+        required: [n_landraces, n_snps, subpopulation_fractions, admixed_fraction, fst, ld_block_kb,
+                   founders_per_block, clusters_per_subpopulation, cluster_concentration,
+                   heterozygous_block_rate, genotype_error_rate, missing_rate, maf_min, qtl_min_maf,
+                   qtl_max_structure_r2, qtl_min_distance_mb, polygenic_n_snps,
+                   polygenic_variance_fraction, phenotype_missing_fraction, intergenic_gap_kb,
+                   gene_length_kb, n_known_genes_elsewhere, traits]
         properties:
           n_landraces: {type: integer, minimum: 10}
           n_snps: {type: integer, minimum: 100}
+          subpopulation_fractions:
+            type: object
+            minProperties: 1
+            additionalProperties: {type: number, exclusiveMinimum: 0}
+          admixed_fraction: {type: number, minimum: 0, maximum: 1}
+          fst: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          ld_block_kb: {type: number, exclusiveMinimum: 0}
+          founders_per_block: {type: integer, minimum: 2}
+          clusters_per_subpopulation: {type: integer, minimum: 1}
+          cluster_concentration: {type: number, exclusiveMinimum: 0}
+          heterozygous_block_rate: {type: number, minimum: 0, maximum: 1}
+          genotype_error_rate: {type: number, minimum: 0, maximum: 1}
+          missing_rate: {type: number, minimum: 0, exclusiveMaximum: 1}
+          maf_min: {type: number, minimum: 0, exclusiveMaximum: 0.5}
+          qtl_min_maf: {type: number, minimum: 0, maximum: 0.5}
+          qtl_max_structure_r2: {type: number, exclusiveMinimum: 0, maximum: 1}
+          qtl_min_distance_mb: {type: number, minimum: 0}
+          polygenic_n_snps: {type: integer, minimum: 1}
+          polygenic_variance_fraction: {type: number, minimum: 0, exclusiveMaximum: 1}
+          phenotype_missing_fraction: {type: number, minimum: 0, exclusiveMaximum: 1}
+          intergenic_gap_kb: {type: number, exclusiveMinimum: 0}
+          gene_length_kb:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 2
+            maxItems: 2
+          n_known_genes_elsewhere: {type: integer, minimum: 0}
+          traits:
+            type: object
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [mean, sd, min, max, measurement_sd, qtl_variance_fractions]
+              properties:
+                mean: {type: number}
+                sd: {type: number, exclusiveMinimum: 0}
+                min: {type: number}
+                max: {type: number}
+                measurement_sd: {type: number, minimum: 0}
+                qtl_variance_fractions:
+                  type: array
+                  items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       capture:
         type: object
         additionalProperties: false
@@ -233,20 +280,55 @@ properties:
   gwas:
     type: object
     additionalProperties: false
-    required: [genotypes, maf]
+    required: [genotypes, annotation, known_genes, gemma, traits, maf, max_missing, phenotypes, lmm,
+               significance, clump]
     properties:
       genotypes: {type: string, description: PLINK prefix (.bed/.bim/.fam)}
+      annotation: {type: string, description: GFF3 gene annotation for candidate genes}
+      known_genes: {type: [string, "null"], description: TSV with gene_id and symbol columns}
+      gemma: {type: string, description: GEMMA executable}
+      traits:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
       maf: {type: number, exclusiveMinimum: 0, maximum: 0.5}
-      sequential_overlap: {type: integer, minimum: 1}
-      retrieval_neighbors: {type: integer, minimum: 0}
-      retrieval_words: {type: integer, minimum: 2}
-      retrieval_descriptors_per_image: {type: integer, minimum: 10}
-      depth_pairs: {type: integer, minimum: 0, description: 0 means every phone image}
-      max_image_size_px: {type: integer, minimum: 200}
-      max_num_features: {type: integer, minimum: 100}
-      phone_camera_model:
-        type: string
-        enum: [SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV]
-      depth_camera_intrinsics: {type: string, enum: [fixed, prior]}
-      min_registered_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
-      seed: {type: integer, minimum: 0}
+      max_missing: {type: number, minimum: 0, maximum: 1}
+      phenotypes:
+        type: object
+        additionalProperties: false
+        required: [measured, external, precedence, missing_values, drop_flagged, outliers]
+        properties:
+          measured: {type: boolean}
+          external: {type: [string, "null"]}
+          precedence: {type: string, enum: [measured, external]}
+          missing_values: {type: array, items: {type: string}}
+          drop_flagged: {type: boolean}
+          outliers:
+            type: object
+            additionalProperties: false
+            required: [method, threshold]
+            properties:
+              method: {type: string, enum: [none, sd, mad]}
+              threshold: {type: number, exclusiveMinimum: 0}
+      lmm:
+        type: object
+        additionalProperties: false
+        required: [test, n_pcs]
+        properties:
+          test: {type: string, enum: [wald, lrt, score]}
+          n_pcs: {type: integer, minimum: 0}
+      significance:
+        type: object
+        additionalProperties: false
+        required: [bonferroni_alpha, suggestive_log10p]
+        properties:
+          bonferroni_alpha: {type: number, exclusiveMinimum: 0, maximum: 1}
+          suggestive_log10p: {type: number, exclusiveMinimum: 0}
+      clump:
+        type: object
+        additionalProperties: false
+        required: [threshold, window_kb]
+        properties:
+          threshold: {type: string, enum: [bonferroni, suggestive]}
+          window_kb: {type: number, exclusiveMinimum: 0}

@@ -1,0 +1,1 @@
+"""GWAS on the measured traits: phenotype assembly, genotype QC, GEMMA, lambda_GC, loci, plots."""

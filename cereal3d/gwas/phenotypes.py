@@ -1,0 +1,206 @@
+"""The GWAS phenotype table: one row per landrace, assembled from measured and external traits.
+
+Measured tiller traits (one row per capture, with `<trait>_flags` columns) are averaged per
+landrace after dropping flagged values; an optional external table (one row per landrace) is merged
+in, either side taking precedence; then statistical outliers are dropped per trait. Every value
+dropped is recorded with its reason, so the cleaning can be reported. Landrace IDs must be in the
+.fam, and a value that is not a number is an error, never a silent zero (GEMMA's habit).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from cereal3d.errors import InputError
+
+DROPPED_COLUMNS = ["landrace", "sample", "trait", "value", "reason"]
+OUTLIER_METHODS = ("none", "sd", "mad")
+#: scales a median absolute deviation to a normal SD
+MAD_TO_SD = 1.4826
+
+
+@dataclass(frozen=True)
+class CleaningRules:
+    """The `gwas.phenotypes` cleaning settings."""
+
+    missing_values: tuple[str, ...]
+    drop_flagged: bool
+    outlier_method: str
+    outlier_threshold: float
+    precedence: str  # "measured" or "external": whose value wins for a landrace in both
+
+    @classmethod
+    def from_config(cls, cfg: dict[str, Any]) -> "CleaningRules":
+        if cfg["outliers"]["method"] not in OUTLIER_METHODS:
+            raise ValueError(f"gwas.phenotypes.outliers.method must be one of {OUTLIER_METHODS}")
+        return cls(missing_values=tuple(str(v) for v in cfg["missing_values"]),
+                   drop_flagged=cfg["drop_flagged"], outlier_method=cfg["outliers"]["method"],
+                   outlier_threshold=float(cfg["outliers"]["threshold"]),
+                   precedence=cfg["precedence"])
+
+
+@dataclass(frozen=True)
+class PhenotypeTable:
+    values: pd.DataFrame  # landrace + one float column per trait (NaN = missing)
+    dropped: pd.DataFrame  # DROPPED_COLUMNS: every value removed, with why
+    n_from_measured: dict[str, int]  # per trait, landraces whose value came from the captures
+
+
+def read_numeric_table(
+    path: str | os.PathLike, traits: list[str], missing_values: tuple[str, ...],
+    required: list[str] | None = None,
+) -> pd.DataFrame:
+    """Read a TSV with a landrace column; trait columns parsed as numbers, or an error naming them.
+
+    Cells listed in `missing_values` (and empty cells) are missing. Trait columns absent from the
+    file are added as missing; `required` columns must be present.
+    """
+    raw = pd.read_csv(path, sep="\t", dtype=str, keep_default_na=False)
+    for column in ["landrace", *(required or [])]:
+        if column not in raw.columns:
+            raise InputError(str(path), f"has no '{column}' column",
+                             "add it (one row per landrace, IDs as in the .fam)")
+    table = raw.copy()
+    bad = []
+    for trait in traits:
+        if trait not in raw.columns:
+            table[trait] = np.nan
+            continue
+        text = raw[trait].str.strip()
+        missing = (text == "") | text.isin(missing_values)
+        numbers = pd.to_numeric(text.where(~missing), errors="coerce")
+        for row in np.flatnonzero(numbers.isna().to_numpy() & ~missing.to_numpy()):
+            bad.append(f"line {row + 2} column {trait}: '{raw[trait].iloc[row]}'")
+        table[trait] = numbers.astype(float)
+    if bad:
+        raise InputError(
+            str(path), f"{len(bad)} value(s) are not numbers ({'; '.join(bad[:10])}"
+            + (", ..." if len(bad) > 10 else "") + ")",
+            f"write numbers, or leave the cell empty (or one of {', '.join(missing_values)}) if missing",
+        )
+    return table
+
+
+def measured_means(
+    captures: pd.DataFrame, traits: list[str], drop_flagged: bool
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per-landrace means over captures, after dropping flagged values; (means, dropped)."""
+    dropped = []
+    values = captures.copy()
+    for trait in traits:
+        flags_column = f"{trait}_flags"
+        if not drop_flagged or flags_column not in values.columns:
+            continue
+        flags = values[flags_column].fillna("").astype(str).str.strip()
+        flagged = (flags != "") & values[trait].notna()
+        for row in values[flagged].itertuples():
+            dropped.append({"landrace": row.landrace, "sample": getattr(row, "sample", ""),
+                            "trait": trait, "value": getattr(row, trait),
+                            "reason": f"QC flags: {flags[row.Index]}"})
+        values.loc[flagged, trait] = np.nan
+    means = values.groupby("landrace", sort=True)[traits].mean().reset_index()
+    return means, pd.DataFrame(dropped, columns=DROPPED_COLUMNS)
+
+
+def merge(measured: pd.DataFrame | None, external: pd.DataFrame | None, traits: list[str],
+          precedence: str) -> tuple[pd.DataFrame, dict[str, int]]:
+    """One row per landrace: the `precedence` source's value where it has one, else the other's.
+
+    Also returns, per trait, how many landraces got their value from the measured captures.
+    """
+    sources = {name: table.set_index("landrace")[traits]
+               for name, table in (("measured", measured), ("external", external)) if table is not None}
+    if not sources:
+        raise ValueError("no phenotype source: enable gwas.phenotypes.measured or name an external table")
+    preferred = sorted(sources, key=lambda name: name != precedence)
+    merged = sources[preferred[0]]
+    for name in preferred[1:]:
+        merged = merged.combine_first(sources[name])
+    merged = merged[traits]
+    used = {name: table.reindex(merged.index).notna() for name, table in sources.items()}
+    if "measured" not in used:
+        from_measured = pd.DataFrame(False, index=merged.index, columns=traits)
+    elif precedence == "measured" or "external" not in used:
+        from_measured = used["measured"]
+    else:
+        from_measured = used["measured"] & ~used["external"]
+    return merged.reset_index(), {t: int(from_measured[t].sum()) for t in traits}
+
+
+def drop_outliers(values: pd.DataFrame, traits: list[str], method: str, threshold: float
+                  ) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Set to missing each value beyond `threshold` SDs (method sd) or robust SDs (mad) per trait."""
+    cleaned = values.copy()
+    dropped = []
+    if method == "none":
+        return cleaned, pd.DataFrame(columns=DROPPED_COLUMNS)
+    for trait in traits:
+        x = cleaned[trait]
+        if x.notna().sum() < 3:
+            continue
+        if method == "sd":
+            centre, spread, name = x.mean(), x.std(), "SD"
+        else:
+            centre = x.median()
+            spread, name = MAD_TO_SD * (x - centre).abs().median(), "robust SD (1.4826 MAD)"
+        if not spread > 0:
+            continue
+        outlying = (x - centre).abs() > threshold * spread
+        for row in cleaned[outlying].itertuples():
+            value = getattr(row, trait)
+            dropped.append({"landrace": row.landrace, "sample": "", "trait": trait, "value": value,
+                            "reason": f"outlier: {abs(value - centre) / spread:.2f} {name} from "
+                                      f"the {'mean' if method == 'sd' else 'median'} (> {threshold:g})"})
+        cleaned.loc[outlying, trait] = np.nan
+    return cleaned, pd.DataFrame(dropped, columns=DROPPED_COLUMNS)
+
+
+def check_landraces(ids: pd.Series, fam_ids: list[str], source: str) -> None:
+    """Every landrace of a phenotype source must be genotyped; otherwise list those that are not."""
+    unknown = sorted(set(ids) - set(fam_ids))
+    if unknown:
+        raise InputError(
+            source, f"{len(unknown)} landrace ID(s) are not in the genotype .fam: {', '.join(unknown[:20])}"
+            + (", ..." if len(unknown) > 20 else ""),
+            "fix the IDs (they must equal the .fam's IID column) or add those landraces' genotypes",
+        )
+
+
+def assemble(
+    traits: list[str], fam_ids: list[str], rules: CleaningRules,
+    measured: pd.DataFrame | None = None, measured_source: str = "measured traits",
+    external: pd.DataFrame | None = None, external_source: str = "external phenotypes",
+) -> PhenotypeTable:
+    """The cleaned per-landrace phenotype table, rows in .fam order (landraces with any value)."""
+    dropped = []
+    means = None
+    if measured is not None:
+        check_landraces(measured["landrace"], fam_ids, measured_source)
+        means, flagged = measured_means(measured, traits, rules.drop_flagged)
+        dropped.append(flagged)
+    if external is not None:
+        check_landraces(external["landrace"], fam_ids, external_source)
+        repeated = external["landrace"][external["landrace"].duplicated()].unique().tolist()
+        if repeated:
+            raise InputError(external_source, f"landraces appear more than once: {', '.join(repeated)}",
+                             "give one row per landrace")
+    merged, from_measured = merge(means, external, traits, rules.precedence)
+    cleaned, outliers = drop_outliers(merged, traits, rules.outlier_method, rules.outlier_threshold)
+    dropped.append(outliers)
+    order = {landrace: i for i, landrace in enumerate(fam_ids)}
+    cleaned = cleaned.dropna(how="all", subset=traits)
+    cleaned = cleaned.sort_values("landrace", key=lambda s: s.map(order), ignore_index=True)
+    dropped_table = pd.concat([d for d in dropped if len(d)], ignore_index=True) if any(
+        len(d) for d in dropped) else pd.DataFrame(columns=DROPPED_COLUMNS)
+    return PhenotypeTable(values=cleaned[["landrace", *traits]], dropped=dropped_table,
+                          n_from_measured=from_measured)
+
+
+def aligned(values: pd.DataFrame, trait: str, fam_ids: list[str]) -> np.ndarray:
+    """One trait's values in .fam order, NaN where a landrace has none (GEMMA's -p layout)."""
+    return values.set_index("landrace")[trait].reindex(fam_ids).to_numpy(dtype=float)

@@ -1,0 +1,87 @@
+"""Manhattan and QQ plots of one trait's association results."""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from cereal3d.gwas.clump import normalise_chrom  # noqa: E402
+from cereal3d.gwas.stats import LAMBDA_DECIMALS, qq_band  # noqa: E402
+from cereal3d.io import atomic_path  # noqa: E402
+
+CHROM_COLOURS = ("#1f4e79", "#7f9fbf")
+SUGGESTIVE_COLOUR, SIGNIFICANT_COLOUR = "#e69f00", "#d62728"
+
+
+def _chrom_order(names: pd.Series) -> list[str]:
+    unique = names.unique().tolist()
+    return sorted(unique, key=lambda c: (0, int(c)) if c.isdigit() else (1, c))
+
+
+def manhattan(
+    path: str | os.PathLike, assoc: pd.DataFrame, p_column: str, trait: str,
+    suggestive_log10p: float, bonferroni_p: float, leads: pd.DataFrame, labels: dict[int, str],
+) -> None:
+    """Chromosomes in alternating colours, suggestive and Bonferroni lines, hits highlighted,
+    lead SNPs labelled with their candidate genes."""
+    chrom = assoc["chr"].map(normalise_chrom)
+    order = _chrom_order(chrom)
+    sizes = assoc.groupby(chrom)["ps"].max().reindex(order)
+    offsets = pd.Series(np.concatenate([[0], np.cumsum(sizes.to_numpy())[:-1]]), index=order)
+    x = assoc["ps"].to_numpy() + chrom.map(offsets).to_numpy()
+    y = -np.log10(assoc[p_column].to_numpy())
+    bonferroni = -np.log10(bonferroni_p)
+    fig, ax = plt.subplots(figsize=(12, 4.5))
+    for i, name in enumerate(order):
+        on = (chrom == name).to_numpy()
+        ax.scatter(x[on], y[on], s=3, color=CHROM_COLOURS[i % 2], linewidths=0, rasterized=True)
+    suggestive = (y >= suggestive_log10p) & (y < bonferroni)
+    significant = y >= bonferroni
+    ax.scatter(x[suggestive], y[suggestive], s=10, color=SUGGESTIVE_COLOUR, linewidths=0,
+               label=f"suggestive (-log10 p >= {suggestive_log10p:g})")
+    ax.scatter(x[significant], y[significant], s=12, color=SIGNIFICANT_COLOUR, linewidths=0,
+               label=f"Bonferroni (p < {bonferroni_p:.2g})")
+    ax.axhline(suggestive_log10p, color=SUGGESTIVE_COLOUR, linestyle="--", linewidth=1)
+    ax.axhline(bonferroni, color=SIGNIFICANT_COLOUR, linestyle="--", linewidth=1)
+    for lead in leads.itertuples():
+        lx = lead.pos + offsets[str(lead.chrom)]
+        ly = -np.log10(lead.p)
+        ax.annotate(labels.get(lead.locus) or lead.snp, (lx, ly), xytext=(0, 6),
+                    textcoords="offset points", ha="center", fontsize=8)
+    ax.set_xticks((offsets + sizes / 2).to_numpy(), order)
+    ax.set_xlim(0, float(offsets.iloc[-1] + sizes.iloc[-1]))
+    ax.set_ylim(0, max(float(np.nanmax(y)), bonferroni) * 1.12 + 0.5)
+    ax.set_xlabel("chromosome")
+    ax.set_ylabel("-log10 p")
+    ax.set_title(f"{trait}: {len(assoc):,} SNPs")
+    ax.legend(loc="upper right", fontsize=8, frameon=False)
+    _save(fig, path)
+
+
+def qq(path: str | os.PathLike, p_values: np.ndarray, trait: str, lambda_gc: float) -> None:
+    """Observed vs expected -log10 p with the 95 % band of uniform order statistics, and lambda_GC."""
+    observed = np.sort(-np.log10(np.asarray(p_values, float)))[::-1]
+    expected, lower, upper = qq_band(len(observed))
+    fig, ax = plt.subplots(figsize=(4.8, 4.8))
+    ax.fill_between(expected, lower, upper, color="0.85", label="95 % band (null)")
+    ax.plot(expected, expected, color="0.4", linewidth=1)
+    ax.scatter(expected, observed, s=4, color=CHROM_COLOURS[0], linewidths=0, rasterized=True)
+    ax.text(0.04, 0.94, f"λGC = {lambda_gc:.{LAMBDA_DECIMALS}f}", transform=ax.transAxes, fontsize=11)
+    ax.set_xlabel("expected -log10 p")
+    ax.set_ylabel("observed -log10 p")
+    ax.set_title(trait)
+    ax.legend(loc="lower right", fontsize=8, frameon=False)
+    _save(fig, path)
+
+
+def _save(fig: plt.Figure, path: str | os.PathLike) -> None:
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)

@@ -1,0 +1,52 @@
+"""Genomic inflation and significance thresholds."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import stats
+
+#: The median of a chi-square with one degree of freedom, as the GWAS literature rounds it
+#: (lambda_GC = median(chi2) / 0.456).
+CHI2_1DF_MEDIAN = 0.456
+#: lambda_GC is reported with this many decimals, and the rounded number is the one everyone shows.
+LAMBDA_DECIMALS = 3
+
+
+def lambda_gc(p_values: np.ndarray) -> float:
+    """Genomic inflation factor: median of the 1-df chi-square statistics of `p_values` / 0.456."""
+    p = np.asarray(p_values, dtype=float)
+    p = p[np.isfinite(p)]
+    if p.size == 0:
+        raise ValueError("lambda_GC needs at least one finite p-value")
+    chi2 = stats.chi2.isf(p, df=1)
+    return round(float(np.median(chi2) / CHI2_1DF_MEDIAN), LAMBDA_DECIMALS)
+
+
+def bonferroni_threshold(alpha: float, n_tests: int) -> float:
+    """The per-SNP p-value threshold alpha / n."""
+    return alpha / n_tests
+
+
+def qq_band(n: int, level: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Expected -log10 p of the n order statistics of uniform p-values, and its pointwise band.
+
+    The i-th smallest of n uniform p-values follows Beta(i, n - i + 1).
+    """
+    i = np.arange(1, n + 1)
+    tail = (1 - level) / 2
+    expected = -np.log10(i / (n + 1))
+    upper = -np.log10(stats.beta.ppf(tail, i, n - i + 1))
+    lower = -np.log10(stats.beta.ppf(1 - tail, i, n - i + 1))
+    return expected, lower, upper
+
+
+def kinship_principal_components(kinship: np.ndarray, n_components: int) -> np.ndarray:
+    """The top eigenvectors of a kinship matrix (n x n_components), signs fixed for reproducibility.
+
+    They serve as covariates for population structure; each is flipped so its largest-magnitude
+    entry is positive, so that reruns give the same file.
+    """
+    values, vectors = np.linalg.eigh(np.asarray(kinship, dtype=float))
+    top = vectors[:, np.argsort(values)[::-1][:n_components]]
+    signs = np.sign(top[np.abs(top).argmax(axis=0), np.arange(top.shape[1])])
+    return top * signs
