@@ -1,0 +1,297 @@
+"""Isolate the tiller from a reconstructed scene: wall, things behind it, clamp and pole, strays.
+
+The scene holds one thin, branching plant hanging from a rigid support in front of a planar wall.
+The wall is the dominant plane (RANSAC). The tiller is told from the clamp and the pole by the
+width of their geodesic cross-sections: a stem is a few millimetres across and a blade is a flat
+strip, while the pole, the clamp (and the bushy panicle) are thick. The stem base is the end of
+the thin structure where the clamp sits, or failing that the sparse end: the leaves and the
+panicle hang towards the other end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import open3d as o3d
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from cereal3d.errors import InputError
+from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.skeleton import Skeleton, components, knn_graph, level_set_skeleton
+
+
+@dataclass(frozen=True)
+class WallPlane:
+    normal: np.ndarray  # unit, pointing to the side the tiller is on
+    offset_mm: float  # signed distance of a point x: normal @ x + offset_mm
+    n_inliers: int
+
+
+@dataclass(frozen=True)
+class Isolation:
+    """The tiller's points and what was removed on the way."""
+
+    points_mm: np.ndarray
+    colors: np.ndarray  # float RGB in [0, 1]
+    base_mm: np.ndarray  # the stem-base end of the tiller
+    wall: WallPlane | None
+    n_input: int
+    n_wall_or_behind: int
+    n_stray: int
+    n_support: int
+    flags: tuple[str, ...]
+    fragments: tuple[np.ndarray, ...]  # thin pieces left out (a broken-off blade tip, another plant)
+
+
+def voxel_downsample(points: np.ndarray, colors: np.ndarray, voxel_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    cloud.colors = o3d.utility.Vector3dVector(colors)
+    down = cloud.voxel_down_sample(voxel_mm)
+    return np.asarray(down.points), np.asarray(down.colors)
+
+
+def fit_wall(points: np.ndarray, params: TillerParams) -> WallPlane | None:
+    """The dominant plane (RANSAC, then least squares on its inliers), or None if it is too small."""
+    o3d.utility.random.seed(params.seed)
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    _, inliers = cloud.segment_plane(params.wall_distance_mm, 3, params.wall_iterations)
+    if len(inliers) < params.wall_min_fraction * len(points):
+        return None
+    inlier_pts = points[inliers]
+    centre = inlier_pts.mean(axis=0)
+    normal = np.linalg.svd(inlier_pts - centre, full_matrices=False)[2][-1]
+    signed = (points - centre) @ normal
+    band = (np.abs(signed) > params.front_min_mm) & (np.abs(signed) < params.front_max_mm)
+    if np.sum(signed[band] > 0) < np.sum(signed[band] < 0):
+        normal = -normal
+    return WallPlane(normal, float(-normal @ centre), len(inliers))
+
+
+def bulky_points(points: np.ndarray, params: TillerParams) -> np.ndarray:
+    """Points inside a bulky neighbourhood: wide and deep within `thick_radius_mm`.
+
+    A stem or sheath is narrow, a blade is flat; a pole, the clamp or a dense panicle are both
+    wide and deep. Unlike level-set widths this does not depend on where the geodesics come from.
+    """
+    step = params.thick_radius_mm / 3
+    keys = np.floor(points / step).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    centres = points[first]
+    tree = cKDTree(points)
+    bulky = np.zeros(len(centres), bool)
+    for i, nb in enumerate(tree.query_ball_point(centres, params.thick_radius_mm)):
+        if len(nb) < 10:
+            continue
+        w = np.sqrt(12.0 * np.clip(np.linalg.eigvalsh(np.cov(points[nb].T)), 0, None))  # ascending
+        bulky[i] = (w[1] >= params.bulky_width_mm) and (w[0] >= params.thick_depth_mm)
+    return bulky[inverse.ravel()]
+
+
+def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray) -> np.ndarray:
+    """Nodes that are thin (stem, sheath, blade, rachis): a narrow level-set cross-section, and
+    most of their points outside bulky neighbourhoods."""
+    m = len(skeleton.parent)
+    reached = skeleton.point_node >= 0
+    frac = np.bincount(skeleton.point_node[reached], bulky[reached].astype(float), m) / np.maximum(skeleton.n_points, 1)
+    return (skeleton.widths_mm[:, 1] <= params.thick_mm) & (frac < 0.5)
+
+
+def _node_graph(skeleton: Skeleton, graph) -> coo_matrix:
+    """Node adjacency: two nodes touch where any of their points share a graph edge."""
+    coo = graph.tocoo()
+    a, b = skeleton.point_node[coo.row], skeleton.point_node[coo.col]
+    keep = (a >= 0) & (b >= 0) & (a != b)
+    m = len(skeleton.parent)
+    return coo_matrix((np.ones(keep.sum()), (a[keep], b[keep])), shape=(m, m)).tocsr()
+
+
+def _tree_length(skeleton: Skeleton, nodes: np.ndarray) -> float:
+    """Total length of the skeleton edges inside a set of nodes."""
+    inside = np.zeros(len(skeleton.parent), bool)
+    inside[nodes] = True
+    child = nodes[(skeleton.parent[nodes] >= 0)]
+    child = child[inside[skeleton.parent[child]]]
+    return float(np.linalg.norm(skeleton.positions[child] - skeleton.positions[skeleton.parent[child]], axis=1).sum())
+
+
+@dataclass(frozen=True)
+class _ThinStructure:
+    component: int
+    nodes: np.ndarray
+    length_mm: float
+
+
+def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams, what: str) -> Isolation:
+    """The tiller's points (one connected structure) and its stem-base end; `what` names the sample.
+
+    Raises InputError when the scene holds no tiller or more than one.
+    """
+    n_input = len(points_mm)
+    if n_input < params.min_component_points:
+        raise InputError(what, f"the model has only {n_input} points", "check the dense reconstruction of this sample")
+    pts, cols = voxel_downsample(points_mm, colors, params.voxel_mm)
+    flags: list[str] = []
+    wall = fit_wall(pts, params)
+    if wall is None:
+        flags.append("wall_not_found")
+        front = np.ones(len(pts), bool)
+    else:
+        signed = pts @ wall.normal + wall.offset_mm
+        front = (signed > params.front_min_mm) & (signed < params.front_max_mm)
+    n_wall = int((~front).sum())
+    pts, cols = pts[front], cols[front]
+    graph = bridge_gaps(pts, knn_graph(pts, params.knn, params.link_mm), params)
+    label = components(graph)
+    sizes = np.bincount(label)
+    kept = np.flatnonzero(sizes >= params.min_component_points)
+    if len(kept) == 0:
+        raise InputError(what, "nothing is left in front of the wall but scattered points",
+                         "check that the model covers the tiller (tiller.front_max_mm, dense reconstruction)")
+    structures: list[_ThinStructure] = []
+    skeletons: dict[int, tuple[np.ndarray, Skeleton, object]] = {}
+    bulky = bulky_points(pts, params)
+    for comp in kept:
+        idx = np.flatnonzero(label == comp)
+        sub = graph[idx][:, idx]
+        root = _extremity(pts[idx], sub)
+        skel = level_set_skeleton(pts[idx], sub, np.array([root]), params.slice_mm)
+        thin = thin_nodes(skel, params, bulky[idx])
+        skeletons[comp] = (idx, skel, sub, thin)
+        node_graph = _node_graph(skel, sub)
+        thin_idx = np.flatnonzero(thin)
+        _, thin_label = connected_components(node_graph[thin_idx][:, thin_idx], directed=False)
+        for lab in np.unique(thin_label):
+            nodes = thin_idx[thin_label == lab]
+            structures.append(_ThinStructure(int(comp), nodes, _tree_length(skel, nodes)))
+    structures.sort(key=lambda s: -s.length_mm)
+    if not structures or structures[0].length_mm < params.min_tiller_mm:
+        longest = structures[0].length_mm if structures else 0.0
+        raise InputError(what, f"no tiller found in front of the wall (longest thin structure {longest:.0f} mm, "
+                               f"tiller.min_tiller_mm is {params.min_tiller_mm:g})",
+                         "check that the model holds the tiller and that the scale is right")
+    main = structures[0]
+    rivals = [s for s in structures[1:] if s.component != main.component and s.length_mm >= params.min_tiller_mm
+              and s.length_mm >= params.second_tiller_fraction * main.length_mm]
+    if rivals:
+        raise InputError(what, f"the scene holds {1 + len(rivals)} separate tiller-like structures "
+                               f"({', '.join(f'{s.length_mm:.0f} mm' for s in [main, *rivals])})",
+                         "capture one tiller at a time, or crop the model to one tiller in CloudCompare")
+    idx, skel, sub, thin = skeletons[main.component]
+    node_graph = _node_graph(skel, sub)
+    base_end, support_nodes, base_flags = _base_and_support(skel, node_graph, main.nodes, thin, params)
+    flags.extend(base_flags)
+    keep_nodes = _grow_without(node_graph, main.nodes, support_nodes)
+    in_tiller = np.isin(skel.point_node, keep_nodes)
+    tiller_idx = idx[in_tiller]
+    n_support = int(len(idx) - in_tiller.sum()) + int(sum(sizes[c] for c in kept if c != main.component))
+    n_stray = int(len(pts) - sizes[kept].sum())
+    fragments = tuple(pts[skeletons[s.component][0][np.isin(skeletons[s.component][1].point_node, s.nodes)]]
+                      for s in structures[1:] if s.component != main.component and s.length_mm >= params.min_leaf_mm)
+    return Isolation(pts[tiller_idx], cols[tiller_idx], base_end, wall, n_input, n_wall, n_stray, n_support,
+                     tuple(flags), fragments)
+
+
+def bridge_gaps(points: np.ndarray, graph, params: TillerParams):
+    """Join pieces split by reconstruction holes: an edge between the closest points of any two
+    pieces (of at least `bridge_min_points`) that come within `bridge_mm` of each other."""
+    label = components(graph)
+    sizes = np.bincount(label)
+    pieces = [np.flatnonzero(label == c) for c in np.flatnonzero(sizes >= params.bridge_min_points)]
+    if len(pieces) < 2:
+        return graph
+    trees = [cKDTree(points[p]) for p in pieces]
+    lo = np.array([points[p].min(axis=0) for p in pieces])
+    hi = np.array([points[p].max(axis=0) for p in pieces])
+    rows, cols, weights = [], [], []
+    for a in range(len(pieces)):
+        for b in range(a + 1, len(pieces)):
+            if np.any(lo[a] - hi[b] > params.bridge_mm) or np.any(lo[b] - hi[a] > params.bridge_mm):
+                continue
+            d, j = trees[b].query(points[pieces[a]], distance_upper_bound=params.bridge_mm)
+            i = int(np.argmin(d))
+            if np.isfinite(d[i]):
+                rows.append(pieces[a][i])
+                cols.append(pieces[b][j[i]])
+                weights.append(max(float(d[i]), 1e-6))
+    if not rows:
+        return graph
+    extra = coo_matrix((weights + weights, (rows + cols, cols + rows)), shape=graph.shape).tocsr()
+    return (graph + extra).tocsr()
+
+
+def _extremity(points: np.ndarray, graph) -> int:
+    """A point at the far end of the structure: the geodesically farthest from its most central point."""
+    from scipy.sparse.csgraph import dijkstra
+
+    start = int(np.argmin(np.linalg.norm(points - points.mean(axis=0), axis=1)))
+    dist = dijkstra(graph, directed=False, indices=start)
+    dist[~np.isfinite(dist)] = -1
+    return int(np.argmax(dist))
+
+
+def _thin_length_beyond(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thick_nodes: np.ndarray,
+                        thin: np.ndarray) -> float:
+    """Thin skeleton length reached through `thick_nodes` without crossing the main thin structure."""
+    blocked = np.zeros(node_graph.shape[0], bool)
+    blocked[thin_nodes] = True
+    reach = _grow_without(node_graph, thick_nodes, np.flatnonzero(blocked))
+    reach = reach[~blocked[reach]]
+    return _tree_length(skel, reach[thin[reach]])
+
+
+def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndarray:
+    """Nodes connected to `seeds` once the `blocked` nodes are taken out."""
+    m = node_graph.shape[0]
+    allowed = np.ones(m, bool)
+    allowed[blocked] = False
+    allowed[seeds] = True
+    allowed_idx = np.flatnonzero(allowed)
+    _, lab = connected_components(node_graph[allowed_idx][:, allowed_idx], directed=False)
+    seed_pos = np.searchsorted(allowed_idx, seeds)
+    return allowed_idx[np.isin(lab, np.unique(lab[seed_pos]))]
+
+
+def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
+                      params: TillerParams) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """The stem-base end of the thin structure and the support (clamp, pole) nodes to drop.
+
+    The thin structure's two ends along its main direction are candidates. The clamp is thick
+    material touching the thin structure right at one end; without it, the base is the sparse end
+    (the leaves and the panicle hang towards the other end).
+    """
+    flags: list[str] = []
+    pos = skel.positions[thin_nodes]
+    weight = skel.n_points[thin_nodes].astype(float)
+    centre = np.average(pos, axis=0, weights=weight)
+    axis = np.linalg.svd((pos - centre) * np.sqrt(weight)[:, None], full_matrices=False)[2][0]
+    t = (pos - centre) @ axis
+    ends = [thin_nodes[np.argmin(t)], thin_nodes[np.argmax(t)]]
+    thick_idx = np.flatnonzero(~thin)
+    _, thick_label = connected_components(node_graph[thick_idx][:, thick_idx], directed=False)
+    touching = node_graph[thin_nodes][:, thick_idx]
+    touch_thin, touch_thick = touching.nonzero()
+    near_end = []
+    for end in ends:
+        d = np.linalg.norm(skel.positions[thin_nodes[touch_thin]] - skel.positions[end], axis=1)
+        near_end.append(np.unique(thick_label[touch_thick[d <= params.end_radius_mm]]))
+    mean_t = float(np.average(t, weights=weight))
+    mass_vote = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the base is the sparse end
+    has_thick = [len(n) > 0 for n in near_end]
+    beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
+              if len(n) else 0.0 for n in near_end]
+    if has_thick[0] and has_thick[1]:
+        base = int(np.argmin(beyond))  # the panicle, not the clamp, carries thin branches
+    elif has_thick[0] != has_thick[1]:
+        base = 0 if has_thick[0] else 1
+        if beyond[base] >= params.min_tiller_mm:
+            base = 1 - base
+    else:
+        base = mass_vote
+        flags.append("clamp_not_found")
+    if base != mass_vote:
+        flags.append("stem_base_end_uncertain")
+    support = thick_idx[np.isin(thick_label, near_end[base])]
+    return skel.positions[ends[base]], support, flags

@@ -1,0 +1,182 @@
+"""Tiller traits, automatically from the actual-size model or from CloudCompare picks.
+
+Both modes end in the same place: a set of named landmarks fed to
+`cereal3d.landmarks.traits_from_landmarks`, so a trait means the same thing whichever way it was
+measured. Every trait carries its unit, its method and its QC flags; a trait that could not be
+measured is None with a flag saying why, never a silent number.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cereal3d.landmarks import ANGLE_TRAITS, TRAITS, Landmarks, traits_from_landmarks
+from cereal3d.tiller.isolate import Isolation, isolate_tiller
+from cereal3d.tiller.organs import Organs, find_organs
+from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.skeleton import Skeleton, knn_graph, level_set_skeleton
+
+#: Which landmark groups (flag keys of Organs.flags) each trait depends on.
+TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
+    "flag_leaf_length_cm": ("flag_leaf",),
+    "panicle_length_cm": ("panicle",),
+    "first_internode_length_cm": ("panicle", "nodes"),
+    "stem_length_cm": ("stem", "panicle", "nodes"),
+    "flag_leaf_angle_deg": ("flag_leaf",),
+    "second_leaf_angle_deg": ("leaf2",),
+    "third_leaf_angle_deg": ("leaf3",),
+    "tiller_length_cm": ("stem", "panicle", "nodes"),
+}
+#: Isolation flags and the traits they cast doubt on.
+ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
+    "wall_not_found": TRAITS,
+    "clamp_not_found": ("stem_length_cm", "tiller_length_cm"),
+    "stem_base_end_uncertain": TRAITS,
+}
+
+
+def trait_unit(name: str) -> str:
+    return "deg" if name.endswith("_deg") else "cm"
+
+
+@dataclass(frozen=True)
+class Trait:
+    value: float | None
+    unit: str
+    method: str
+    flags: tuple[str, ...]
+
+    def to_json(self) -> dict:
+        return {"value": self.value, "unit": self.unit, "method": self.method, "flags": list(self.flags)}
+
+
+@dataclass(frozen=True)
+class AutoResult:
+    """What the automatic mode found: landmarks, traits, and the geometry behind them."""
+
+    traits: dict[str, Trait]
+    landmarks: Landmarks
+    points_mm: np.ndarray
+    point_organ: np.ndarray
+    skeleton_edges: list
+    qc: dict = field(default_factory=dict)
+
+
+def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerParams) -> Skeleton:
+    """Level-set skeleton rooted at the points nearest the stem base."""
+    graph = knn_graph(points, params.knn, params.link_mm)
+    d = np.linalg.norm(points - base_mm, axis=1)
+    sources = np.flatnonzero(d <= d.min() + params.link_mm)
+    return level_set_skeleton(points, graph, sources, params.slice_mm)
+
+
+def traits_with_flags(landmarks: Landmarks, method: str, group_flags: dict[str, list[str]],
+                      extra_flags: dict[str, list[str]] | None = None) -> dict[str, Trait]:
+    """Every trait, with the flags of the landmark groups it depends on; missing ones as None."""
+    values = traits_from_landmarks(landmarks)
+    traits = {}
+    for name in TRAITS:
+        flags = sorted({f for g in TRAIT_GROUPS[name] for f in group_flags.get(g, [])}
+                       | set((extra_flags or {}).get(name, [])))
+        value = values.get(name)
+        if value is not None and not np.isfinite(value):
+            value, flags = None, sorted({*flags, "not_finite"})
+        if value is None and not flags:
+            flags = ["landmarks_missing"]
+        traits[name] = Trait(None if value is None else float(value), trait_unit(name), method, tuple(flags))
+    return traits
+
+
+def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams, what: str) -> AutoResult:
+    """Isolate the tiller, skeletonise it, find its organs and measure; `what` names the sample.
+
+    `colors` are RGB in [0, 1] (zeros when the model has none). Raises InputError when the scene
+    holds no tiller or more than one.
+    """
+    start = time.perf_counter()
+    iso: Isolation = isolate_tiller(points_mm, colors, params, what)
+    skel = skeleton_from_base(iso.points_mm, iso.base_mm, params)
+    organs: Organs = find_organs(iso.points_mm, iso.colors, skel, params)
+    extra: dict[str, list[str]] = {name: [] for name in TRAITS}
+    for flag in iso.flags:
+        for name in ISOLATION_FLAG_TRAITS.get(flag, ()):
+            extra[name].append(flag)
+    traits = traits_with_flags(organs.landmarks, "auto", organs.flags, extra)
+    qc = {
+        "n_points_input": iso.n_input,
+        "n_points_tiller": int(len(iso.points_mm)),
+        "n_points_wall_or_behind": iso.n_wall_or_behind,
+        "n_points_stray": iso.n_stray,
+        "n_points_support": iso.n_support,
+        "wall_found": iso.wall is not None,
+        "isolation_flags": list(iso.flags),
+        "seconds": round(time.perf_counter() - start, 2),
+    }
+    return AutoResult(traits, organs.landmarks, iso.points_mm, organs.point_organ, organs.skeleton_edges, qc)
+
+
+def measure_landmarks(landmarks: Landmarks) -> dict[str, Trait]:
+    """Traits from picked points; a trait whose picks are missing is None, flagged with what is missing."""
+    needs = {
+        "flag_leaf_length_cm": ["flag_leaf_collar", "flag_leaf_tip"],
+        "panicle_length_cm": ["panicle_base", "panicle_tip"],
+        "first_internode_length_cm": ["panicle_base", "node_1"],
+        "stem_length_cm": ["stem_base", "panicle_base"],
+        "tiller_length_cm": ["stem_base", "panicle_base", "panicle_tip"],
+        **{trait: [f"{leaf}_collar", f"{leaf}_blade", f"{leaf}_stem"] for leaf, trait in ANGLE_TRAITS.items()},
+    }
+    missing = {name: [f"landmark_missing:{n}" for n in names if n not in landmarks] for name, names in needs.items()}
+    return traits_with_flags(landmarks, "landmarks", {}, missing)
+
+
+def combine(auto: dict[str, Trait] | None, picked: dict[str, Trait] | None, from_picks: set[str],
+            auto_error: str | None) -> dict[str, Trait]:
+    """Per trait: the picked value where the trait is switched to picks, the automatic one otherwise."""
+    out = {}
+    for name in TRAITS:
+        if picked is not None and name in from_picks:
+            out[name] = picked[name]
+        elif auto is not None:
+            out[name] = auto[name]
+        else:
+            out[name] = Trait(None, trait_unit(name), "auto", (f"auto_failed: {auto_error}",))
+    return out
+
+
+@dataclass(frozen=True)
+class SampleResult:
+    traits: dict[str, Trait]
+    landmarks: Landmarks  # the landmarks the traits were computed from (auto, picks, or both)
+    auto: AutoResult | None
+    qc: dict
+
+
+def measure_sample(points_mm: np.ndarray, colors: np.ndarray, picks: Landmarks | None, from_picks: set[str],
+                   params: TillerParams, what: str) -> SampleResult:
+    """One sample: automatic traits, picked traits where the sample has picks, or both combined.
+
+    With picks for every trait, a failure of the automatic mode is recorded, not raised: the picks
+    alone give the traits. Without picks, the automatic mode's InputError is the sample's error.
+    """
+    from cereal3d.errors import InputError
+
+    picked = measure_landmarks(picks) if picks is not None else None
+    needs_auto = picks is None or not set(TRAITS) <= from_picks
+    auto, auto_error = None, None
+    try:
+        auto = measure_auto(points_mm, colors, params, what)
+    except InputError as error:
+        if needs_auto:
+            raise
+        auto_error = error.problem
+    traits = combine(auto.traits if auto else None, picked, from_picks if picks is not None else set(), auto_error)
+    landmarks = dict(auto.landmarks) if auto else {}
+    if picks is not None:
+        landmarks.update(picks)
+    qc = dict(auto.qc) if auto else {"auto_error": auto_error}
+    if picks is not None and auto is not None:
+        qc["auto_values"] = {name: auto.traits[name].value for name in TRAITS}
+    return SampleResult(traits, landmarks, auto, qc)

@@ -1,0 +1,405 @@
+"""Organs of an isolated tiller from its level-set skeleton: stem axis, nodes, leaves, panicle.
+
+The skeleton is rooted at the stem base. The main axis follows the straightest round branch at
+every fork (a blade leaves the stem at an angle and is a flat strip; the stem goes on round). Side
+branches that are long and flat are leaves; the first non-leaf branching beyond the last leaf is
+the panicle base. Collars and the panicle base are placed where the branch's first stretch meets
+the stem axis, since a level set only separates a branch some millimetres after it leaves. Nodes
+are the dark bands and swellings along the stem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cereal3d.landmarks import LEAVES, Landmarks
+from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.skeleton import Skeleton, farthest_descendant, subtree_sizes
+
+#: Organ codes written to organs.ply (scalar field "organ") and their display colours.
+ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
+    "unassigned": (0, (160, 160, 160)),
+    "stem": (1, (230, 159, 0)),
+    "node": (2, (0, 0, 0)),
+    "sheath": (3, (86, 180, 233)),
+    "flag_leaf": (4, (0, 158, 115)),
+    "leaf2": (5, (0, 114, 178)),
+    "leaf3": (6, (204, 121, 167)),
+    "other_leaf": (7, (120, 200, 120)),
+    "panicle": (8, (213, 94, 0)),
+}
+
+
+@dataclass(frozen=True)
+class Leaf:
+    nodes: np.ndarray  # skeleton nodes of the leaf's subtree
+    path: np.ndarray  # skeleton nodes from the junction to the tip (the midrib)
+    junction_s_mm: float  # arc length along the stem axis where the leaf joins
+    collar_mm: np.ndarray
+    direction: np.ndarray  # unit direction of the blade's first stretch
+    length_mm: float
+
+
+@dataclass(frozen=True)
+class Organs:
+    landmarks: Landmarks
+    point_organ: np.ndarray  # organ code per point
+    skeleton_edges: list[tuple[np.ndarray, np.ndarray, str]]  # polyline segments and their organ
+    flags: dict[str, list[str]] = field(default_factory=dict)  # per landmark group
+
+
+def luminance(colors: np.ndarray) -> np.ndarray:
+    return colors @ np.array([0.299, 0.587, 0.114])
+
+
+def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -> list[int]:
+    """Nodes from the root along the stem and on through the panicle: straightest round child."""
+    size = subtree_sizes(skel, children)
+    root = int(np.argmin(np.where(skel.parent < 0, skel.geodesic_mm, np.inf) - skel.n_points * 1e-9))
+    path = [root]
+    look = max(2, int(round(params.collar_fit_mm / params.slice_mm)))
+    while children[path[-1]]:
+        kids = children[path[-1]]
+        if len(kids) == 1:
+            path.append(kids[0])
+            continue
+        back = skel.positions[path[-1]] - skel.positions[path[max(0, len(path) - 1 - look)]]
+        best, best_score = kids[0], -np.inf
+        for kid in kids:
+            ahead = _heavy_path(kid, children, size, look)
+            forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
+            cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
+            flat = _flatness(skel, ahead) >= params.blade_flatness
+            tiny = size[kid] < 0.02 * size[path[-1]]
+            score = cos - 0.6 * flat - 1.0 * tiny if len(path) > 1 else size[kid]
+            if score > best_score:
+                best, best_score = kid, score
+        path.append(best)
+    return path
+
+
+def _heavy_path(start: int, children: list[list[int]], size: np.ndarray, n: int) -> list[int]:
+    """`n` nodes from `start`, always into the heaviest child."""
+    path = [start]
+    while len(path) < n and children[path[-1]]:
+        path.append(max(children[path[-1]], key=lambda c: size[c]))
+    return path
+
+
+def _flatness(skel: Skeleton, nodes: list[int] | np.ndarray) -> float:
+    """Median ratio of first to second cross-section width: a blade is a flat strip (ratio >> 1)."""
+    w = skel.widths_mm[np.asarray(nodes)]
+    return float(np.median(w[:, 0] / np.maximum(w[:, 1], 1e-3)))
+
+
+def _descendants(node: int, children: list[list[int]]) -> np.ndarray:
+    out, stack = [], [node]
+    while stack:
+        n = stack.pop()
+        out.append(n)
+        stack.extend(children[n])
+    return np.array(out)
+
+
+def smooth_axis(skel: Skeleton, axis: list[int], params: TillerParams) -> np.ndarray:
+    """The stem axis polyline: node centroids, where wide (a leaf not yet separated) interpolated."""
+    pos = skel.positions[axis].copy()
+    width = skel.widths_mm[axis]
+    typical = np.median(width[:, 0])
+    good = (width[:, 0] <= params.axis_wide_ratio * typical) & (width[:, 0] <= params.axis_round_ratio * width[:, 1])
+    good[0] = good[-1] = True
+    s = np.r_[0, np.cumsum(np.linalg.norm(np.diff(pos, axis=0), axis=1))]
+    for a in range(3):
+        pos[~good, a] = np.interp(s[~good], s[good], pos[good, a])
+    kernel = np.ones(5) / 5
+    padded = np.pad(pos, ((2, 2), (0, 0)), mode="edge")
+    smooth = np.stack([np.convolve(padded[:, a], kernel, mode="valid") for a in range(3)], axis=1)
+    smooth[0], smooth[-1] = pos[0], pos[-1]
+    return smooth
+
+
+def arc_length(polyline: np.ndarray) -> np.ndarray:
+    return np.r_[0, np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))]
+
+
+def project_on_polyline(polyline: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length of each point's closest point on the polyline, and its distance to it."""
+    s0 = arc_length(polyline)
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
+    best_s = np.zeros(len(points))
+    best_d = np.full(len(points), np.inf)
+    for start in range(0, len(points), 20000):
+        p = points[start:start + 20000]
+        t = np.clip(((p[:, None, :] - a[None]) * ab[None]).sum(-1) / length2[None], 0, 1)
+        closest = a[None] + t[..., None] * ab[None]
+        d = np.linalg.norm(p[:, None, :] - closest, axis=2)
+        j = np.argmin(d, axis=1)
+        rows = np.arange(len(p))
+        best_d[start:start + 20000] = d[rows, j]
+        best_s[start:start + 20000] = s0[j] + t[rows, j] * np.sqrt(length2[j])
+    return best_s, best_d
+
+
+def point_at_s(polyline: np.ndarray, s: float) -> np.ndarray:
+    s0 = arc_length(polyline)
+    return np.array([np.interp(s, s0, polyline[:, a]) for a in range(3)])
+
+
+def branch_origin(axis_line: np.ndarray, branch_pts: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]:
+    """Where a branch's first stretch, extended back, meets the axis: (point on axis, its s, gap mm,
+    the stretch's unit direction outwards).
+
+    `branch_pts` are the branch's midline points from its junction outwards.
+    """
+    centre = branch_pts.mean(axis=0)
+    direction = np.linalg.svd(branch_pts - centre, full_matrices=False)[2][0]
+    if direction @ (branch_pts[-1] - branch_pts[0]) < 0:
+        direction = -direction
+    # closest approach between the branch line and each axis segment
+    best = (np.inf, 0.0, axis_line[0])
+    s0 = arc_length(axis_line)
+    for i in range(len(axis_line) - 1):
+        a, b = axis_line[i], axis_line[i + 1]
+        u = b - a
+        w0 = a - centre
+        aa, bb, cc, dd, ee = u @ u, u @ direction, direction @ direction, u @ w0, direction @ w0
+        den = aa * cc - bb * bb
+        t = np.clip((bb * ee - cc * dd) / den, 0, 1) if den > 1e-12 else 0.0
+        q = a + t * u
+        lam = (q - centre) @ direction
+        gap = float(np.linalg.norm(q - (centre + lam * direction)))
+        if gap < best[0]:
+            best = (gap, s0[i] + t * np.sqrt(aa), q)
+    return best[2], float(best[1]), best[0], direction
+
+
+def level_centroids(skel: Skeleton, nodes: np.ndarray, first_level: int, n_levels: float) -> np.ndarray:
+    """Point-weighted centroid of a branch's nodes in each of its first slices (a midline that
+    does not zigzag where a slice breaks into pieces); at least two slices."""
+    nodes = np.asarray(nodes)
+    rel = skel.level[nodes] - first_level
+    levels = np.unique(rel[rel >= 0])
+    levels = levels[: max(2, int(np.sum(levels <= n_levels)))]
+    out = []
+    for lev in levels:
+        sel = nodes[rel == lev]
+        out.append(np.average(skel.positions[sel], axis=0, weights=skel.n_points[sel]))
+    return np.array(out)
+
+
+def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.ndarray:
+    """The mean of the `n` points farthest from `origin` (the organ's far end)."""
+    d = np.linalg.norm(points - origin, axis=1)
+    far = np.argsort(d)[-n:]
+    return points[far].mean(axis=0)
+
+
+def point_along(polyline: np.ndarray, origin: np.ndarray, distance: float) -> np.ndarray:
+    """The first point on `polyline` at Euclidean `distance` from `origin` (interpolated)."""
+    d = np.linalg.norm(polyline - origin, axis=1)
+    beyond = np.flatnonzero(d >= distance)
+    if len(beyond) == 0:
+        return polyline[-1]
+    j = beyond[0]
+    if j == 0:
+        return polyline[0]
+    f = (distance - d[j - 1]) / max(d[j] - d[j - 1], 1e-9)
+    return polyline[j - 1] + f * (polyline[j] - polyline[j - 1])
+
+
+def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
+                   params: TillerParams) -> list[float]:
+    """Arc lengths of the dark bands or swellings along the stem (candidate nodes), base first.
+
+    A band is darker (or wider) than the stem on BOTH sides of it, so the step where a sheath
+    starts or a colour changes is not taken for a node.
+    """
+    step = params.node_band_mm / 2
+    edges = np.arange(0.0, s_max + step, step)
+    n_bins = len(edges) - 1
+    gap, window = int(np.ceil(params.node_band_mm / step)), int(np.ceil(params.node_window_mm / step))
+    if n_bins < 2 * window + 3:
+        return []
+    b = np.clip(np.digitize(s, edges) - 1, 0, n_bins - 1)
+    count = np.bincount(b, minlength=n_bins)
+    filled = count > 0
+    if filled.sum() < 2 * window:
+        return []
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    order = np.argsort(b, kind="stable")
+    splits = np.cumsum(count)[:-1]
+    profiles = []
+    for values in (lum, radius):
+        med = np.array([np.median(g) if len(g) else np.nan for g in np.split(values[order], splits)])
+        profiles.append(np.interp(centres, centres[filled], med[filled]))
+    dark_side, wide_side = (_side_medians(p, gap, window) for p in profiles)
+    dark = (np.min(dark_side, axis=0) - profiles[0]) / np.maximum(np.min(dark_side, axis=0), 1e-6)
+    swell = (profiles[1] - np.max(wide_side, axis=0)) / np.maximum(np.max(wide_side, axis=0), 1e-6)
+    score = np.maximum(dark / params.node_darkness, swell / params.node_swelling)
+    half = max(1, int(params.node_min_internode_mm / 2 / step))
+    peaks: list[int] = []
+    for i in np.argsort(-score, kind="stable"):
+        if score[i] < 1.0:
+            break
+        if window <= i < n_bins - window and all(abs(i - j) > half for j in peaks):
+            peaks.append(i)
+    return sorted(float(centres[i]) for i in peaks)
+
+
+def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
+    """Median of the profile just before and just after each bin, leaving out `gap` bins around it."""
+    padded = np.pad(profile, window, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * window + 1)
+    before = np.median(windows[:, : window - gap + 1], axis=1)
+    after = np.median(windows[:, window + gap:], axis=1)
+    return np.stack([before, after])
+
+
+def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
+    """Landmarks (names as in cereal3d.landmarks), organ label per point, skeleton, and flags."""
+    children = skel.children()
+    far = farthest_descendant(skel, children)
+    axis = main_axis(skel, children, params)
+    axis_line = smooth_axis(skel, axis, params)
+    axis_s = arc_length(axis_line)
+    on_axis = np.zeros(len(skel.parent), bool)
+    on_axis[axis] = True
+    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "nodes": [], **{leaf: [] for leaf in LEAVES}}
+    node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
+
+    side: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []  # axis index, kid, nodes, path, length
+    for i, node in enumerate(axis):
+        for kid in children[node]:
+            if on_axis[kid]:
+                continue
+            tip = int(far[kid])
+            path = np.array(skel.path_to_root(tip)[::-1])
+            path = path[np.flatnonzero(path == kid)[0]:]
+            side.append((i, kid, _descendants(kid, children), path, skel.geodesic_mm[tip] - skel.geodesic_mm[node]))
+
+    leaves: list[Leaf] = []
+    others = []
+    for i, kid, nodes, path, length in side:
+        if length >= params.min_leaf_mm and len(path) >= 4 and _flatness(skel, path) >= params.blade_flatness:
+            fit = level_centroids(skel, nodes, skel.level[kid], params.collar_fit_mm / params.slice_mm)
+            _, s_collar, _, direction = branch_origin(axis_line, fit)
+            s_collar = min(s_collar, axis_s[i])
+            leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
+        else:
+            others.append((i, kid, nodes, path, length))
+    leaves.sort(key=lambda leaf: -leaf.junction_s_mm)
+
+    landmarks: Landmarks = {}
+    # ---- stem base: extend the axis to the cloud's end, plus what the clamp hides
+    base_dir = point_along(axis_line, axis_line[0], params.collar_fit_mm) - axis_line[0]
+    base_dir /= max(np.linalg.norm(base_dir), 1e-9)
+    near_base = points[np.linalg.norm(points - axis_line[0], axis=1) <= params.collar_fit_mm / 2]
+    overshoot = min(0.0, float(np.percentile((near_base - axis_line[0]) @ base_dir, 1))) if len(near_base) else 0.0
+    landmarks["stem_base"] = axis_line[0] + (overshoot - params.clamp_grip_mm) * base_dir
+
+    # ---- panicle base: the first non-leaf branching beyond the last leaf's collar
+    s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
+    start_index = int(np.searchsorted(axis_s, s_last_leaf + params.collar_fit_mm / 2))
+    candidates = sorted(((i, kid, path, nodes) for i, kid, nodes, path, length in others
+                         if i >= start_index and len(nodes) >= 2), key=lambda c: (c[0], c[1]))
+    panicle_index, first_path, first_nodes = None, None, None
+    for j, (i, kid, path, nodes) in enumerate(candidates):
+        window = [c for c in candidates[j:] if axis_s[c[0]] - axis_s[i] <= params.collar_fit_mm]
+        if len(window) >= params.min_panicle_branches:
+            panicle_index, first_path, first_nodes = i, path, nodes
+            break
+    wide = np.flatnonzero(skel.widths_mm[axis, 0] > params.panicle_width_mm)
+    wide = wide[wide >= start_index]
+    if panicle_index is None and len(wide):
+        panicle_index = int(wide[0])
+        flags["panicle"].append("panicle_base_ambiguous")
+    if panicle_index is None:
+        flags["panicle"].append("panicle_not_found")
+    else:
+        if first_path is not None:
+            fit = level_centroids(skel, first_nodes, skel.level[first_path[0]], params.collar_fit_mm / 2 / params.slice_mm)
+            _, s_pb, _, _ = branch_origin(axis_line, fit)
+            s_pb = float(np.clip(s_pb, s_last_leaf, axis_s[panicle_index]))
+        else:
+            s_pb = float(axis_s[panicle_index])
+        if len(wide) and first_path is not None and abs(axis_s[wide[0]] - s_pb) > params.collar_fit_mm:
+            flags["panicle"].append("panicle_base_ambiguous")
+        landmarks["panicle_base"] = point_at_s(axis_line, s_pb)
+        panicle_nodes = _descendants(axis[panicle_index], children)
+        leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
+        panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes)]
+        node_organ[panicle_nodes] = ORGANS["panicle"][0]
+        panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
+        landmarks["panicle_tip"] = _extreme_point(panicle_pts, landmarks["panicle_base"])
+    s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
+
+    # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
+    for rank, leaf in enumerate(leaves):
+        name = LEAVES[rank] if rank < len(LEAVES) else "other_leaf"
+        node_organ[leaf.nodes] = ORGANS[name][0]
+        if name == "other_leaf":
+            continue
+        leaf_pts = points[np.isin(skel.point_node, leaf.nodes)]
+        landmarks[f"{name}_collar"] = leaf.collar_mm
+        landmarks[f"{name}_blade"] = leaf.collar_mm + params.angle_arm_mm * leaf.direction
+        above = axis_line[axis_s > leaf.junction_s_mm]
+        landmarks[f"{name}_stem"] = point_along(np.vstack([leaf.collar_mm, above]), leaf.collar_mm, params.angle_arm_mm)
+        landmarks[f"{name}_tip"] = _extreme_point(leaf_pts, leaf.collar_mm)
+        if leaf.junction_s_mm > s_stem_end:
+            flags[name].append("leaf_beyond_panicle_base")
+    for name in LEAVES[len(leaves):]:
+        flags[name].append("leaf_not_found")
+
+    # ---- nodes: dark bands / swellings on the stem below the flag leaf's collar
+    stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
+    node_organ[stem_nodes] = ORGANS["stem"][0]
+    stem_mask = np.isin(skel.point_node, stem_nodes)
+    s_pts, r_pts = project_on_polyline(axis_line, points[stem_mask])
+    r_typical = float(np.median(r_pts)) if len(r_pts) else 0.0
+    close = r_pts <= 2.0 * r_typical
+    s_nodes = _profile_nodes(s_pts[close], luminance(colors[stem_mask][close]), r_pts[close], s_stem_end, params)
+    collars = [leaf.junction_s_mm for leaf in leaves]
+    s_flag = collars[0] if collars else s_stem_end
+    s_nodes = [s for s in s_nodes if s < s_flag - 5.0 and all(abs(s - c) > 5.0 for c in collars)]
+    for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
+        landmarks[f"node_{k}"] = point_at_s(axis_line, s)
+    if not s_nodes:
+        flags["nodes"].append("node_not_found")
+    elif collars and s_flag - max(s_nodes) > params.max_sheath_mm:
+        flags["nodes"].append("node_1_uncertain")
+    if len(s_nodes) < len(leaves[:3]):
+        flags["nodes"].append("nodes_incomplete")
+
+    point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
+    stem_idx = np.flatnonzero(stem_mask)
+    for k, leaf in enumerate(leaves[:3], start=1):
+        s_node = landmarks.get(f"node_{k}")
+        if s_node is not None:
+            s0 = project_on_polyline(axis_line, s_node[None])[0][0]
+            point_organ[stem_idx[(s_pts >= s0) & (s_pts <= leaf.junction_s_mm)]] = ORGANS["sheath"][0]
+    for s in s_nodes:
+        point_organ[stem_idx[np.abs(s_pts - s) <= 2.5]] = ORGANS["node"][0]
+    edges = _skeleton_edges(skel, node_organ, axis_line, landmarks, stem_nodes)
+    return Organs(landmarks, point_organ, edges, flags)
+
+
+def _skeleton_edges(skel: Skeleton, node_organ: np.ndarray, axis_line: np.ndarray, landmarks: Landmarks,
+                    stem_nodes: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, str]]:
+    """Skeleton segments with their organ, plus the extensions to the landmarks at the ends."""
+    names = {code: name for name, (code, _) in ORGANS.items()}
+    stem = set(stem_nodes.tolist())
+    edges = []
+    for node, parent in enumerate(skel.parent):
+        if parent >= 0 and node not in stem:
+            edges.append((skel.positions[parent], skel.positions[node], names[int(node_organ[node])]))
+    for a, b in zip(axis_line[:-1], axis_line[1:]):
+        edges.append((a, b, "stem"))
+    edges.append((landmarks["stem_base"], axis_line[0], "stem"))
+    for leaf in LEAVES:
+        if f"{leaf}_tip" in landmarks:
+            edges.append((landmarks[f"{leaf}_collar"], landmarks[f"{leaf}_blade"], leaf))
+    return edges

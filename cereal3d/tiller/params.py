@@ -1,0 +1,55 @@
+"""The tiller stage's parameters, built from the `tiller` section of config/config.yaml.
+
+Defaults live in config/config.yaml alone; every field is documented in config/README.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+
+@dataclass(frozen=True)
+class TillerParams:
+    # isolation
+    voxel_mm: float
+    wall_distance_mm: float
+    wall_iterations: int
+    wall_min_fraction: float
+    front_min_mm: float
+    front_max_mm: float
+    knn: int
+    link_mm: float
+    min_component_points: int
+    bridge_mm: float
+    bridge_min_points: int
+    slice_mm: float
+    thick_mm: float
+    thick_radius_mm: float
+    thick_depth_mm: float
+    bulky_width_mm: float
+    min_tiller_mm: float
+    second_tiller_fraction: float
+    end_radius_mm: float
+    seed: int
+    # organs
+    axis_wide_ratio: float
+    axis_round_ratio: float
+    min_leaf_mm: float
+    blade_flatness: float
+    collar_fit_mm: float
+    angle_arm_mm: float
+    panicle_width_mm: float
+    min_panicle_branches: int
+    node_window_mm: float
+    node_min_internode_mm: float
+    node_band_mm: float
+    node_darkness: float
+    node_swelling: float
+    max_sheath_mm: float
+    clamp_grip_mm: float
+
+    @classmethod
+    def from_config(cls, section: dict[str, Any]) -> TillerParams:
+        """Take the fields of this dataclass from config["tiller"]["auto"] (other keys ignored)."""
+        return cls(**{f.name: section[f.name] for f in fields(cls)})
