@@ -159,7 +159,27 @@ dense:
 
 # ---------------------------------------------------------------- scale
 scale:
-  max_reprojection_error_px: 2.0
+  # which (SfM depth, sensor depth) pairs are trusted
+  max_reprojection_error_px: 2.0  # the point's observation in the depth frame's colour image
+  edge_window_px: 2               # half-size of the window around a pixel tested for edges/holes
+  max_depth_step_rel: 0.02        # steeper step between adjacent pixels (x depth) = depth edge
+  max_invalid_fraction: 0.2       # more pixels without depth in that window = next to a hole
+  # the KDE peak of the ratios k = SfM depth / sensor depth
+  min_points: 30                  # fewer usable pairs in a sample is an error
+  bandwidth_grid:                 # CV bandwidth grid: robust spread (normalised MAD) x factors
+    min_factor: 0.02
+    max_factor: 3.0
+    n: 24                         # factors spaced geometrically
+  cv_folds: 5                     # likelihood cross-validation folds
+  cv_background_weight: 0.01      # uniform share in the CV likelihood (gross outliers)
+  bootstrap:
+    n: 300                        # resamples for the CI of the peak
+    ci_level: 0.95
+    seed: 0
+  flags:
+    max_ci_width_rel: 0.01        # flag ci_too_wide above this (CI width / scale)
+    bimodal_min_prominence_rel: 0.1   # flag bimodal: a 2nd KDE peak this prominent (x main peak)
+    max_frame_disagreement_rel: 0.01  # flag frames_disagree: a frame this far from the pooled
 
 # ---------------------------------------------------------------- tiller
 tiller:

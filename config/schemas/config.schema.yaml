@@ -256,9 +256,40 @@ properties:
   scale:
     type: object
     additionalProperties: false
-    required: [max_reprojection_error_px]
+    required: [max_reprojection_error_px, edge_window_px, max_depth_step_rel, max_invalid_fraction,
+               min_points, bandwidth_grid, cv_folds, cv_background_weight, bootstrap, flags]
     properties:
       max_reprojection_error_px: {type: number, exclusiveMinimum: 0}
+      edge_window_px: {type: integer, minimum: 0}
+      max_depth_step_rel: {type: number, exclusiveMinimum: 0}
+      max_invalid_fraction: {type: number, minimum: 0, maximum: 1}
+      min_points: {type: integer, minimum: 10}
+      bandwidth_grid:
+        type: object
+        additionalProperties: false
+        required: [min_factor, max_factor, n]
+        properties:
+          min_factor: {type: number, exclusiveMinimum: 0}
+          max_factor: {type: number, exclusiveMinimum: 0}
+          n: {type: integer, minimum: 3}
+      cv_folds: {type: integer, minimum: 2}
+      cv_background_weight: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      bootstrap:
+        type: object
+        additionalProperties: false
+        required: [n, ci_level, seed]
+        properties:
+          n: {type: integer, minimum: 20}
+          ci_level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          seed: {type: integer, minimum: 0}
+      flags:
+        type: object
+        additionalProperties: false
+        required: [max_ci_width_rel, bimodal_min_prominence_rel, max_frame_disagreement_rel]
+        properties:
+          max_ci_width_rel: {type: number, exclusiveMinimum: 0}
+          bimodal_min_prominence_rel: {type: number, exclusiveMinimum: 0, maximum: 1}
+          max_frame_disagreement_rel: {type: number, exclusiveMinimum: 0}
 
   # ---------------------------------------------------------------- tiller
   tiller:
