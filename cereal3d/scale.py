@@ -2,8 +2,9 @@
 
 Each usable sparse point seen by the depth camera gives a ratio k_i = s_i / d_i (SfM units per mm:
 its depth in the SfM camera frame over the sensor depth at its pixel). Good points cluster tightly
-around the true k; bad ones (mismatched depth, edges, wrong matches) scatter widely. The mode of the
-ratio distribution is therefore a far more robust scale than their mean or median: we take the peak
+around the true k; bad ones (mismatched depth, edges, wrong matches) scatter widely, and often to
+one side. The mode of the ratio distribution follows the good points alone, where a mean follows
+the outliers and a median is pulled by lopsided ones: we take the peak
 of a Gaussian kernel density estimate whose bandwidth is chosen by likelihood cross-validation over
 a grid relative to the data's robust spread, locate that peak with a bounded scalar optimisation,
 and bootstrap it for a confidence interval. The model is scaled by mm_per_sfm_unit = 1 / k.
@@ -255,7 +256,7 @@ def kde_peak(ratios: np.ndarray, bandwidth: float, start: float) -> float:
 def is_bimodal(density: np.ndarray, min_prominence_rel: float) -> bool:
     """True when the KDE has a second peak at least `min_prominence_rel` as prominent as the
     main peak is high: two clusters of ratios (two surfaces, or a mis-registered frame)."""
-    peaks, props = find_peaks(density, prominence=min_prominence_rel * density.max())
+    peaks, _ = find_peaks(density, prominence=min_prominence_rel * density.max())
     return len(peaks) > 1
 
 
@@ -322,8 +323,10 @@ def pool_frames(
     if len(frames) == 1 and frames[0].estimate is not None:
         pooled = frames[0].estimate
     else:
-        pooled_ratios = np.concatenate([np.asarray(r, dtype=float) for r in ratios_by_frame.values()])
-        pooled = estimate_scale(pooled_ratios, settings, f"sample {sample}")
+        pooled_ratios = np.concatenate([np.asarray(r, float) for r in ratios_by_frame.values()])
+        pooled = estimate_scale(
+            pooled_ratios, settings, f"sample {sample} (depth frames {', '.join(ratios_by_frame)})"
+        )
     deviations = [
         abs(f.estimate.mm_per_sfm_unit - pooled.mm_per_sfm_unit) / pooled.mm_per_sfm_unit
         for f in frames

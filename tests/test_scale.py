@@ -17,6 +17,7 @@ from cereal3d.scale import KdeSettings, estimate_scale, pool_frames
 from cereal3d.scale_model import scale_point_cloud, scale_sparse_model
 from cereal3d.scale_outputs import measure_scale, plot_scale, scale_summary
 from cereal3d.scale_samples import SampleSettings, collect_depth_points
+from cereal3d.validate_scale import scale_error
 
 ROOT = Path(__file__).resolve().parents[1]
 SCALE_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["scale"]
@@ -282,3 +283,31 @@ def test_actual_size_models_are_the_sfm_models_times_mm_per_sfm_unit(tmp_path):
     first = 1  # a point in front of the camera (planted first)
     np.testing.assert_allclose(after.project_point(scaled_model.points3D[first].xyz),
                                before.project_point(model.points3D[first].xyz), atol=1e-6)
+
+
+# ---------------------------------------------------------------- end to end on a simulated capture
+@pytest.fixture(scope="module")
+def small_capture_sfm(small_capture, tmp_path_factory):
+    """The shared small capture through ingest and SfM (the real chain; about 1-3 min)."""
+    from cereal3d.ingest import IngestParams, atomic_directory, ingest_capture
+    from cereal3d.sfm import SfmParams, run_sfm
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    out = tmp_path_factory.mktemp("scale_chain")
+    params = IngestParams.from_config(config["ingest"])
+    manifest = atomic_directory(
+        lambda tmp: ingest_capture("T01", small_capture / "images", small_capture / "depth", tmp, params),
+        out / "images",
+    )
+    sfm = run_sfm("T01", out / "images", manifest, out / "work", SfmParams.from_config(config["sfm"]), 2)
+    return sfm.reconstruction, manifest
+
+
+@pytest.mark.slow
+def test_scale_within_0p5_percent_on_simulated_capture(small_capture_sfm, small_capture):
+    reconstruction, manifest = small_capture_sfm
+    result = measure_scale(reconstruction, manifest["depth_frames"], SCALE_CONFIG, "T01")
+    summary = scale_summary(result)
+    error = scale_error(summary, reconstruction, small_capture / "truth" / "cameras.json")
+    assert abs(error.error_rel) <= 0.005
+    assert summary["n_used"] >= SCALE_CONFIG["min_points"]
