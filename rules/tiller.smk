@@ -1,0 +1,54 @@
+# Tiller traits from the actual-size model (automatic) or from CloudCompare picks (landmarks column).
+
+
+def get_landmarks(wildcards) -> str | None:
+    """The sample's CloudCompare picks, or None: it switches the sample to landmark measurement."""
+    return get_sample(wildcards).get("landmarks") or None
+
+
+rule tiller:
+    input:
+        model="results/models/{sample}.ply",
+        landmarks=lambda wildcards: [get_landmarks(wildcards)] if get_landmarks(wildcards) else [],
+    output:
+        traits="results/tiller/{sample}/traits.json",
+        skeleton="results/tiller/{sample}/skeleton.ply",
+        organs="results/tiller/{sample}/organs.ply",
+    params:
+        cfg=config["tiller"],
+        landrace=lambda wildcards: get_sample(wildcards)["landrace"],
+        landmarks=get_landmarks,
+    log:
+        "logs/tiller/{sample}.log",
+    benchmark:
+        "benchmarks/tiller/{sample}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    conda:
+        "../envs/tiller.yaml"
+    script:
+        "../scripts/tiller.py"
+
+
+rule tiller_table:
+    input:
+        traits=expand("results/tiller/{sample}/traits.json", sample=SAMPLES.index),
+    output:
+        tsv="results/tables/tiller_traits.tsv",
+    log:
+        "logs/tiller/table.log",
+    benchmark:
+        "benchmarks/tiller/table.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/tiller.yaml"
+    script:
+        "../scripts/tiller_table.py"
+
+
+FINAL_TARGETS.extend(rules.tiller_table.output)
