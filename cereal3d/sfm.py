@@ -43,6 +43,7 @@ class SfmParams:
     depth_camera_intrinsics: str  # fixed | prior
     min_registered_fraction: float
     seed: int
+    deterministic_mapping: bool  # map (bundle-adjust) on one thread: same model for any `threads`
 
     @classmethod
     def from_config(cls, cfg: dict[str, Any]) -> SfmParams:
@@ -66,15 +67,33 @@ def run_sfm(
     threads: int,
 ) -> SfmResult:
     """Extract, pair, match and map one capture; return the largest model and its summary."""
-    pycolmap.set_random_seed(params.seed)
     work_dir.mkdir(parents=True, exist_ok=True)
     database = work_dir / "database.db"
     if database.exists():
         database.unlink()
-    timings: dict[str, float] = {}
     start = time.perf_counter()
     camera_ids = extract_features(database, image_dir, manifest, params, threads)
-    timings["extraction_s"] = time.perf_counter() - start
+    extraction_s = time.perf_counter() - start
+    return match_and_map(
+        sample, database, image_dir, manifest, work_dir, camera_ids, params, threads,
+        {"extraction_s": extraction_s},
+    )
+
+
+def match_and_map(
+    sample: str,
+    database: Path,
+    image_dir: Path,
+    manifest: dict[str, Any],
+    work_dir: Path,
+    camera_ids: dict[str, list[int]],
+    params: SfmParams,
+    threads: int,
+    timings: dict[str, float],
+) -> SfmResult:
+    """Pair, match and map a database that holds the features; `timings` gains the step times."""
+    pycolmap.set_random_seed(params.seed)
+    timings = dict(timings)
     start = time.perf_counter()
     pairs = choose_pairs(database, params) if params.pairing != "exhaustive" else None
     timings["pairing_s"] = time.perf_counter() - start
@@ -164,21 +183,23 @@ def choose_pairs(database: Path, params: SfmParams) -> list[tuple[str, str]]:
     phone = [i for i, name in enumerate(names) if name.startswith(f"{PHONE}/")]
     depth = [i for i, name in enumerate(names) if name.startswith(f"{DEPTH}/")]
     similarity = global_similarity(descriptors, params)
+    overlap = params.sequential_overlap
     pairs: set[tuple[int, int]] = set()
     for rank, i in enumerate(phone):
-        for j in phone[rank + 1 : rank + 1 + params.sequential_overlap]:
-            pairs.add((i, j))
-    window = {i: set(phone[max(0, r - params.sequential_overlap) : r + params.sequential_overlap + 1])
-              for r, i in enumerate(phone)}
-    for i in phone:
-        order = [j for j in np.argsort(-similarity[i], kind="stable") if j in phone and j not in window[i]]
-        for j in order[: params.retrieval_neighbors]:
-            pairs.add((min(i, int(j)), max(i, int(j))))
+        pairs.update((i, j) for j in phone[rank + 1 : rank + 1 + overlap])
+        window = set(phone[max(0, rank - overlap) : rank + overlap + 1])
+        retrieved = [j for j in _most_similar(similarity[i], phone) if j not in window]
+        pairs.update((min(i, j), max(i, j)) for j in retrieved[: params.retrieval_neighbors])
     for i in depth:
-        order = [int(j) for j in np.argsort(-similarity[i], kind="stable") if j in phone]
-        chosen = order if params.depth_pairs == 0 else order[: params.depth_pairs]
+        ranked = _most_similar(similarity[i], phone)
+        chosen = ranked if params.depth_pairs == 0 else ranked[: params.depth_pairs]
         pairs.update((min(i, j), max(i, j)) for j in chosen)
     return [(names[i], names[j]) for i, j in sorted(pairs)]
+
+
+def _most_similar(similarity: np.ndarray, candidates: list[int]) -> list[int]:
+    """`candidates` ordered by decreasing similarity (ties by index, so the order is reproducible)."""
+    return sorted(candidates, key=lambda j: (-similarity[j], j))
 
 
 def _descriptors(db: pycolmap.Database, image_id: int) -> np.ndarray:
@@ -266,10 +287,16 @@ def map_largest_model(
     params: SfmParams,
     threads: int,
 ) -> pycolmap.Reconstruction:
-    """Incremental mapping; the model with the most registered images is kept."""
+    """Incremental mapping; the model with the most registered images is kept.
+
+    RANSAC and the mapper are seeded; Ceres bundle adjustment sums residuals in thread order when
+    it runs on several threads, so `deterministic_mapping` runs the mapper on one thread.
+    """
+    threads = 1 if params.deterministic_mapping else threads
     options = pycolmap.IncrementalPipelineOptions(
         num_threads=threads, random_seed=params.seed, extract_colors=True
     )
+    options.mapper.num_threads = threads
     options.mapper.random_seed = params.seed
     options.triangulation.random_seed = params.seed
     if params.depth_camera_intrinsics == "fixed":

@@ -151,7 +151,8 @@ sfm:
   phone_camera_model: SIMPLE_RADIAL
   depth_camera_intrinsics: fixed  # fixed | prior: how calibration.json intrinsics are used
   min_registered_fraction: 0.8    # fewer registered images than this fraction fails the sample
-  seed: 0                         # RANSAC and mapper seed
+  seed: 0                         # RANSAC, mapper and retrieval-vocabulary seed
+  deterministic_mapping: true     # map on one thread, so the model does not depend on `threads`
 
 # ---------------------------------------------------------------- dense
 dense:

@@ -33,6 +33,8 @@ rule validate_sfm:
         json="results/validation/sfm/{sample}.json",
     log:
         "logs/validation/sfm_{sample}.log",
+    benchmark:
+        "benchmarks/validation/sfm_{sample}.tsv"
     threads: 1
     resources:
         mem_mb=1000,

@@ -227,7 +227,8 @@ properties:
     additionalProperties: false
     required: [pairing, sequential_overlap, retrieval_neighbors, retrieval_words,
                retrieval_descriptors_per_image, depth_pairs, max_image_size_px, max_num_features,
-               phone_camera_model, depth_camera_intrinsics, min_registered_fraction, seed]
+               phone_camera_model, depth_camera_intrinsics, min_registered_fraction, seed,
+               deterministic_mapping]
     properties:
       pairing: {type: string, enum: [sequential_loop, exhaustive]}
       sequential_overlap: {type: integer, minimum: 1}
@@ -243,6 +244,7 @@ properties:
       depth_camera_intrinsics: {type: string, enum: [fixed, prior]}
       min_registered_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       seed: {type: integer, minimum: 0}
+      deterministic_mapping: {type: boolean}
 
   # ---------------------------------------------------------------- dense
   dense:
