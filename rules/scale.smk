@@ -60,6 +60,8 @@ rule validate_scale:
         json="results/validation/scale/{sample}.json",
     log:
         "logs/validation/scale_{sample}.log",
+    benchmark:
+        "benchmarks/validation/scale_{sample}.tsv"
     threads: 1
     resources:
         mem_mb=1000,
