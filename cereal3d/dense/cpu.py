@@ -1,0 +1,117 @@
+"""The CPU multi-view stereo backend: views -> region -> per-view plane sweep -> fusion.
+
+Used where COLMAP's PatchMatch cannot run (it needs CUDA). Work is per reference view and
+independent, so views run on a small thread pool (OpenCV and NumPy release the GIL); results are
+collected in view order, so the cloud does not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import cv2
+import numpy as np
+import pycolmap
+
+from cereal3d.dense.fusion import DenseCloud, FusionParams, consistent_points, merge_on_voxels
+from cereal3d.dense.neighbours import NeighbourParams, select_source_views
+from cereal3d.dense.planesweep import DepthMap, SweepParams, sweep_depth_map
+from cereal3d.dense.region import Region, RegionParams, tiller_region
+from cereal3d.dense.views import View, sparse_points
+
+
+@dataclass(frozen=True)
+class CpuParams:
+    max_image_size_px: int
+    neighbours: NeighbourParams
+    region: RegionParams
+    sweep: SweepParams
+    fusion: FusionParams
+
+    @classmethod
+    def from_config(cls, cfg: dict[str, Any]) -> CpuParams:
+        """From the `dense.cpu` section of config.yaml (the only place defaults live)."""
+        return cls(
+            max_image_size_px=int(cfg["max_image_size_px"]),
+            neighbours=NeighbourParams(**cfg["neighbours"]),
+            region=RegionParams(**cfg["region"]),
+            sweep=SweepParams(**cfg["sweep"]),
+            fusion=FusionParams(**cfg["fusion"]),
+        )
+
+
+@dataclass(frozen=True)
+class ViewReport:
+    name: str
+    n_source_views: int
+    n_planes: int
+    megapixels: float
+    roi_megapixels: float
+    sweep_seconds: float
+    n_depth_pixels: int
+    n_consistent_points: int
+
+
+@dataclass(frozen=True)
+class CpuResult:
+    cloud: DenseCloud
+    region: Region
+    views: list[ViewReport]
+    seconds: float
+
+    @property
+    def seconds_per_megapixel(self) -> float:
+        """Median over views of sweep seconds per megapixel of the (downscaled) image."""
+        rates = [v.sweep_seconds / v.megapixels for v in self.views if v.n_planes]
+        return float(np.median(rates)) if rates else float("nan")
+
+
+def run_cpu_mvs(
+    reconstruction: pycolmap.Reconstruction, views: list[View], params: CpuParams, threads: int,
+    log: logging.Logger | None = None,
+) -> CpuResult:
+    """Dense cloud of the region of `reconstruction` seen by `views`."""
+    start = time.perf_counter()
+    cv2.setNumThreads(max(threads, 1))
+    ids, xyz = sparse_points(reconstruction)
+    xyz_by_id = dict(zip(ids.tolist(), xyz))
+    region = tiller_region(xyz, np.array([v.center for v in views]), params.region)
+    if log:
+        log.info(
+            "region: wall %s, %d foreground sparse points, box %s",
+            "found" if region.wall_found else "not found", region.n_foreground_points,
+            np.round(region.hi - region.lo, 4).tolist(),
+        )
+    sources = select_source_views(views, xyz_by_id, params.neighbours)
+
+    def sweep(i: int) -> DepthMap:
+        near, far = region.ray_depths(views[i])
+        result = sweep_depth_map(views[i], [views[j] for j in sources[i]], near, far, params.sweep)
+        if log:
+            log.info(
+                "view %d/%d %s: %d planes, %d sources, %.1f s", i + 1, len(views), views[i].name,
+                result.n_planes, len(sources[i]), result.seconds,
+            )
+        return result
+
+    with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
+        depth_maps = list(pool.map(sweep, range(len(views))))
+    partners = [sorted(set(sources[i]) | {j for j in range(len(views)) if i in sources[j]})
+                for i in range(len(views))]
+    parts = [consistent_points(i, views, depth_maps, partners[i], params.fusion)
+             for i in range(len(views))]
+    cloud = merge_on_voxels(parts, params.fusion.voxel_px)
+    reports = []
+    for view, dm, src, part in zip(views, depth_maps, sources, parts):
+        x0, y0, x1, y1 = dm.roi_px
+        reports.append(ViewReport(
+            name=view.name, n_source_views=len(src), n_planes=dm.n_planes,
+            megapixels=view.megapixels, roi_megapixels=(x1 - x0) * (y1 - y0) / 1e6,
+            sweep_seconds=dm.seconds, n_depth_pixels=int((dm.depth > 0).sum()),
+            n_consistent_points=len(part.xyz),
+        ))
+    return CpuResult(cloud, region, reports, time.perf_counter() - start)

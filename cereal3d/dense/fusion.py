@@ -1,0 +1,138 @@
+"""Geometric consistency across views, and fusion of the depth maps into one coloured cloud.
+
+A depth-map pixel is kept only when at least `min_consistent_views` of its source views agree:
+its 3D point, projected into the source view, lands where the source's own depth is within
+`max_relative_depth` of the point's depth there, and the source's 3D point at that pixel projects
+back to within `max_reprojection_px` of the reference pixel (a forward-backward check, as in
+COLMAP's fusion and in ACMM's geometric filter). Errors that depend on the viewpoint -- the band of
+foreground fattening along a stem's silhouette, mismatches on repeated texture -- fail it. Kept
+points are averaged with their consistent partners, then merged on a voxel grid whose cell is
+`voxel_px` pixels of the views' median footprint, so overlapping views do not stack duplicates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cereal3d.dense.planesweep import DepthMap
+from cereal3d.dense.views import View
+
+
+@dataclass(frozen=True)
+class FusionParams:
+    min_consistent_views: int
+    max_relative_depth: float
+    max_reprojection_px: float
+    voxel_px: float
+
+
+@dataclass(frozen=True)
+class DenseCloud:
+    """Points in SfM units with colours (uint8 RGB) and unit normals facing the cameras."""
+
+    xyz: np.ndarray
+    rgb: np.ndarray
+    normals: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.xyz)
+
+
+@dataclass(frozen=True)
+class ViewPoints:
+    """The consistent points of one view, before merging across views."""
+
+    xyz: np.ndarray
+    rgb: np.ndarray
+    normals: np.ndarray
+    footprint: np.ndarray  # size of the pixel on the surface, SfM units
+
+
+def depth_normals(view: View, depth: np.ndarray) -> np.ndarray:
+    """Unit normals (H x W x 3, world) from the depth map's point map, facing the camera; zero
+    where a neighbour is missing."""
+    v, u = np.mgrid[0 : view.height, 0 : view.width]
+    uv = np.column_stack([u.ravel(), v.ravel()]).astype(np.float64)
+    points = view.backproject(uv, depth.ravel().astype(np.float64)).reshape(view.height, view.width, 3)
+    du = np.zeros_like(points)
+    dv = np.zeros_like(points)
+    du[:, 1:-1] = points[:, 2:] - points[:, :-2]
+    dv[1:-1] = points[2:] - points[:-2]
+    valid = depth > 0
+    ok = np.zeros_like(valid)
+    ok[1:-1, 1:-1] = (
+        valid[1:-1, 1:-1] & valid[1:-1, 2:] & valid[1:-1, :-2] & valid[2:, 1:-1] & valid[:-2, 1:-1]
+    )
+    normals = np.cross(du, dv)
+    norm = np.linalg.norm(normals, axis=-1, keepdims=True)
+    normals = np.where(ok[..., None] & (norm > 0), normals / np.maximum(norm, 1e-30), 0.0)
+    towards = view.center - points
+    flip = np.sum(normals * towards, axis=-1) < 0
+    normals[flip] *= -1
+    return normals
+
+
+def consistent_points(
+    index: int, views: list[View], depth_maps: list[DepthMap], partners: list[int],
+    p: FusionParams,
+) -> ViewPoints:
+    """The points of view `index` that pass the geometric consistency check, averaged with the
+    partners' points that agree with them."""
+    view, depth = views[index], depth_maps[index].depth
+    rows, cols = np.nonzero(depth > 0)
+    uv = np.column_stack([cols, rows]).astype(np.float64)
+    z = depth[rows, cols].astype(np.float64)
+    xyz = view.backproject(uv, z)
+    total = xyz.copy()
+    count = np.zeros(len(z), np.int32)
+    for j in partners:
+        other, other_depth = views[j], depth_maps[j].depth
+        uv_j, z_j = other.project(xyz)
+        pix = np.round(uv_j).astype(np.int64)
+        inside = (
+            (z_j > 0) & (pix[:, 0] >= 0) & (pix[:, 0] < other.width)
+            & (pix[:, 1] >= 0) & (pix[:, 1] < other.height)
+        )
+        d_j = np.zeros(len(z))
+        d_j[inside] = other_depth[pix[inside, 1], pix[inside, 0]]
+        agree = inside & (d_j > 0) & (np.abs(z_j - d_j) <= p.max_relative_depth * d_j)
+        back = other.backproject(pix[agree].astype(np.float64), d_j[agree])  # its measured point
+        uv_back, _ = view.project(back)
+        close = np.linalg.norm(uv_back - uv[agree], axis=1) <= p.max_reprojection_px
+        ids = np.nonzero(agree)[0][close]
+        total[ids] += back[close]
+        count[ids] += 1
+    keep = count >= p.min_consistent_views
+    normals = depth_normals(view, depth)[rows[keep], cols[keep]]
+    return ViewPoints(
+        xyz=total[keep] / (1 + count[keep, None]),
+        rgb=view.image_rgb[rows[keep], cols[keep]],
+        normals=normals,
+        footprint=z[keep] / view.K[0, 0],
+    )
+
+
+def merge_on_voxels(parts: list[ViewPoints], voxel_px: float) -> DenseCloud:
+    """Average the points of all views per voxel (cell = voxel_px x median pixel footprint);
+    the output is sorted by voxel, so it does not depend on the order work was done in."""
+    xyz = np.concatenate([p.xyz for p in parts]) if parts else np.zeros((0, 3))
+    if len(xyz) == 0:
+        return DenseCloud(np.zeros((0, 3)), np.zeros((0, 3), np.uint8), np.zeros((0, 3)))
+    rgb = np.concatenate([p.rgb for p in parts]).astype(np.float64)
+    normals = np.concatenate([p.normals for p in parts])
+    cell = voxel_px * float(np.median(np.concatenate([p.footprint for p in parts])))
+    keys = np.floor(xyz / cell).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+
+    def mean(values: np.ndarray) -> np.ndarray:
+        out = np.zeros((len(counts), values.shape[1]))
+        np.add.at(out, inverse, values)
+        return out / counts[:, None]
+
+    merged_normals = mean(normals)
+    norm = np.linalg.norm(merged_normals, axis=1, keepdims=True)
+    merged_normals = np.where(norm > 0, merged_normals / np.maximum(norm, 1e-30), 0.0)
+    return DenseCloud(mean(xyz), np.round(mean(rgb)).astype(np.uint8), merged_normals)

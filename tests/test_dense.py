@@ -1,0 +1,161 @@
+"""Dense reconstruction: the CPU backend recovers a thin stem; backend choice; COLMAP options."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import open3d as o3d
+import pycolmap
+import pytest
+import yaml
+
+from cereal3d.dense.colmap_backend import (
+    CudaSupport, choose_backend, colmap_binary_has_cuda, colmap_commands, patch_match_options,
+    stereo_fusion_options,
+)
+from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
+from cereal3d.dense.fusion import DenseCloud, FusionParams, consistent_points
+from cereal3d.dense.planesweep import DepthMap, plane_homography
+from cereal3d.dense.ply import ply_vertex_count, write_cloud_ply
+from cereal3d.dense.region import RegionParams, tiller_region
+from cereal3d.dense.views import View, load_views
+from cereal3d.validate_dense import dense_accuracy, render_cylinder_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+DENSE_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["dense"]
+
+
+def pinhole_view(name: str, centre: np.ndarray, target: np.ndarray, size=(320, 240), f=300.0) -> View:
+    forward = (target - centre) / np.linalg.norm(target - centre)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    R = np.stack([right, np.cross(forward, right), forward])
+    K = np.array([[f, 0, size[0] / 2 - 0.5], [0, f, size[1] / 2 - 0.5], [0, 0, 1]])
+    image = np.zeros((size[1], size[0], 3), np.uint8)
+    return View(name, K, R, -R @ centre, image, frozenset())
+
+
+@pytest.fixture(scope="module")
+def cylinder_scene(tmp_path_factory: pytest.TempPathFactory):
+    """A 4 mm rod 20 cm in front of the marker wall, 8 true cameras (640 x 480)."""
+    return render_cylinder_scene(tmp_path_factory.mktemp("cylinder"), n_views=8)
+
+
+@pytest.mark.slow
+def test_cpu_backend_recovers_4mm_cylinder_within_2mm_and_1mm_median(cylinder_scene):
+    params = CpuParams.from_config(DENSE_CONFIG["cpu"])
+    views = load_views(cylinder_scene.reconstruction, cylinder_scene.image_dir, params.max_image_size_px)
+    result = run_cpu_mvs(cylinder_scene.reconstruction, views, params, threads=2)
+    accuracy = dense_accuracy(
+        result.cloud.xyz, cylinder_scene.axis_mm, cylinder_scene.rod_vertices,
+        cylinder_scene.rod_triangles, radius_mm=2.0,
+    )
+    assert accuracy.centreline_fraction_within >= 0.95, accuracy
+    assert accuracy.median_distance_mm <= 1.0, accuracy
+    assert result.region.wall_found
+
+
+def test_plane_homography_maps_points_of_the_plane_onto_the_source():
+    ref = pinhole_view("ref", np.array([0.0, -500, 0]), np.zeros(3))
+    src = pinhole_view("src", np.array([120.0, -480, 30]), np.zeros(3))
+    rng = np.random.default_rng(1)
+    uv = rng.uniform([0, 0], [320, 240], (20, 2))
+    depth = 430.0
+    points = ref.backproject(uv, np.full(20, depth))
+    H = plane_homography(ref, src, depth, (15, 7))
+    mapped = np.column_stack([uv - [15, 7], np.ones(20)]) @ H.T
+    expected, _ = src.project(points)
+    np.testing.assert_allclose(mapped[:, :2] / mapped[:, 2:], expected, atol=1e-6)
+
+
+def test_region_box_holds_the_foreground_and_the_wall_behind_it_but_not_the_far_wall():
+    rng = np.random.default_rng(2)
+    wall = np.column_stack([rng.uniform(-800, 800, 3000), np.zeros(3000), rng.uniform(0, 1200, 3000)])
+    stem = np.column_stack([rng.normal(0, 2, 200), 250 + rng.normal(0, 2, 200), rng.uniform(300, 1000, 200)])
+    cameras = np.column_stack([np.linspace(-400, 400, 10), np.full(10, 900.0), np.full(10, 650.0)])
+    params = RegionParams(**DENSE_CONFIG["cpu"]["region"])
+    region = tiller_region(np.concatenate([wall, stem]), cameras, params)
+    assert region.wall_found
+    assert region.contains(stem).mean() > 0.95
+    behind = np.array([[0.0, 0.0, 650.0], [30.0, 1.0, 400.0]])
+    far_wall = np.array([[700.0, 0.0, 650.0], [-700.0, 0.0, 100.0]])
+    assert region.contains(behind).all()
+    assert not region.contains(far_wall).any()
+
+
+def test_geometric_consistency_keeps_agreeing_depths_and_drops_view_dependent_ones():
+    target = np.zeros(3)
+    views = [pinhole_view(f"v{i}", np.array([x, -500.0, 0.0]), target) for i, x in enumerate((-100, 0, 100))]
+    plane_y = 0.0  # every view sees the plane y = 0 (depth along each ray to it)
+    maps = []
+    for view in views:
+        v, u = np.mgrid[0 : view.height, 0 : view.width]
+        uv = np.column_stack([u.ravel(), v.ravel()]).astype(float)
+        rays = view.backproject(uv, np.ones(len(uv))) - view.center
+        depth = (plane_y - view.center[1]) / rays[:, 1]
+        maps.append(DepthMap(depth.reshape(view.height, view.width).astype(np.float32),
+                             np.ones((view.height, view.width), np.float32), 10, (0, 0, 320, 240), 0.0))
+    corrupted = maps[1].depth.copy()
+    corrupted[100:140, 150:170] *= 0.9  # a patch 10 % too near, in one view only
+    maps[1] = DepthMap(corrupted, maps[1].score, 10, maps[1].roi_px, 0.0)
+    params = FusionParams(min_consistent_views=2, max_relative_depth=0.005, max_reprojection_px=1.0, voxel_px=1.0)
+    kept = consistent_points(1, views, maps, [0, 2], params)
+    patch = views[1].backproject(np.array([[160.0, 120.0]]), np.array([corrupted[120, 160]]))[0]
+    assert np.min(np.linalg.norm(kept.xyz - patch, axis=1)) > 5.0
+    assert len(kept.xyz) > 0.8 * 320 * 240 - 40 * 20 * 1.2
+    np.testing.assert_allclose(kept.xyz[:, 1], 0.0, atol=0.01)
+
+
+def test_auto_backend_uses_colmap_only_with_a_cuda_build_and_a_visible_device():
+    none = CudaSupport(False, None, True)
+    build_no_device = CudaSupport(True, None, False)
+    ready = CudaSupport(True, None, True)
+    binary_ready = CudaSupport(False, "/usr/bin/colmap", True)
+    assert choose_backend("auto", none) == "cpu"
+    assert choose_backend("auto", build_no_device) == "cpu"
+    assert choose_backend("auto", ready) == "colmap"
+    assert choose_backend("auto", binary_ready) == "colmap"
+    assert choose_backend("cpu", ready) == "cpu"
+    with pytest.raises(RuntimeError, match="needs CUDA"):
+        choose_backend("colmap", none)
+
+
+def test_this_pycolmap_without_cuda_is_detected_as_such():
+    assert colmap_binary_has_cuda("COLMAP 3.8 -- Structure-from-Motion\n (Commit 43de802 on 2023-01-31 with CUDA)")
+    assert not colmap_binary_has_cuda("COLMAP 3.8 -- Structure-from-Motion\n (Commit 43de802 on 2023-01-31 without CUDA)")
+    if not pycolmap.has_cuda:
+        with pytest.raises(Exception, match="CUDA"):
+            pycolmap.patch_match_stereo("/nonexistent-workspace")
+
+
+def test_colmap_options_and_command_lines_carry_the_config():
+    cfg = DENSE_CONFIG["colmap"]
+    options = patch_match_options(cfg["patch_match"])
+    for key, value in cfg["patch_match"].items():
+        assert getattr(options, key) == pytest.approx(value)
+    fusion = stereo_fusion_options(cfg["fusion"])
+    for key, value in cfg["fusion"].items():
+        assert getattr(fusion, key) == pytest.approx(value)
+    undistort, stereo, fuse = colmap_commands("colmap", Path("s"), Path("i"), Path("w"), Path("w/f.ply"), cfg)
+    assert undistort[1:2] == ["image_undistorter"] and str(cfg["max_image_size_px"]) in undistort
+    flags = dict(zip(stereo[2::2], stereo[3::2]))
+    assert flags["--PatchMatchStereo.geom_consistency"] == "1"
+    assert flags["--PatchMatchStereo.window_radius"] == str(cfg["patch_match"]["window_radius"])
+    fuse_flags = dict(zip(fuse[2::2], fuse[3::2]))
+    assert fuse_flags["--input_type"] == "geometric" and fuse_flags["--output_type"] == "PLY"
+    assert fuse_flags["--StereoFusion.min_num_pixels"] == str(cfg["fusion"]["min_num_pixels"])
+
+
+def test_fused_ply_opens_in_open3d_with_colours_and_normals(tmp_path):
+    rng = np.random.default_rng(3)
+    normals = rng.normal(size=(50, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    cloud = DenseCloud(rng.normal(size=(50, 3)), rng.integers(0, 256, (50, 3)).astype(np.uint8), normals)
+    path = tmp_path / "fused.ply"
+    write_cloud_ply(path, cloud)
+    read = o3d.io.read_point_cloud(str(path))
+    assert ply_vertex_count(path) == 50
+    np.testing.assert_allclose(np.asarray(read.points), cloud.xyz, atol=1e-6)
+    np.testing.assert_allclose(np.asarray(read.colors) * 255, cloud.rgb, atol=0.5)
+    np.testing.assert_allclose(np.asarray(read.normals), normals, atol=1e-6)
