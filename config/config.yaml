@@ -156,7 +156,51 @@ sfm:
 
 # ---------------------------------------------------------------- dense
 dense:
-  backend: auto
+  backend: auto                   # auto (COLMAP PatchMatch if CUDA is usable, else cpu) | colmap | cpu
+  colmap:                         # the GPU backend (pycolmap or a colmap binary built with CUDA)
+    max_image_size_px: 2000       # undistorted images are shrunk to this long side
+    patch_match:                  # pycolmap.PatchMatchOptions / --PatchMatchStereo.* (any of them)
+      window_radius: 5
+      num_iterations: 5
+      geom_consistency: true
+      filter_min_ncc: 0.1
+      filter_min_num_consistent: 2
+    fusion:                       # pycolmap.StereoFusionOptions / --StereoFusion.*
+      min_num_pixels: 3
+      max_reproj_error: 2.0
+      max_depth_error: 0.01
+      max_normal_error: 10.0
+  cpu:                            # the project's own multi-view NCC plane sweep (no GPU needed)
+    max_image_size_px: 1600       # images are shrunk to this long side (0 = full size)
+    neighbours:                   # source views per reference view, by shared sparse points
+      n_source_views: 6
+      min_shared_points: 15
+      min_angle_deg: 2.0          # shared points seen under a smaller angle do not count
+      good_angle_deg: 10.0        # ... and count fully from this angle on
+      max_angle_deg: 50.0         # ... and not at all above this one
+    region:                       # reconstruct the tiller in front of the wall, plus wall behind it
+      enabled: true               # false: the robust box of all sparse points
+      ransac_iterations: 300
+      wall_inlier_distance: 0.005   # RANSAC wall-plane tolerance, x robust scene size
+      min_wall_inlier_fraction: 0.3 # fewer sparse points on the plane: no wall, use all points
+      foreground_min_distance: 0.03 # foreground = farther than this (x scene size) from the wall
+      min_foreground_points: 10
+      foreground_percentile: 1.0    # trim this percentage of stray points at each end of each axis
+      lateral_margin: 0.1           # wall kept around the tiller, x the tiller's largest extent
+      front_margin: 0.15            # room in front of the nearest foreground point, x its height
+      behind_wall: 0.05             # room behind the wall, x the foreground height
+    sweep:
+      window_radius_px: 2         # NCC window (2 = 5x5 px); small, so thin stems are not fattened
+      plane_step_px: 1.0          # largest image motion between consecutive depth planes
+      max_planes: 128
+      top_k_sources: 3            # average of the best k source NCCs (robust to occlusion)
+      min_ncc: 0.5                # pixels scoring less get no depth
+      min_texture_std: 0.02       # ... as do windows with less grey-level spread (0-1 scale)
+    fusion:
+      min_consistent_views: 2     # a depth must be confirmed by this many source views
+      max_relative_depth: 0.005   # depth agreement, relative
+      max_reprojection_px: 1.0    # forward-backward reprojection agreement
+      voxel_px: 1.0               # merge cell, x the median pixel footprint
 
 # ---------------------------------------------------------------- scale
 scale:

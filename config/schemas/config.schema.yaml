@@ -250,9 +250,86 @@ properties:
   dense:
     type: object
     additionalProperties: false
-    required: [backend]
+    required: [backend, colmap, cpu]
     properties:
       backend: {type: string, enum: [auto, colmap, cpu]}
+      colmap:
+        type: object
+        additionalProperties: false
+        required: [max_image_size_px, patch_match, fusion]
+        properties:
+          max_image_size_px: {type: integer, minimum: 100}
+          patch_match:
+            type: object
+            description: pycolmap.PatchMatchOptions fields (also --PatchMatchStereo.<field>)
+            propertyNames:
+              enum: [max_image_size, depth_min, depth_max, window_radius, window_step, sigma_spatial,
+                     sigma_color, num_samples, ncc_sigma, min_triangulation_angle,
+                     incident_angle_sigma, num_iterations, geom_consistency,
+                     geom_consistency_regularizer, geom_consistency_max_cost, filter, filter_min_ncc,
+                     filter_min_triangulation_angle, filter_min_num_consistent,
+                     filter_geom_consistency_max_cost, cache_size, gpu_index]
+          fusion:
+            type: object
+            description: pycolmap.StereoFusionOptions fields (also --StereoFusion.<field>)
+            propertyNames:
+              enum: [max_image_size, min_num_pixels, max_num_pixels, max_traversal_depth,
+                     max_reproj_error, max_depth_error, max_normal_error, check_num_images,
+                     cache_size, use_cache]
+      cpu:
+        type: object
+        additionalProperties: false
+        required: [max_image_size_px, neighbours, region, sweep, fusion]
+        properties:
+          max_image_size_px: {type: integer, minimum: 0}
+          neighbours:
+            type: object
+            additionalProperties: false
+            required: [n_source_views, min_shared_points, min_angle_deg, good_angle_deg, max_angle_deg]
+            properties:
+              n_source_views: {type: integer, minimum: 1}
+              min_shared_points: {type: integer, minimum: 1}
+              min_angle_deg: {type: number, minimum: 0}
+              good_angle_deg: {type: number, exclusiveMinimum: 0}
+              max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
+          region:
+            type: object
+            additionalProperties: false
+            required: [enabled, ransac_iterations, wall_inlier_distance, min_wall_inlier_fraction,
+                       foreground_min_distance, min_foreground_points, foreground_percentile,
+                       lateral_margin, front_margin, behind_wall]
+            properties:
+              enabled: {type: boolean}
+              ransac_iterations: {type: integer, minimum: 1}
+              wall_inlier_distance: {type: number, exclusiveMinimum: 0}
+              min_wall_inlier_fraction: {type: number, minimum: 0, maximum: 1}
+              foreground_min_distance: {type: number, minimum: 0}
+              min_foreground_points: {type: integer, minimum: 1}
+              foreground_percentile: {type: number, minimum: 0, maximum: 49}
+              lateral_margin: {type: number, minimum: 0}
+              front_margin: {type: number, minimum: 0}
+              behind_wall: {type: number, minimum: 0}
+          sweep:
+            type: object
+            additionalProperties: false
+            required: [window_radius_px, plane_step_px, max_planes, top_k_sources, min_ncc,
+                       min_texture_std]
+            properties:
+              window_radius_px: {type: integer, minimum: 1}
+              plane_step_px: {type: number, exclusiveMinimum: 0}
+              max_planes: {type: integer, minimum: 3}
+              top_k_sources: {type: integer, minimum: 1}
+              min_ncc: {type: number, minimum: -1, maximum: 1}
+              min_texture_std: {type: number, minimum: 0}
+          fusion:
+            type: object
+            additionalProperties: false
+            required: [min_consistent_views, max_relative_depth, max_reprojection_px, voxel_px]
+            properties:
+              min_consistent_views: {type: integer, minimum: 0}
+              max_relative_depth: {type: number, exclusiveMinimum: 0}
+              max_reprojection_px: {type: number, exclusiveMinimum: 0}
+              voxel_px: {type: number, exclusiveMinimum: 0}
 
   # ---------------------------------------------------------------- scale
   scale:
