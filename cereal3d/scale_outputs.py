@@ -118,7 +118,8 @@ def plot_scale(result: SampleScale, path: str | Path) -> None:
     for frame in result.frames:
         left.scatter(frame.sensor_depth_mm, frame.sfm_depth, s=4, alpha=0.5, label=frame.frame)
     sensor = np.concatenate([f.sensor_depth_mm for f in result.frames])
-    line = np.array([0.0, sensor.max() * 1.05])
+    margin = 0.05 * max(float(np.ptp(sensor)), float(sensor.mean()) * 0.01)
+    line = np.array([sensor.min() - margin, sensor.max() + margin])
     left.plot(line, pooled.sfm_units_per_mm * line, "k-", lw=1,
               label=f"SfM = sensor / {pooled.mm_per_sfm_unit:.4g} mm per unit")
     left.set_xlabel("sensor depth d (mm)")

@@ -2,6 +2,7 @@
 
 import pycolmap
 
+from cereal3d.errors import InputError
 from cereal3d.io import read_json, script_logger, write_json
 from cereal3d.scale_outputs import measure_scale, plot_scale, scale_summary
 
@@ -9,7 +10,11 @@ log = script_logger(snakemake.log[0], "scale")  # noqa: F821 (snakemake injects 
 sample = snakemake.wildcards.sample  # noqa: F821
 manifest = read_json(snakemake.input.manifest)  # noqa: F821
 reconstruction = pycolmap.Reconstruction(snakemake.input.sparse)  # noqa: F821
-result = measure_scale(reconstruction, manifest["depth_frames"], snakemake.params.cfg, sample)  # noqa: F821
+try:
+    result = measure_scale(reconstruction, manifest["depth_frames"], snakemake.params.cfg, sample)  # noqa: F821
+except InputError as error:
+    log.error("%s", error)  # into the rule's log too, where the failed job points the user
+    raise
 summary = scale_summary(result)
 write_json(snakemake.output.json, summary)  # noqa: F821
 plot_scale(result, snakemake.output.plot)  # noqa: F821
