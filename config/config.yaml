@@ -18,6 +18,8 @@ demo:
     fst: 0.25
     ld_block_kb: 150
     founders_per_block: 6
+    patterns_per_block: 3
+    ld_shared_fraction: 0.6
     clusters_per_subpopulation: 4
     cluster_concentration: 1.0
     heterozygous_block_rate: 0.02

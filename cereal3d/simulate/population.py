@@ -55,6 +55,8 @@ class PopulationConfig:
     fst: float
     ld_block_kb: float
     founders_per_block: int
+    patterns_per_block: int
+    ld_shared_fraction: float
     clusters_per_subpopulation: int
     cluster_concentration: float
     heterozygous_block_rate: float
@@ -201,6 +203,13 @@ def _chromosome(
     shape = (1 - cfg.fst) / cfg.fst
     p_sub = rng.beta(p_anc * shape, (1 - p_anc) * shape, (k, m))
     founders = (rng.random((k, h, m)) < p_sub[:, None, :]).astype(np.int8)  # A1 alleles
+    # haplotype patterns: a share of each block's SNPs carry one of a few allele patterns over
+    # the founders (the same in every subpopulation: old variants on the shared haplotypes), which
+    # is what gives neighbouring SNPs their high r2
+    patterns = (rng.random((n_blocks, cfg.patterns_per_block, h)) < rng.beta(1, 1, (n_blocks, cfg.patterns_per_block, 1))).astype(np.int8)
+    shared = np.flatnonzero(rng.random(m) < cfg.ld_shared_fraction)
+    chosen = patterns[block[shared], rng.integers(0, cfg.patterns_per_block, len(shared))]  # s x h
+    founders[:, :, shared] = chosen.T[None, :, :]
     # founder frequencies per subpopulation and block, and per cluster (local groups of landraces
     # within a subpopulation, which share founders more often: the hierarchical relatedness that
     # gives a kinship matrix its information within subpopulations)

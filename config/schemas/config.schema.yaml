@@ -29,7 +29,7 @@ properties:
         type: object
         additionalProperties: false
         required: [n_landraces, n_snps, subpopulation_fractions, admixed_fraction, fst, ld_block_kb,
-                   founders_per_block, clusters_per_subpopulation, cluster_concentration,
+                   founders_per_block, patterns_per_block, ld_shared_fraction, clusters_per_subpopulation, cluster_concentration,
                    heterozygous_block_rate, genotype_error_rate, missing_rate, maf_min, qtl_min_maf,
                    qtl_max_structure_r2, qtl_min_distance_mb, polygenic_n_snps,
                    polygenic_variance_fraction, phenotype_missing_fraction, intergenic_gap_kb,
@@ -45,6 +45,8 @@ properties:
           fst: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
           ld_block_kb: {type: number, exclusiveMinimum: 0}
           founders_per_block: {type: integer, minimum: 2}
+          patterns_per_block: {type: integer, minimum: 1}
+          ld_shared_fraction: {type: number, minimum: 0, maximum: 1}
           clusters_per_subpopulation: {type: integer, minimum: 1}
           cluster_concentration: {type: number, exclusiveMinimum: 0}
           heterozygous_block_rate: {type: number, minimum: 0, maximum: 1}
