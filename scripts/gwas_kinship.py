@@ -19,4 +19,4 @@ with tempfile.TemporaryDirectory(dir=Path(out.kinship).parent, prefix=".gemma_")
         with atomic_path(target) as tmp:
             shutil.copyfile(source, tmp)
 log.info("%s: %d x %d kinship from %s SNPs", " ".join(run.command), n, n,
-         run.log.get("number of analyzed SNPs", "?"))
+         run.log.get("number of analyzed SNPs/var", "?"))

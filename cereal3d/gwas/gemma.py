@@ -9,7 +9,8 @@ GEMMA's sharp edges, each handled here rather than trusted:
 - in a `-p` file only `NA` means missing (`-9` is a value, text silently becomes 0): phenotypes
   reach GEMMA only through `write_phenotype`, which takes floats and writes `NA` itself;
 - its default filters are `-miss 0.05 -maf 0.01`: the configured ones are always passed;
-- at the REML upper bound (pve ~ 1, lambda = 1e5) se(pve) means nothing: `LmmFit.reml_boundary`.
+- at the REML upper bound (pve ~ 1, lambda = 1e5) se(pve) means nothing: `LmmFit.reml_boundary`
+  (also set when GEMMA reports pve as nan, as it does for a kinship exactly equal to I).
 
 OpenBLAS threads change the last digits of GEMMA's per-SNP REML estimates, so every run uses one
 BLAS thread: results never depend on how many cores a job got.
@@ -180,7 +181,7 @@ def _check_lmm(run: GemmaRun, test: str) -> LmmFit:
         )
     pve, se_pve = float(run.log["pve estimate in the null model"]), float(run.log["se(pve) in the null model"])
     l_remle = np.loadtxt(assoc, skiprows=1, usecols=header.index("l_remle"), ndmin=1) if "l_remle" in header else np.array([])
-    at_bound = pve > 1 - 1e-4 or (l_remle.size > 0 and np.median(l_remle) >= 0.99 * LAMBDA_UPPER_BOUND)
+    at_bound = not np.isfinite(pve) or pve > 1 - 1e-4 or (l_remle.size > 0 and np.median(l_remle) >= 0.99 * LAMBDA_UPPER_BOUND)
     return LmmFit(assoc=assoc, log=run.output("log.txt"), test=test,
                   n_individuals=int(run.log["number of analyzed individuals"]), n_snps=n_snps,
                   pve=pve, se_pve=se_pve, reml_boundary=bool(at_bound))
