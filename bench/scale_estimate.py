@@ -48,7 +48,8 @@ def main() -> int:
     args = parser.parse_args()
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     samples = args.samples or [
-        s for s in pd.read_csv(ROOT / config["samples"], sep="\t", dtype=str)["sample"]
+        s
+        for s in pd.read_csv(ROOT / config["samples"], sep="\t", dtype=str)["sample"]
         if (args.results / "sfm" / s / "sparse").is_dir()
     ]
     if not samples:
@@ -56,8 +57,10 @@ def main() -> int:
         return 1
     for sample in samples:
         median_s, n_used = time_sample(args.results, sample, config["scale"], args.runs)
-        print(f"scale_estimate sample {sample}: {median_s:.2f} s (median of {args.runs} runs, "
-              f"{n_used} points) = {median_s / TARGET_S:.2f} x the {TARGET_S:.0f} s target")
+        print(
+            f"scale_estimate sample {sample}: {median_s:.2f} s (median of {args.runs} runs, "
+            f"{n_used} points) = {median_s / TARGET_S:.2f} x the {TARGET_S:.0f} s target"
+        )
     return 0
 
 

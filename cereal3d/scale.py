@@ -194,7 +194,9 @@ class _BinnedKde:
         binned = weights * self.inside
         mass = np.bincount(
             np.concatenate([(rows + self.left_bin).ravel(), (rows + self.left_bin + 1).ravel()]),
-            np.concatenate([(binned * (1 - self.right_weight)).ravel(), (binned * self.right_weight).ravel()]),
+            np.concatenate(
+                [(binned * (1 - self.right_weight)).ravel(), (binned * self.right_weight).ravel()]
+            ),
             len(weights) * self.n_grid,
         ).reshape(len(weights), self.n_grid)
         mass /= weights.sum(axis=1, keepdims=True)
@@ -204,7 +206,9 @@ class _BinnedKde:
         """The gridded densities (m, G) read back at each ratio (m, n); 0 outside the grid."""
         left = density[:, self.left_bin]
         right = density[:, self.left_bin + 1]
-        return np.where(self.inside, (1 - self.right_weight) * left + self.right_weight * right, 0.0)
+        return np.where(
+            self.inside, (1 - self.right_weight) * left + self.right_weight * right, 0.0
+        )
 
     def x(self, index: np.ndarray | float) -> np.ndarray | float:
         return self.origin + self.step * index
@@ -337,4 +341,3 @@ def pool_frames(
     if max_deviation > settings.max_frame_disagreement_rel:
         flags.append("frames_disagree")
     return PooledScale(pooled, tuple(frames), max_deviation, tuple(flags))
-

@@ -25,8 +25,11 @@ def scale_point_cloud(source: str | Path, target: str | Path, mm_per_sfm_unit: f
     """
     cloud = o3d.t.io.read_point_cloud(str(source))
     if "positions" not in cloud.point or len(cloud.point.positions) == 0:
-        raise InputError(str(source), "the dense cloud has no points",
-                         "check the dense reconstruction's log (logs/dense/) and rerun it")
+        raise InputError(
+            str(source),
+            "the dense cloud has no points",
+            "check the dense reconstruction's log (logs/dense/) and rerun it",
+        )
     positions = cloud.point.positions.numpy().astype(np.float64) * mm_per_sfm_unit
     cloud.point.positions = o3d.core.Tensor(positions.astype(np.float32))
     with atomic_path(target) as tmp:
@@ -45,10 +48,5 @@ def scaled_reconstruction(source: str | Path, mm_per_sfm_unit: float) -> pycolma
 def scale_sparse_model(source: str | Path, target: str | Path, mm_per_sfm_unit: float) -> int:
     """Write the scaled COLMAP binary model to the folder `target`; returns its point count."""
     reconstruction = scaled_reconstruction(source, mm_per_sfm_unit)
-
-    def write(folder: Path) -> None:
-        folder.mkdir(parents=True)
-        reconstruction.write_binary(str(folder))
-
-    atomic_directory(write, Path(target))
+    atomic_directory(lambda folder: reconstruction.write_binary(str(folder)), Path(target))
     return reconstruction.num_points3D()

@@ -16,7 +16,13 @@ import numpy as np  # noqa: E402
 import pycolmap  # noqa: E402
 
 from cereal3d.io import atomic_path  # noqa: E402
-from cereal3d.scale import KdeSettings, PooledScale, ScaleEstimate, kde_density, pool_frames  # noqa: E402
+from cereal3d.scale import (
+    KdeSettings,
+    PooledScale,
+    ScaleEstimate,
+    kde_density,
+    pool_frames,
+)  # noqa: E402
 from cereal3d.scale_samples import (  # noqa: E402
     REJECTION_REASONS,
     DepthFramePoints,
@@ -58,8 +64,13 @@ def measure_scale(
 
 def _estimate_entry(estimate: ScaleEstimate | None) -> dict[str, Any]:
     if estimate is None:
-        return {"mm_per_sfm_unit": None, "ci_low_mm_per_sfm_unit": None,
-                "ci_high_mm_per_sfm_unit": None, "bandwidth_sfm_units_per_mm": None, "flags": []}
+        return {
+            "mm_per_sfm_unit": None,
+            "ci_low_mm_per_sfm_unit": None,
+            "ci_high_mm_per_sfm_unit": None,
+            "bandwidth_sfm_units_per_mm": None,
+            "flags": [],
+        }
     return {
         "mm_per_sfm_unit": estimate.mm_per_sfm_unit,
         "ci_low_mm_per_sfm_unit": estimate.ci_low_mm_per_sfm_unit,
@@ -120,28 +131,44 @@ def plot_scale(result: SampleScale, path: str | Path) -> None:
     sensor = np.concatenate([f.sensor_depth_mm for f in result.frames])
     margin = 0.05 * max(float(np.ptp(sensor)), float(sensor.mean()) * 0.01)
     line = np.array([sensor.min() - margin, sensor.max() + margin])
-    left.plot(line, pooled.sfm_units_per_mm * line, "k-", lw=1,
-              label=f"SfM = sensor / {pooled.mm_per_sfm_unit:.4g} mm per unit")
+    left.plot(
+        line,
+        pooled.sfm_units_per_mm * line,
+        "k-",
+        lw=1,
+        label=f"SfM = sensor / {pooled.mm_per_sfm_unit:.4g} mm per unit",
+    )
     left.set_xlabel("sensor depth d (mm)")
     left.set_ylabel("SfM depth s (SfM units)")
     left.set_title(f"sample {result.sample}: {pooled.n_used} sparse points used")
     left.legend(loc="upper left", fontsize=8)
 
     k = pooled.sfm_units_per_mm
-    half_width = max(12 * pooled.bandwidth_sfm_units_per_mm, 2 * float(np.ptp(np.percentile(ratios, [25, 75]))))
+    half_width = max(
+        12 * pooled.bandwidth_sfm_units_per_mm, 2 * float(np.ptp(np.percentile(ratios, [25, 75])))
+    )
     xs = np.linspace(k - half_width, k + half_width, 600)
     shown = ratios[(ratios > xs[0]) & (ratios < xs[-1])]
     right.hist(shown, bins=60, density=True, color="0.85", label="ratios k = s / d")
-    right.plot(xs, kde_density(ratios, pooled.bandwidth_sfm_units_per_mm, xs) * len(ratios) / max(len(shown), 1),
-               "C0-", label=f"KDE, CV bandwidth {pooled.bandwidth_sfm_units_per_mm:.3g}")
+    right.plot(
+        xs,
+        kde_density(ratios, pooled.bandwidth_sfm_units_per_mm, xs)
+        * len(ratios)
+        / max(len(shown), 1),
+        "C0-",
+        label=f"KDE, CV bandwidth {pooled.bandwidth_sfm_units_per_mm:.3g}",
+    )
     ci = (1 / pooled.ci_high_mm_per_sfm_unit, 1 / pooled.ci_low_mm_per_sfm_unit)
     right.axvspan(*ci, color="C1", alpha=0.3, label=f"{pooled.ci_level:.0%} bootstrap CI")
     right.axvline(k, color="C1", lw=1.5, label=f"peak k = {k:.5g} SfM units / mm")
     right.set_xlabel("k = SfM depth / sensor depth (SfM units per mm)")
     right.set_ylabel("density (ratios shown)")
     flags = ", ".join(result.scale.flags) or "none"
-    right.set_title(f"{pooled.mm_per_sfm_unit:.4g} mm per SfM unit "
-                    f"(CI width {pooled.ci_width_rel:.2%}); flags: {flags}", fontsize=9)
+    right.set_title(
+        f"{pooled.mm_per_sfm_unit:.4g} mm per SfM unit "
+        f"(CI width {pooled.ci_width_rel:.2%}); flags: {flags}",
+        fontsize=9,
+    )
     right.legend(fontsize=8)
     with atomic_path(path) as tmp:
         figure.savefig(tmp, dpi=110, format="png")

@@ -104,7 +104,8 @@ def read_depth_mm(path: str | Path, width: int, height: int, sample: str) -> np.
         raise InputError(
             what,
             "every pixel of the depth frame is invalid (0)",
-            "check that the sensor was 0.25-5 m from the scene and re-capture the depth frame",
+            "re-capture it with the scene within the sensor's working range "
+            "(Azure Kinect NFOV: 0.5-3.9 m)",
         )
     return depth.astype(np.float64)
 
@@ -133,7 +134,9 @@ def _bilinear(depth: np.ndarray, xy: np.ndarray) -> _Bilinear:
     return _Bilinear(value, np.stack([cx, cy], axis=1), inside, inside & valid)
 
 
-def _window_stats(depth: np.ndarray, corner: np.ndarray, radius: int) -> tuple[np.ndarray, np.ndarray]:
+def _window_stats(
+    depth: np.ndarray, corner: np.ndarray, radius: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Per point: largest step between adjacent valid pixels and the share of invalid pixels,
     over the window spanning `radius` pixels beyond its four bilinear neighbours."""
     padded = np.pad(depth, radius + 1)
@@ -148,7 +151,9 @@ def _window_stats(depth: np.ndarray, corner: np.ndarray, radius: int) -> tuple[n
     return max_step, 1.0 - valid.mean(axis=(1, 2))
 
 
-def _observations(image: pycolmap.Image, reconstruction: pycolmap.Reconstruction) -> tuple[np.ndarray, np.ndarray]:
+def _observations(
+    image: pycolmap.Image, reconstruction: pycolmap.Reconstruction
+) -> tuple[np.ndarray, np.ndarray]:
     """World positions (n, 3) and observed pixels (n, 2) of the sparse points the image sees."""
     points2d = [p for p in image.points2D if p.has_point3D()]
     xyz = np.array([reconstruction.points3D[p.point3D_id].xyz for p in points2d]).reshape(-1, 3)

@@ -31,13 +31,19 @@ class ScaleError:
         return asdict(self)
 
 
-def true_mm_per_sfm_unit(reconstruction: pycolmap.Reconstruction, cameras_json: Path) -> tuple[float, int]:
-    """Scale of the similarity from the SfM camera centres to the true ones, and the camera count."""
-    error = camera_centre_error(model_camera_centres(reconstruction), read_true_cameras(cameras_json))
+def true_mm_per_sfm_unit(
+    reconstruction: pycolmap.Reconstruction, cameras_json: Path
+) -> tuple[float, int]:
+    """Scale of the similarity from the SfM camera centres to the true ones; number of cameras."""
+    error = camera_centre_error(
+        model_camera_centres(reconstruction), read_true_cameras(cameras_json)
+    )
     return error.scale_truth_per_sfm_unit, error.n_cameras
 
 
-def scale_error(scale: dict[str, Any], reconstruction: pycolmap.Reconstruction, cameras_json: Path) -> ScaleError:
+def scale_error(
+    scale: dict[str, Any], reconstruction: pycolmap.Reconstruction, cameras_json: Path
+) -> ScaleError:
     """Compare a scale.json summary with the truth of the capture the model came from."""
     truth, n_cameras = true_mm_per_sfm_unit(reconstruction, cameras_json)
     estimated = float(scale["mm_per_sfm_unit"])

@@ -6,18 +6,19 @@ from cereal3d.errors import InputError
 from cereal3d.io import read_json, script_logger, write_json
 from cereal3d.scale_outputs import measure_scale, plot_scale, scale_summary
 
-log = script_logger(snakemake.log[0], "scale")  # noqa: F821 (snakemake injects it)
-sample = snakemake.wildcards.sample  # noqa: F821
-manifest = read_json(snakemake.input.manifest)  # noqa: F821
-reconstruction = pycolmap.Reconstruction(snakemake.input.sparse)  # noqa: F821
+smk = snakemake  # noqa: F821 (snakemake injects it)
+log = script_logger(smk.log[0], "scale")
+sample = smk.wildcards.sample
+depth_frames = read_json(smk.input.manifest)["depth_frames"]
+reconstruction = pycolmap.Reconstruction(smk.input.sparse)
 try:
-    result = measure_scale(reconstruction, manifest["depth_frames"], snakemake.params.cfg, sample)  # noqa: F821
+    result = measure_scale(reconstruction, depth_frames, smk.params.cfg, sample)
 except InputError as error:
     log.error("%s", error)  # into the rule's log too, where the failed job points the user
     raise
 summary = scale_summary(result)
-write_json(snakemake.output.json, summary)  # noqa: F821
-plot_scale(result, snakemake.output.plot)  # noqa: F821
+write_json(smk.output.json, summary)
+plot_scale(result, smk.output.plot)
 log.info(
     "sample %s: %.6g mm per SfM unit (%.0f%% CI %.6g-%.6g, width %.3f%%), %d of %d points used, "
     "rejected %s, flags %s",

@@ -69,7 +69,9 @@ def test_bootstrap_ci_covers_the_true_scale_in_most_draws():
 def test_bandwidth_grid_follows_the_spread_of_the_data():
     ratios = with_gross_outliers(gaussian_ratios(1000, 0.01), 0.2, seed=3)
     small, large = estimate_scale(ratios, KDE, "a"), estimate_scale(1000 * ratios, KDE, "b")
-    assert large.bandwidth_sfm_units_per_mm == pytest.approx(1000 * small.bandwidth_sfm_units_per_mm)
+    assert large.bandwidth_sfm_units_per_mm == pytest.approx(
+        1000 * small.bandwidth_sfm_units_per_mm
+    )
     assert large.sfm_units_per_mm == pytest.approx(1000 * small.sfm_units_per_mm, rel=1e-6)
     assert not small.bandwidth_at_grid_edge
 
@@ -147,12 +149,17 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
 
 def planted_points(rng: np.random.Generator) -> dict[str, np.ndarray]:
     """Observation pixels by what they should become: kept, or rejected for a reason."""
+
     def pixels(n, u_range, v_range):
         return np.stack([rng.uniform(*u_range, n), rng.uniform(*v_range, n)], axis=1)
 
     return {
-        "kept": np.concatenate([pixels(300, (8, 140), (8, 232)), pixels(100, (180, 312), (8, 232))]),
-        "flying": pixels(20, (BAR_COLUMNS[0] - EDGE_BAND_PX + 0.6, BAR_COLUMNS[0] - 1.6), (104, 136)),
+        "kept": np.concatenate(
+            [pixels(300, (8, 140), (8, 232)), pixels(100, (180, 312), (8, 232))]
+        ),
+        "flying": pixels(
+            20, (BAR_COLUMNS[0] - EDGE_BAND_PX + 0.6, BAR_COLUMNS[0] - 1.6), (104, 136)
+        ),
         "silhouette_band": pixels(20, (BAR_COLUMNS[1] - 2, BAR_COLUMNS[1] + 2), (8, 232)),
         "outside_image": pixels(10, (0.01, 0.1), (8, 232)),
         "reprojection_error": pixels(15, (20, 130), (20, 220)),
@@ -160,15 +167,23 @@ def planted_points(rng: np.random.Generator) -> dict[str, np.ndarray]:
     }
 
 
-def hand_built_model(tmp_path: Path, k: float, seed: int = 0) -> tuple[pycolmap.Reconstruction, dict]:
+def hand_built_model(
+    tmp_path: Path, k: float, seed: int = 0
+) -> tuple[pycolmap.Reconstruction, dict]:
     """An SfM model (arbitrary similarity frame, k SfM units per mm) whose depth-camera image
     sees the planted points, and its depth frame's manifest entry."""
     rng = np.random.default_rng(seed)
     planted = planted_points(rng)
     pixels = np.concatenate(list(planted.values()))
     z_mm = true_depth_mm(pixels[:, 0], pixels[:, 1])
-    rays = np.stack([(pixels[:, 0] - WIDTH / 2) / FOCAL_PX, (pixels[:, 1] - HEIGHT / 2) / FOCAL_PX,
-                     np.ones(len(pixels))], axis=1)
+    rays = np.stack(
+        [
+            (pixels[:, 0] - WIDTH / 2) / FOCAL_PX,
+            (pixels[:, 1] - HEIGHT / 2) / FOCAL_PX,
+            np.ones(len(pixels)),
+        ],
+        axis=1,
+    )
     camera_mm = rays * z_mm[:, None]
     start = sum(len(p) for name, p in planted.items() if name not in ("behind_camera",))
     camera_mm[start:] *= -1  # the last group lies behind the camera
@@ -178,11 +193,18 @@ def hand_built_model(tmp_path: Path, k: float, seed: int = 0) -> tuple[pycolmap.
 
     rotation, offset = random_rotation(rng), rng.normal(0, 3, 3)
     world_sfm = k * camera_mm @ rotation.T + offset  # x_sfm = k Q x_cam_mm + b
-    camera = pycolmap.Camera(model="PINHOLE", width=WIDTH, height=HEIGHT,
-                             params=[FOCAL_PX, FOCAL_PX, WIDTH / 2, HEIGHT / 2], camera_id=1)
+    camera = pycolmap.Camera(
+        model="PINHOLE",
+        width=WIDTH,
+        height=HEIGHT,
+        params=[FOCAL_PX, FOCAL_PX, WIDTH / 2, HEIGHT / 2],
+        camera_id=1,
+    )
     model = pycolmap.Reconstruction()
     model.add_camera_with_trivial_rig(camera)
-    image = pycolmap.Image(name="depth/frame_000.color.jpg", keypoints=observed, camera_id=1, image_id=1)
+    image = pycolmap.Image(
+        name="depth/frame_000.color.jpg", keypoints=observed, camera_id=1, image_id=1
+    )
     cam_from_world = pycolmap.Rigid3d(pycolmap.Rotation3d(rotation.T), -rotation.T @ offset)
     model.add_image_with_trivial_frame(image, cam_from_world)
     for index, xyz in enumerate(world_sfm):
@@ -190,8 +212,14 @@ def hand_built_model(tmp_path: Path, k: float, seed: int = 0) -> tuple[pycolmap.
         track.add_element(1, index)
         model.add_point3D(xyz, track)
     depth = sensor_depth_png(tmp_path / "frame_000.depth.png", rng)
-    frame = {"frame": "frame_000", "image_name": image.name, "depth": str(depth),
-             "color": str(tmp_path / "frame_000.color.jpg"), "width": WIDTH, "height": HEIGHT}
+    frame = {
+        "frame": "frame_000",
+        "image_name": image.name,
+        "depth": str(depth),
+        "color": str(tmp_path / "frame_000.color.jpg"),
+        "width": WIDTH,
+        "height": HEIGHT,
+    }
     return model, frame, {name: len(p) for name, p in planted.items()}
 
 
@@ -217,8 +245,11 @@ def test_depth_pairs_give_the_true_ratio_and_reject_bad_points_by_reason(tmp_pat
 def test_unregistered_depth_frame_is_a_clear_error(tmp_path):
     model, frame, _ = hand_built_model(tmp_path, 0.0042)
     missing = {**frame, "image_name": "depth/frame_001.color.jpg"}
-    with pytest.raises(InputError, match=r"sample D02: no depth-camera colour frame is registered.*"
-                       r"depth/frame_001.color.jpg"):
+    with pytest.raises(
+        InputError,
+        match=r"sample D02: no depth-camera colour frame is registered.*"
+        r"depth/frame_001.color.jpg",
+    ):
         collect_depth_points(model, [missing], SAMPLING, "D02")
 
 
@@ -232,8 +263,11 @@ def test_depth_frame_without_any_valid_pixel_is_a_clear_error(tmp_path):
 def test_depth_not_aligned_to_its_colour_frame_is_a_clear_error(tmp_path):
     model, frame, _ = hand_built_model(tmp_path, 0.0042)
     cv2.imwrite(frame["depth"], np.full((576, 640), 600, np.uint16))  # raw NFOV, not transformed
-    with pytest.raises(InputError, match=rf"sample D02: {frame['depth']}: depth is 640x576 but its "
-                       rf"colour frame is {WIDTH}x{HEIGHT}.*transformed depth"):
+    with pytest.raises(
+        InputError,
+        match=rf"sample D02: {frame['depth']}: depth is 640x576 but its "
+        rf"colour frame is {WIDTH}x{HEIGHT}.*transformed depth",
+    ):
         collect_depth_points(model, [frame], SAMPLING, "D02")
 
 
@@ -260,7 +294,9 @@ def test_actual_size_models_are_the_sfm_models_times_mm_per_sfm_unit(tmp_path):
     sparse.mkdir()
     model.write_binary(str(sparse))
     rng = np.random.default_rng(0)
-    cloud = o3d.t.geometry.PointCloud(o3d.core.Tensor(rng.normal(0, 2, (500, 3)).astype(np.float32)))
+    cloud = o3d.t.geometry.PointCloud(
+        o3d.core.Tensor(rng.normal(0, 2, (500, 3)).astype(np.float32))
+    )
     cloud.point.colors = o3d.core.Tensor(rng.integers(0, 255, (500, 3), dtype=np.uint8))
     cloud.point.normals = o3d.core.Tensor(rng.normal(0, 1, (500, 3)).astype(np.float32))
     o3d.t.io.write_point_cloud(str(tmp_path / "fused.ply"), cloud)
@@ -268,8 +304,9 @@ def test_actual_size_models_are_the_sfm_models_times_mm_per_sfm_unit(tmp_path):
 
     assert scale_point_cloud(tmp_path / "fused.ply", tmp_path / "model.ply", mm) == 500
     scaled = o3d.t.io.read_point_cloud(str(tmp_path / "model.ply"))
-    np.testing.assert_allclose(scaled.point.positions.numpy(), cloud.point.positions.numpy() * mm,
-                               rtol=1e-6, atol=1e-4)
+    np.testing.assert_allclose(
+        scaled.point.positions.numpy(), cloud.point.positions.numpy() * mm, rtol=1e-6, atol=1e-4
+    )
     np.testing.assert_array_equal(scaled.point.colors.numpy(), cloud.point.colors.numpy())
     np.testing.assert_allclose(scaled.point.normals.numpy(), cloud.point.normals.numpy())
 
@@ -278,11 +315,16 @@ def test_actual_size_models_are_the_sfm_models_times_mm_per_sfm_unit(tmp_path):
     for point_id, point in model.points3D.items():
         np.testing.assert_allclose(scaled_model.points3D[point_id].xyz, point.xyz * mm, rtol=1e-9)
     before, after = model.images[1], scaled_model.images[1]
-    np.testing.assert_allclose(after.projection_center(), before.projection_center() * mm, rtol=1e-9)
+    np.testing.assert_allclose(
+        after.projection_center(), before.projection_center() * mm, rtol=1e-9
+    )
     # the scaled model still projects its points where they were observed
     first = 1  # a point in front of the camera (planted first)
-    np.testing.assert_allclose(after.project_point(scaled_model.points3D[first].xyz),
-                               before.project_point(model.points3D[first].xyz), atol=1e-6)
+    np.testing.assert_allclose(
+        after.project_point(scaled_model.points3D[first].xyz),
+        before.project_point(model.points3D[first].xyz),
+        atol=1e-6,
+    )
 
 
 # ---------------------------------------------------------------- end to end on a simulated capture
@@ -296,10 +338,14 @@ def small_capture_sfm(small_capture, tmp_path_factory):
     out = tmp_path_factory.mktemp("scale_chain")
     params = IngestParams.from_config(config["ingest"])
     manifest = atomic_directory(
-        lambda tmp: ingest_capture("T01", small_capture / "images", small_capture / "depth", tmp, params),
+        lambda tmp: ingest_capture(
+            "T01", small_capture / "images", small_capture / "depth", tmp, params
+        ),
         out / "images",
     )
-    sfm = run_sfm("T01", out / "images", manifest, out / "work", SfmParams.from_config(config["sfm"]), 2)
+    sfm = run_sfm(
+        "T01", out / "images", manifest, out / "work", SfmParams.from_config(config["sfm"]), 2
+    )
     return sfm.reconstruction, manifest
 
 
