@@ -242,32 +242,31 @@ def test_depth_pairs_give_the_true_ratio_and_reject_bad_points_by_reason(tmp_pat
     assert abs(estimate.mm_per_sfm_unit * k - 1) < 0.001
 
 
-def test_unregistered_depth_frame_is_a_clear_error(tmp_path):
-    model, frame, _ = hand_built_model(tmp_path, 0.0042)
+def unregistered(frame: dict) -> tuple[dict, str]:
     missing = {**frame, "image_name": "depth/frame_001.color.jpg"}
-    with pytest.raises(
-        InputError,
-        match=r"sample D02: no depth-camera colour frame is registered.*"
-        r"depth/frame_001.color.jpg",
-    ):
-        collect_depth_points(model, [missing], SAMPLING, "D02")
+    return missing, r"sample D02: no depth-camera colour frame is registered.*frame_001.color.jpg"
 
 
-def test_depth_frame_without_any_valid_pixel_is_a_clear_error(tmp_path):
-    model, frame, _ = hand_built_model(tmp_path, 0.0042)
+def all_invalid(frame: dict) -> tuple[dict, str]:
     cv2.imwrite(frame["depth"], np.zeros((HEIGHT, WIDTH), np.uint16))
-    with pytest.raises(InputError, match=rf"sample D02: {frame['depth']}: every pixel .* invalid"):
-        collect_depth_points(model, [frame], SAMPLING, "D02")
+    return frame, rf"sample D02: {frame['depth']}: every pixel .* invalid"
 
 
-def test_depth_not_aligned_to_its_colour_frame_is_a_clear_error(tmp_path):
-    model, frame, _ = hand_built_model(tmp_path, 0.0042)
+def not_aligned(frame: dict) -> tuple[dict, str]:
     cv2.imwrite(frame["depth"], np.full((576, 640), 600, np.uint16))  # raw NFOV, not transformed
-    with pytest.raises(
-        InputError,
-        match=rf"sample D02: {frame['depth']}: depth is 640x576 but its "
-        rf"colour frame is {WIDTH}x{HEIGHT}.*transformed depth",
-    ):
+    expected = rf"colour frame is {WIDTH}x{HEIGHT}.*transformed depth"
+    return frame, rf"sample D02: {frame['depth']}: depth is 640x576 but its {expected}"
+
+
+@pytest.mark.parametrize(
+    "spoil",
+    [unregistered, all_invalid, not_aligned],
+    ids=["no_depth_frame_registered", "depth_all_invalid", "depth_not_aligned"],
+)
+def test_bad_depth_input_is_a_clear_error_naming_sample_and_file(tmp_path, spoil):
+    model, frame, _ = hand_built_model(tmp_path, 0.0042)
+    frame, message = spoil(frame)
+    with pytest.raises(InputError, match=message):
         collect_depth_points(model, [frame], SAMPLING, "D02")
 
 
