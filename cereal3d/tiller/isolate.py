@@ -90,13 +90,39 @@ def bulky_points(points: np.ndarray, params: TillerParams) -> np.ndarray:
     return bulky[inverse.ravel()]
 
 
-def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray) -> np.ndarray:
-    """Nodes that are thin (stem, sheath, blade, rachis): a narrow level-set cross-section, and
-    most of their points outside bulky neighbourhoods."""
+def colour_usable(colors: np.ndarray, params: TillerParams) -> bool:
+    """Whether the model's colours can tell a green-yellow plant from a grey or black support
+    (not when it has no colour, or nearly everything is neutral)."""
+    chroma = colors.max(axis=1) - colors.min(axis=1)
+    return bool(np.mean(chroma < params.support_max_chroma) < 0.9)
+
+
+def node_mean(skeleton: Skeleton, values: np.ndarray) -> np.ndarray:
+    """Mean of a per-point quantity (N or N x k) over each skeleton node's points."""
     m = len(skeleton.parent)
     reached = skeleton.point_node >= 0
-    frac = np.bincount(skeleton.point_node[reached], bulky[reached].astype(float), m) / np.maximum(skeleton.n_points, 1)
-    return (skeleton.widths_mm[:, 1] <= params.thick_mm) & (frac < 0.5)
+    v = values.reshape(len(values), -1)[reached].astype(float)
+    sums = np.stack([np.bincount(skeleton.point_node[reached], v[:, a], m) for a in range(v.shape[1])], axis=1)
+    mean = sums / np.maximum(skeleton.n_points, 1)[:, None]
+    return mean[:, 0] if values.ndim == 1 else mean
+
+
+def neutral_nodes(skeleton: Skeleton, colors: np.ndarray | None, params: TillerParams) -> np.ndarray | None:
+    """Nodes whose mean colour is grey or black (a metal pole, a clamp), or None without colour."""
+    if colors is None:
+        return None
+    mean = node_mean(skeleton, colors)
+    return (mean.max(axis=1) - mean.min(axis=1)) < params.support_max_chroma
+
+
+def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray, neutral: np.ndarray | None) -> np.ndarray:
+    """Nodes that are thin (stem, sheath, blade, rachis): a level-set cross-section that is narrow,
+    or wide but flat (a blade), most of their points outside bulky neighbourhoods, and not of a
+    neutral colour."""
+    w = skeleton.widths_mm
+    wide_round = (w[:, 0] >= params.thick_mm) & (w[:, 0] < params.blade_flatness * w[:, 1])
+    thin = (w[:, 1] <= params.thick_mm) & ~wide_round & (node_mean(skeleton, bulky) < 0.5)
+    return thin if neutral is None else thin & ~neutral
 
 
 def _node_graph(skeleton: Skeleton, graph) -> coo_matrix:
@@ -141,8 +167,13 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     else:
         signed = pts @ wall.normal + wall.offset_mm
         front = (signed > params.front_min_mm) & (signed < params.front_max_mm)
-    n_wall = int((~front).sum())
     pts, cols = pts[front], cols[front]
+    for _ in range(params.extra_planes):
+        keep = _drop_large_plane(pts, params)
+        if keep is None:
+            break
+        pts, cols = pts[keep], cols[keep]
+    n_wall = int(n_input - len(pts))
     graph = bridge_gaps(pts, knn_graph(pts, params.knn, params.link_mm), params)
     label = components(graph)
     sizes = np.bincount(label)
@@ -153,13 +184,17 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     structures: list[_ThinStructure] = []
     skeletons: dict[int, tuple[np.ndarray, Skeleton, object]] = {}
     bulky = bulky_points(pts, params)
+    use_colour = colour_usable(cols, params)
+    if not use_colour:
+        flags.append("colour_not_used")
     for comp in kept:
         idx = np.flatnonzero(label == comp)
         sub = graph[idx][:, idx]
         root = _extremity(pts[idx], sub)
         skel = level_set_skeleton(pts[idx], sub, np.array([root]), params.slice_mm)
-        thin = thin_nodes(skel, params, bulky[idx])
-        skeletons[comp] = (idx, skel, sub, thin)
+        neutral = neutral_nodes(skel, cols[idx] if use_colour else None, params)
+        thin = thin_nodes(skel, params, bulky[idx], neutral)
+        skeletons[comp] = (idx, skel, sub, thin, neutral)
         node_graph = _node_graph(skel, sub)
         thin_idx = np.flatnonzero(thin)
         _, thin_label = connected_components(node_graph[thin_idx][:, thin_idx], directed=False)
@@ -179,9 +214,9 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
         raise InputError(what, f"the scene holds {1 + len(rivals)} separate tiller-like structures "
                                f"({', '.join(f'{s.length_mm:.0f} mm' for s in [main, *rivals])})",
                          "capture one tiller at a time, or crop the model to one tiller in CloudCompare")
-    idx, skel, sub, thin = skeletons[main.component]
+    idx, skel, sub, thin, neutral = skeletons[main.component]
     node_graph = _node_graph(skel, sub)
-    base_end, support_nodes, base_flags = _base_and_support(skel, node_graph, main.nodes, thin, params)
+    base_end, support_nodes, base_flags = _base_and_support(skel, node_graph, main.nodes, thin, neutral, params)
     flags.extend(base_flags)
     keep_nodes = _grow_without(node_graph, main.nodes, support_nodes)
     in_tiller = np.isin(skel.point_node, keep_nodes)
@@ -232,6 +267,39 @@ def _extremity(points: np.ndarray, graph) -> int:
     return int(np.argmax(dist))
 
 
+def _drop_large_plane(points: np.ndarray, params: TillerParams) -> np.ndarray | None:
+    """Keep-mask without another large plane (the floor, a table) and what lies beyond it, or None
+    when the dominant remaining plane is small (a leaf blade is never `plane_min_extent_mm` wide)."""
+    if len(points) < 3 * params.min_component_points:
+        return None
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    o3d.utility.random.seed(params.seed)
+    (a, b, c, d), inliers = cloud.segment_plane(params.wall_distance_mm, 3, params.wall_iterations)
+    on_plane = points[inliers]
+    centre = on_plane.mean(axis=0)
+    extents = np.sqrt(12.0 * np.clip(np.linalg.eigvalsh(np.cov((on_plane - centre).T)), 0, None))
+    if len(inliers) < params.min_component_points or extents[1] < params.plane_min_extent_mm:
+        return None
+    if _plane_fill(on_plane - centre, params.plane_min_extent_mm / 20) < params.plane_min_fill:
+        return None  # a sparse plane through thin organs (the leaves of a flat tiller), not a surface
+    signed = points @ np.array([a, b, c]) + d
+    far_side = np.sign(np.median(signed[np.abs(signed) > params.front_min_mm])) * -1 if np.any(
+        np.abs(signed) > params.front_min_mm) else 0
+    keep = np.abs(signed) > params.wall_distance_mm
+    if far_side:
+        keep &= np.sign(signed) != far_side
+    return keep
+
+
+def _plane_fill(offsets: np.ndarray, cell_mm: float) -> float:
+    """Share of the plane's bounding rectangle (in its own axes) that its points cover, on a grid."""
+    axes = np.linalg.svd(offsets, full_matrices=False)[2][:2]
+    uv = offsets @ axes.T
+    cells = np.floor((uv - uv.min(axis=0)) / cell_mm).astype(np.int64)
+    shape = cells.max(axis=0) + 1
+    return len(np.unique(cells[:, 0] * shape[1] + cells[:, 1])) / float(shape[0] * shape[1])
+
+
 def _thin_length_beyond(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thick_nodes: np.ndarray,
                         thin: np.ndarray) -> float:
     """Thin skeleton length reached through `thick_nodes` without crossing the main thin structure."""
@@ -255,7 +323,7 @@ def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndar
 
 
 def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
-                      params: TillerParams) -> tuple[np.ndarray, np.ndarray, list[str]]:
+                      neutral: np.ndarray | None, params: TillerParams) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """The stem-base end of the thin structure and the support (clamp, pole) nodes to drop.
 
     The thin structure's two ends along its main direction are candidates. The clamp is thick
@@ -279,19 +347,37 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
         near_end.append(np.unique(thick_label[touch_thick[d <= params.end_radius_mm]]))
     mean_t = float(np.average(t, weights=weight))
     mass_vote = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the base is the sparse end
-    has_thick = [len(n) > 0 for n in near_end]
-    beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
-              if len(n) else 0.0 for n in near_end]
-    if has_thick[0] and has_thick[1]:
-        base = int(np.argmin(beyond))  # the panicle, not the clamp, carries thin branches
-    elif has_thick[0] != has_thick[1]:
-        base = 0 if has_thick[0] else 1
-        if beyond[base] >= params.min_tiller_mm:
-            base = 1 - base
+    grey = []
+    if neutral is not None:
+        for lab in np.unique(thick_label):
+            nodes = thick_idx[thick_label == lab]
+            if neutral[nodes].mean() >= 0.5 and skel.n_points[nodes].sum() >= params.min_component_points:
+                grey.append(nodes)
+    if grey:
+        support = np.concatenate(grey)
+        # the stem base is the thin node next to the clamp
+        tiller = _grow_without(node_graph, thin_nodes, support)
+        tiller = tiller[thin[tiller]]
+        gap = cKDTree(skel.positions[support]).query(skel.positions[tiller])[0]
+        nearest = tiller[int(np.argmin(gap))]
+        if gap.min() > params.end_radius_mm:
+            flags.append("clamp_not_found")
+        base_pos = skel.positions[nearest]
+        return base_pos, support, flags
     else:
-        base = mass_vote
-        flags.append("clamp_not_found")
+        has_thick = [len(n) > 0 for n in near_end]
+        beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
+                  if len(n) else 0.0 for n in near_end]
+        if has_thick[0] and has_thick[1]:
+            base = int(np.argmin(beyond))  # the panicle, not the clamp, carries thin branches
+        elif has_thick[0] != has_thick[1]:
+            base = 0 if has_thick[0] else 1
+            if beyond[base] >= params.min_tiller_mm:
+                base = 1 - base
+        else:
+            base = mass_vote
+            flags.append("clamp_not_found")
+        support = thick_idx[np.isin(thick_label, near_end[base])]
     if base != mass_vote:
         flags.append("stem_base_end_uncertain")
-    support = thick_idx[np.isin(thick_label, near_end[base])]
     return skel.positions[ends[base]], support, flags

@@ -240,7 +240,7 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
     dark = (np.min(dark_side, axis=0) - profiles[0]) / np.maximum(np.min(dark_side, axis=0), 1e-6)
     swell = (profiles[1] - np.max(wide_side, axis=0)) / np.maximum(np.max(wide_side, axis=0), 1e-6)
     score = np.maximum(dark / params.node_darkness, swell / params.node_swelling)
-    half = max(1, int(params.node_min_internode_mm / 2 / step))
+    half = max(1, int(params.node_min_internode_mm / step))
     peaks: list[int] = []
     for i in np.argsort(-score, kind="stable"):
         if score[i] < 1.0:
@@ -248,6 +248,23 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
         if window <= i < n_bins - window and all(abs(i - j) > half for j in peaks):
             peaks.append(i)
     return sorted(float(centres[i]) for i in peaks)
+
+
+def _radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams) -> float | None:
+    """Where the axis narrows most sharply within [s_lo, s_hi] (peduncle to rachis), or None when
+    no narrowing of at least `node_swelling` (relative) stands out."""
+    w = params.node_window_mm / 2
+    best, best_drop = None, params.node_swelling
+    for c in np.arange(s_lo, s_hi + 0.25, 0.5):
+        before = radius[(s >= c - w) & (s < c)]
+        after = radius[(s >= c) & (s < c + w)]
+        if len(before) < 10 or len(after) < 10:
+            continue
+        r0, r1 = np.median(before), np.median(after)
+        drop = (r0 - r1) / max(r0, 1e-6)
+        if drop > best_drop:
+            best, best_drop = float(c), drop
+    return best
 
 
 def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
@@ -326,12 +343,23 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             s_pb = float(np.clip(s_pb, s_last_leaf, axis_s[panicle_index]))
         else:
             s_pb = float(axis_s[panicle_index])
+        # the neck: where the peduncle narrows to the rachis, before the first branch
+        near = np.isin(skel.point_node, axis)
+        s_near, r_near = project_on_polyline(axis_line, points[near])
+        neck = _radius_step(s_near, r_near, max(s_last_leaf + params.collar_fit_mm, s_pb - params.collar_fit_mm),
+                            s_pb + params.node_band_mm, params)
+        if neck is None:
+            flags["panicle"].append("panicle_base_ambiguous")
+        else:
+            s_pb = float(np.clip(neck, s_last_leaf, s_pb + params.node_band_mm))
         if len(wide) and first_path is not None and abs(axis_s[wide[0]] - s_pb) > params.collar_fit_mm:
             flags["panicle"].append("panicle_base_ambiguous")
         landmarks["panicle_base"] = point_at_s(axis_line, s_pb)
-        panicle_nodes = _descendants(axis[panicle_index], children)
         leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
-        panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes)]
+        # everything beyond the flag leaf's collar that is not a leaf or the peduncle
+        panicle_nodes = _descendants(axis[min(start_index, panicle_index)], children)
+        peduncle = np.array([n for n, s_ in zip(axis, axis_s) if s_ < s_pb], int)
+        panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
         panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
         landmarks["panicle_tip"] = _extreme_point(panicle_pts, landmarks["panicle_base"])

@@ -18,6 +18,9 @@ class TillerParams:
     wall_min_fraction: float
     front_min_mm: float
     front_max_mm: float
+    extra_planes: int
+    plane_min_extent_mm: float
+    plane_min_fill: float
     knn: int
     link_mm: float
     min_component_points: int
@@ -28,6 +31,7 @@ class TillerParams:
     thick_radius_mm: float
     thick_depth_mm: float
     bulky_width_mm: float
+    support_max_chroma: float
     min_tiller_mm: float
     second_tiller_fraction: float
     end_radius_mm: float

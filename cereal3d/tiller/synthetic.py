@@ -417,3 +417,98 @@ def make_scene(rng: np.random.Generator, spec: SceneSpec = SceneSpec()) -> Synth
         landmarks = {k: v @ rot.T + shift for k, v in landmarks.items()}
     order = rng.permutation(len(points))
     return SyntheticScene(points[order], colors[order], organs[order], landmarks)
+
+
+# ---------------------------------------------------------------------------------- from the simulator
+
+
+def sample_surfaces(rng: np.random.Generator, surfaces, density_per_mm2: dict[str, float] | float,
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Area-uniform points on simulator surfaces (cereal3d.simulate.scene.Surface), with their albedo.
+
+    `density_per_mm2` is one density, or one per surface name (0 or missing leaves a surface out).
+    Returns points (mm), RGB in [0, 1] and the surface name of each point.
+    """
+    from cereal3d.simulate.scene import SurfaceHits
+
+    pts, cols, names = [], [], []
+    for surface in surfaces:
+        rho = density_per_mm2 if isinstance(density_per_mm2, float) else density_per_mm2.get(surface.name, 0.0)
+        if rho <= 0 or len(surface.triangles) == 0:
+            continue
+        v = np.asarray(surface.vertices, float)[np.asarray(surface.triangles)]
+        area = 0.5 * np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)
+        n = rng.poisson(area * rho)
+        tri = np.repeat(np.arange(len(area)), n)
+        u, w = rng.random(len(tri)), rng.random(len(tri))
+        flip = u + w > 1
+        u[flip], w[flip] = 1 - u[flip], 1 - w[flip]
+        p = v[tri, 0] * (1 - u - w)[:, None] + v[tri, 1] * u[:, None] + v[tri, 2] * w[:, None]
+        hits = SurfaceHits(p, tri, np.column_stack([u, w]), np.full(len(tri), 0.5))
+        pts.append(p)
+        cols.append(np.clip(np.asarray(surface.colour(hits), float), 0, 1))
+        names.append(np.full(len(p), surface.name, dtype=object))
+    return np.concatenate(pts), np.concatenate(cols), np.concatenate(names)
+
+
+def visible_from(points: np.ndarray, scene, centres: np.ndarray, min_views: int, tolerance_mm: float = 0.5
+                 ) -> np.ndarray:
+    """Points seen (first hit along the ray) from at least `min_views` of the camera centres, as
+    multi-view stereo needs; hidden surfaces (the stem inside a sheath) are not reconstructed."""
+    import open3d as o3d
+
+    seen = np.zeros(len(points), int)
+    for c in centres:
+        d = points - c
+        dist = np.linalg.norm(d, axis=1)
+        rays = np.hstack([np.broadcast_to(c, points.shape), d / dist[:, None]]).astype(np.float32)
+        t_hit = scene.raycasting.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
+        seen += t_hit >= dist - tolerance_mm
+    return seen >= min_views
+
+
+def simulated_scene_cloud(rng: np.random.Generator, traits: dict[str, float], capture_cfg: dict,
+                          noise: CloudNoise = CloudNoise(), n_views: int = 12) -> SyntheticScene:
+    """An MVS-like cloud of a demo capture's scene (cereal3d.simulate): the tiller, wall, floor
+    patch and T-frame sampled where cameras on a 180-degree arc see them, thickened, holed, with
+    outliers and a random rigid transform; landmarks from the simulator."""
+    from cereal3d.simulate.capture import CaptureConfig, build_capture_scene
+
+    cs = build_capture_scene(traits, CaptureConfig.from_config(capture_cfg), rng)
+    tiller_names = {s.name for s in cs.tiller.surfaces}
+    density = {s.name: noise.density_per_mm2 for s in cs.scene.surfaces if s.name in tiller_names}
+    density.update({"clamp": noise.density_per_mm2, "frame_bar": noise.density_per_mm2,
+                    "frame_pole": noise.wall_density_per_mm2 * 10, "marker_wall": noise.wall_density_per_mm2,
+                    "floor": noise.wall_density_per_mm2})
+    pts, cols, names = sample_surfaces(rng, cs.scene.surfaces, density)
+    marks = cs.tiller.landmarks
+    top, tip = marks["stem_base"], marks["panicle_tip"]
+    mid = 0.5 * (top + tip)
+    radius = 1.2 * np.linalg.norm(top - tip)
+    angles = np.linspace(-np.pi / 2, np.pi / 2, n_views)
+    heights = mid[2] + np.linspace(-0.4, 0.4, n_views) * np.linalg.norm(top - tip)
+    centres = np.column_stack([mid[0] + radius * np.sin(angles), cs.wall_distance_mm + radius * np.cos(angles), heights])
+    keep = visible_from(pts, cs.scene, centres, 2)
+    # the dense cloud covers the rig around the tiller, not the whole wall and floor
+    box_lo = np.r_[np.minimum(top, tip)[0] - 400, -50.0, np.minimum(top, tip)[2] - 300]
+    box_hi = np.r_[np.maximum(top, tip)[0] + 400, cs.wall_distance_mm + 400, np.maximum(top, tip)[2] + 300]
+    keep &= np.all((pts >= box_lo) & (pts <= box_hi), axis=1)
+    pts, cols, names = pts[keep], cols[keep], names[keep]
+    is_tiller = np.isin(names, list(tiller_names))
+    holes = np.ones(len(pts), bool)
+    tiller_idx = np.flatnonzero(is_tiller)
+    for centre in pts[rng.choice(tiller_idx, min(noise.n_holes, len(tiller_idx)), replace=False)]:
+        holes &= np.linalg.norm(pts - centre, axis=1) > noise.hole_radius_mm
+    pts, cols, names = pts[holes], cols[holes], names[holes]
+    pts = thicken(rng, pts, noise)
+    n_out = int(noise.outlier_fraction * len(pts))
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pts = np.concatenate([pts, lo + (hi - lo) * rng.random((n_out, 3))])
+    cols = np.concatenate([cols * 255, rng.integers(0, 255, size=(n_out, 3))])
+    names = np.concatenate([names, np.full(n_out, "outlier", dtype=object)])
+    cols = np.clip(cols + rng.normal(scale=noise.colour_noise, size=cols.shape), 0, 255).astype(np.uint8)
+    rot, shift = random_rotation(rng), rng.uniform(-500, 500, size=3)
+    pts = pts @ rot.T + shift
+    landmarks = {k: rot @ np.asarray(v, float) + shift for k, v in marks.items()}
+    order = rng.permutation(len(pts))
+    return SyntheticScene(pts[order], cols[order], names[order], landmarks)
