@@ -235,13 +235,26 @@ def test_pycolmap_registers_every_image_of_the_small_capture_into_one_model(smal
         names.append(f"depth/{path.name}")
     database = tmp_path / "database.db"
     extraction = pycolmap.FeatureExtractionOptions()
-    extraction.sift.max_num_features = 4096
-    pycolmap.extract_features(database, images, image_names=names, camera_mode=pycolmap.CameraMode.PER_FOLDER,
+    extraction.sift.max_num_features = 2048
+    phone = [n for n in names if n.startswith("phone/")]
+    pycolmap.extract_features(database, images, image_names=phone, camera_mode=pycolmap.CameraMode.SINGLE,
+                              extraction_options=extraction)
+    # The depth camera's colour frame carries no EXIF; its factory intrinsics come from calibration.json.
+    calibration = json.loads((small_capture / "depth" / "calibration.json").read_text())
+    reader = pycolmap.ImageReaderOptions()
+    reader.camera_model = "PINHOLE"
+    reader.camera_params = ",".join(str(calibration[k]) for k in ("fx", "fy", "cx", "cy"))
+    pycolmap.extract_features(database, images, image_names=[n for n in names if n.startswith("depth/")],
+                              camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
                               extraction_options=extraction)
     pycolmap.match_sequential(database, pairing_options=pycolmap.SequentialPairingOptions(
-        overlap=8, quadratic_overlap=False))
+        overlap=6, quadratic_overlap=False))
     options = pycolmap.IncrementalPipelineOptions()
     options.random_seed = 0
+    # A single frontal view of a wall cannot pin its own focal length: keep the factory calibration.
+    database_handle = pycolmap.Database.open(database)
+    options.constant_cameras = {im.camera_id for im in database_handle.read_all_images() if im.name.startswith("depth/")}
+    database_handle.close()
     models = pycolmap.incremental_mapping(database, images, tmp_path / "sparse", options)
     assert len(models) >= 1
     best = max(models.values(), key=lambda m: m.num_reg_images())
