@@ -6,7 +6,9 @@
 #   default-resources.slurm_account     uncomment and set, if your cluster bills an account
 #   set-resources.dense.slurm_partition your GPU partition; set-resources.dense.gpu the GPU count
 # Each rule's own `resources:` (mem_mb, runtime in minutes) and `threads:` size it for the demo;
-# `set-resources` / `set-threads` below override them for full-size captures.
+# `set-resources` / `set-threads` below override them for full-size captures (~300 phone photos).
+# They are first guesses: after a first run, benchmarks/<stage>/<sample>.tsv holds each job's
+# peak memory (max_rss, MB) and wall time (s); size the entries from those.
 executor: slurm
 jobs: 100                        # SLURM jobs queued or running at once
 latency-wait: 60                 # seconds to wait for outputs to appear on the shared filesystem
@@ -33,3 +35,8 @@ set-resources:
     gpu: 1
     mem_mb: 64000
     runtime: 480
+  model:                         # scales the dense cloud (millions of points) to mm
+    mem_mb: 16000
+  tiller:                        # segments the full-size model into organs
+    mem_mb: 16000
+    runtime: 60
