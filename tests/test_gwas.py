@@ -233,3 +233,10 @@ def test_kinship_close_to_identity_flags_the_reml_boundary(tiny_bfile, tmp_path)
     noise = rng.normal(size=len(y))  # under K ~ I, genetic and residual variance are not separable
     fit = gemma.lmm(prefix, near_identity, noise, tmp_path / "lmm", "wald", 0.05, 0.05)
     assert fit.reml_boundary and fit.pve > 0.999
+
+
+def test_a_trait_without_hits_gives_empty_leads_and_candidates():
+    leads = clump.clump(ASSOC, "p_wald", 1e-20, window_kb=200)
+    genes = pd.DataFrame({"gene_id": ["g"], "name": ["g"], "chrom": ["1"], "start": [1], "end": [9]})
+    candidates = clump.candidate_genes(leads, genes, None)
+    assert len(clump.annotate_leads(leads, candidates)) == 0 and len(candidates) == 0

@@ -75,7 +75,7 @@ def annotate_leads(leads: pd.DataFrame, candidates: pd.DataFrame) -> pd.DataFram
     """Add the number of candidate genes and the known genes (';'-joined) to each lead."""
     per_locus = candidates.groupby("locus")
     counts = per_locus.size()
-    known = candidates[candidates["known"]].groupby("locus")["known_symbol"].agg(";".join)
+    known = candidates.loc[candidates["known"].astype(bool)].groupby("locus")["known_symbol"].agg(";".join)
     return leads.assign(
         n_candidate_genes=leads["locus"].map(counts).fillna(0).astype(int),
         known_genes=leads["locus"].map(known).fillna(""),
@@ -85,7 +85,7 @@ def annotate_leads(leads: pd.DataFrame, candidates: pd.DataFrame) -> pd.DataFram
 def lead_label(locus: int, candidates: pd.DataFrame) -> str:
     """The name a Manhattan plot shows for a lead: its known genes, else the nearest gene."""
     here = candidates[candidates["locus"] == locus]
-    known = here.loc[here["known"], "known_symbol"].tolist()
+    known = here.loc[here["known"].astype(bool), "known_symbol"].tolist()
     if known:
         return ", ".join(known)
     return str(here.iloc[0]["name"]) if len(here) else ""

@@ -1,0 +1,133 @@
+"""Bench: the GWAS workflow's wall time against the GEMMA work it wraps.
+
+Simulates the panel at the paper's size (231 landraces x 165,004 SNPs), runs the gwas targets of
+the workflow (phenotypes, QC, kinship, seven LMM jobs, loci and plots, summary) with
+`snakemake --cores N` in a throw-away copy, then times the same GEMMA commands bare (kinship and the
+seven LMMs, one after another, on the workflow's own QC'd files) and prints
+
+    ratio = workflow wall time / (sum of bare GEMMA run times / cores)      (aim <= 1.1)
+
+from one run of each. The machine is shared, so the numbers are noisy; rerun to see the spread.
+
+    .venv/bin/python bench/gwas_workflow.py [--snps 165004] [--cores 2] [--out results/bench/gwas]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from cereal3d.gwas import gemma
+from cereal3d.gwas.phenotypes import aligned
+from cereal3d.gwas.plink import read_fam, write_plink
+from cereal3d.gwas.stats import kinship_principal_components
+from cereal3d.io import write_tsv
+from cereal3d.simulate.genome import write_gff3
+from cereal3d.simulate.population import GWAS_TRAITS, PopulationConfig, simulate_population
+
+ROOT = Path(__file__).resolve().parents[1]
+WORKFLOW_PARTS = ("Snakefile", "rules", "scripts", "config", "envs", "report")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--snps", type=int, default=165_004)
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench" / "gwas")
+    args = parser.parse_args()
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    out = args.out.resolve()
+    shutil.rmtree(out, ignore_errors=True)
+    population_dir = out / "population"
+
+    start = time.perf_counter()
+    cfg = copy.deepcopy(config["demo"]["population"])
+    cfg["n_snps"] = args.snps
+    population = simulate_population(PopulationConfig.from_config(cfg), config["demo"]["seed"])
+    write_plink(population_dir / "genotypes", population.genotypes)
+    write_tsv(population_dir / "phenotypes.tsv", population.measured_traits)
+    write_gff3(population_dir / "genes.gff3", population.genes)
+    write_tsv(population_dir / "known_genes.tsv", population.known_genes)
+    print(f"population: 231 x {args.snps} SNPs simulated in {time.perf_counter() - start:.1f} s")
+
+    work = out / "workflow"
+    work.mkdir(parents=True)
+    for part in WORKFLOW_PARTS:
+        source = ROOT / part
+        (shutil.copytree if source.is_dir() else shutil.copy2)(source, work / part)
+    override = {
+        "gwas": {
+            "genotypes": str(population_dir / "genotypes"),
+            "annotation": str(population_dir / "genes.gff3"),
+            "known_genes": str(population_dir / "known_genes.tsv"),
+            "traits": list(GWAS_TRAITS),
+            "phenotypes": {"measured": False, "external": str(population_dir / "phenotypes.tsv")},
+        }
+    }
+    (work / "bench.yaml").write_text(yaml.safe_dump(override, sort_keys=False))
+    targets = ["results/tables/gwas_summary.tsv"] + [
+        f"results/gwas/{trait}/{name}" for trait in GWAS_TRAITS
+        for name in ("assoc.tsv", "leads.tsv", "candidates.tsv", "manhattan.png", "qq.png")
+    ]
+    start = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--cores", str(args.cores), "--configfile",
+         "config/config.yaml", "bench.yaml", "--quiet", "--", *targets],
+        cwd=work, capture_output=True, text=True, env={**os.environ, "XDG_CACHE_HOME": str(work / ".cache")},
+    )
+    workflow_s = time.perf_counter() - start
+    if done.returncode != 0:
+        sys.exit(f"workflow failed:\n{done.stderr[-3000:]}")
+
+    bare_s = bare_gemma_seconds(work, config["gwas"])
+    ideal_s = sum(bare_s.values()) / args.cores
+    summary = pd.read_csv(work / "results/tables/gwas_summary.tsv", sep="\t")
+    print(summary.to_string(index=False))
+    print("bare GEMMA runs (s): " + ", ".join(f"{k} {v:.1f}" for k, v in bare_s.items()))
+    print(f"workflow wall time: {workflow_s:.1f} s with --cores {args.cores}")
+    print(f"sum of bare GEMMA runs / cores: {sum(bare_s.values()):.1f} / {args.cores} = {ideal_s:.1f} s")
+    print(f"ratio: {workflow_s / ideal_s:.2f}x (aim <= 1.1x)")
+
+
+def bare_gemma_seconds(work: Path, gwas: dict) -> dict[str, float]:
+    """Time GEMMA alone: kinship and each trait's LMM, the workflow's commands on its files."""
+    bfile = work / "results/gwas/genotypes/qc"
+    fam_ids = read_fam(f"{bfile}.fam")["iid"].tolist()
+    bare = work / "bare"
+    bare.mkdir()
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    filters = gemma.filter_args(gwas["maf"], gwas["max_missing"])
+    gemma.write_phenotype(bare / "ones.txt", np.ones(len(fam_ids)))
+    commands = {"kinship": ["-bfile", str(bfile), "-p", "ones.txt", "-gk", "1", *filters, "-o", "kinship"]}
+    kinship = work / "results/gwas/kinship/kinship.cXX.txt"
+    covariates = []
+    if gwas["lmm"]["n_pcs"]:
+        pcs = kinship_principal_components(np.loadtxt(kinship), gwas["lmm"]["n_pcs"])
+        np.savetxt(bare / "covariates.txt", np.column_stack([np.ones(len(fam_ids)), pcs]), fmt="%.10g")
+        covariates = ["-c", "covariates.txt"]
+    phenotypes = pd.read_csv(work / "results/tables/phenotypes.tsv", sep="\t")
+    for trait in GWAS_TRAITS:
+        gemma.write_phenotype(bare / f"{trait}.txt", aligned(phenotypes, trait, fam_ids))
+        commands[trait] = ["-bfile", str(bfile), "-p", f"{trait}.txt", "-k", str(kinship),
+                           "-lmm", str(gemma.LMM_TESTS[gwas["lmm"]["test"]]), *filters, *covariates,
+                           "-o", trait]
+    seconds = {}
+    for name, command in commands.items():
+        start = time.perf_counter()
+        subprocess.run([gwas["gemma"], *command], cwd=bare, env=env, check=True, capture_output=True)
+        seconds[name] = time.perf_counter() - start
+    return seconds
+
+
+if __name__ == "__main__":
+    main()
