@@ -175,7 +175,11 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
         pts, cols = pts[keep], cols[keep]
     n_wall = int(n_input - len(pts))
     graph = bridge_gaps(pts, knn_graph(pts, params.knn, params.link_mm), params)
+    n_big = int(np.sum(np.bincount(components(graph)) >= params.min_component_points))
+    graph = bridge_gaps(pts, graph, params, params.fragment_gap_mm, params.min_component_points)
     label = components(graph)
+    if int(np.sum(np.bincount(label) >= params.min_component_points)) < n_big:
+        flags.append("tiller_fragmented")
     sizes = np.bincount(label)
     kept = np.flatnonzero(sizes >= params.min_component_points)
     if len(kept) == 0:
@@ -229,12 +233,16 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
                      tuple(flags), fragments)
 
 
-def bridge_gaps(points: np.ndarray, graph, params: TillerParams):
+def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: float | None = None,
+                min_points: int | None = None):
     """Join pieces split by reconstruction holes: an edge between the closest points of any two
-    pieces (of at least `bridge_min_points`) that come within `bridge_mm` of each other."""
+    pieces (of at least `min_points`, default bridge_min_points) that come within `bridge_mm`
+    (default tiller.bridge_mm) of each other."""
+    bridge_mm = params.bridge_mm if bridge_mm is None else bridge_mm
     label = components(graph)
     sizes = np.bincount(label)
-    pieces = [np.flatnonzero(label == c) for c in np.flatnonzero(sizes >= params.bridge_min_points)]
+    min_points = params.bridge_min_points if min_points is None else min_points
+    pieces = [np.flatnonzero(label == c) for c in np.flatnonzero(sizes >= min_points)]
     if len(pieces) < 2:
         return graph
     trees = [cKDTree(points[p]) for p in pieces]
@@ -243,9 +251,9 @@ def bridge_gaps(points: np.ndarray, graph, params: TillerParams):
     rows, cols, weights = [], [], []
     for a in range(len(pieces)):
         for b in range(a + 1, len(pieces)):
-            if np.any(lo[a] - hi[b] > params.bridge_mm) or np.any(lo[b] - hi[a] > params.bridge_mm):
+            if np.any(lo[a] - hi[b] > bridge_mm) or np.any(lo[b] - hi[a] > bridge_mm):
                 continue
-            d, j = trees[b].query(points[pieces[a]], distance_upper_bound=params.bridge_mm)
+            d, j = trees[b].query(points[pieces[a]], distance_upper_bound=bridge_mm)
             i = int(np.argmin(d))
             if np.isfinite(d[i]):
                 rows.append(pieces[a][i])

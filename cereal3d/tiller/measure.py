@@ -35,6 +35,7 @@ ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
     "wall_not_found": TRAITS,
     "clamp_not_found": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_end_uncertain": TRAITS,
+    "tiller_fragmented": TRAITS,
 }
 
 

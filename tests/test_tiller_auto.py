@@ -1,0 +1,105 @@
+"""Automatic mode on MVS-like clouds of the simulator's scenes, landmarks mode on the true picks,
+their combination per trait, and the traits table."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cereal3d.io import write_tsv
+from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
+from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
+from cereal3d.tiller.export import traits_table, write_traits_json
+from cereal3d.tiller.synthetic import CloudNoise, simulated_scene_cloud
+from conftest import small_capture_config
+from test_tiller_geometry import tiller_params
+
+LENGTHS = ("flag_leaf_length_cm", "panicle_length_cm", "first_internode_length_cm", "stem_length_cm")
+ANGLES = ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg")
+
+
+@pytest.fixture(scope="module")
+def simulated_cloud():
+    """The small capture's tiller, rig and wall as a thickened, holed, noisy cloud in a random frame."""
+    settings = small_capture_config()
+    return simulated_scene_cloud(np.random.default_rng(2), settings["traits"], settings["capture"])
+
+
+@pytest.fixture(scope="module")
+def simulated_result(simulated_cloud):
+    params = tiller_params(clamp_grip_mm=12.0)  # the demo rig holds 12 mm of stem in the clamp
+    return measure_auto(simulated_cloud.points_mm, simulated_cloud.colors / 255.0, params, "simulated")
+
+
+def test_auto_tiller_length_within_2p4_percent_of_truth(simulated_cloud, simulated_result):
+    truth = traits_from_landmarks(simulated_cloud.landmarks)
+    assert simulated_result.traits["tiller_length_cm"].value == pytest.approx(truth["tiller_length_cm"], rel=0.024)
+
+
+def test_auto_lengths_within_3_percent_of_truth(simulated_cloud, simulated_result):
+    truth = traits_from_landmarks(simulated_cloud.landmarks)
+    measured = {name: simulated_result.traits[name].value for name in LENGTHS}
+    assert measured == pytest.approx({name: truth[name] for name in LENGTHS}, rel=0.03)
+
+
+def test_auto_leaf_angles_within_5_degrees_of_truth(simulated_cloud, simulated_result):
+    truth = traits_from_landmarks(simulated_cloud.landmarks)
+    measured = {name: simulated_result.traits[name].value for name in ANGLES}
+    assert measured == pytest.approx({name: truth[name] for name in ANGLES}, abs=5.0)
+
+
+def test_a_degraded_cloud_gives_flags_or_values_never_a_crash():
+    """Sparse, very noisy, many holes, many outliers: every trait is a number or None with a flag."""
+    settings = small_capture_config()
+    noise = CloudNoise(density_per_mm2=0.3, noise_mm=0.8, thickening_mm=2.0, n_holes=40, hole_radius_mm=6.0,
+                       outlier_fraction=0.05)
+    cloud = simulated_scene_cloud(np.random.default_rng(9), settings["traits"], settings["capture"], noise)
+    result = measure_auto(cloud.points_mm, cloud.colors / 255.0, tiller_params(clamp_grip_mm=12.0), "degraded")
+    for name, trait in result.traits.items():
+        assert trait.value is not None or trait.flags, name
+        assert trait.value is None or np.isfinite(trait.value)
+
+
+def test_landmarks_mode_on_the_true_picks_reproduces_the_truth(small_capture):
+    picks = read_picked_points(small_capture / "truth" / "landmarks.pp")
+    truth = json.loads((small_capture / "truth" / "truth.json").read_text())["traits"]
+    traits = measure_landmarks(picks)
+    assert {name: traits[name].value for name in TRAITS} == pytest.approx(truth, abs=1e-4)
+    assert all(t.method == "landmarks" and not t.flags for t in traits.values())
+
+
+def test_missing_picks_leave_the_trait_empty_and_say_which(small_capture):
+    picks = read_picked_points(small_capture / "truth" / "landmarks.pp")
+    del picks["flag_leaf_tip"]
+    traits = measure_landmarks(picks)
+    assert traits["flag_leaf_length_cm"].value is None
+    assert traits["flag_leaf_length_cm"].flags == ("landmark_missing:flag_leaf_tip",)
+
+
+def test_picks_switch_only_the_configured_traits(simulated_cloud):
+    picks = {name: xyz for name, xyz in simulated_cloud.landmarks.items()}
+    result = measure_sample(simulated_cloud.points_mm, simulated_cloud.colors / 255.0, picks,
+                            {"panicle_length_cm"}, tiller_params(clamp_grip_mm=12.0), "mixed")
+    methods = {name: t.method for name, t in result.traits.items()}
+    assert methods.pop("panicle_length_cm") == "landmarks"
+    assert set(methods.values()) == {"auto"}
+    assert result.traits["panicle_length_cm"].value == pytest.approx(
+        traits_from_landmarks(picks)["panicle_length_cm"])
+
+
+def test_traits_table_has_one_row_per_sample_units_in_names_and_flag_columns(tmp_path, simulated_result):
+    files = []
+    for sample in ("S1", "S2"):
+        path = tmp_path / sample / "traits.json"
+        write_traits_json(path, sample, "L001", simulated_result.traits, simulated_result.landmarks, {})
+        files.append(path)
+    table = traits_table(files)
+    assert list(table.columns) == ["sample", "landrace", *TRAITS, *(f"{t}_flags" for t in TRAITS)]
+    assert all(c.endswith(("_cm", "_deg", "_flags")) for c in table.columns[2:])
+    assert table["sample"].tolist() == ["S1", "S2"]
+    write_tsv(tmp_path / "table.tsv", table)
+    round_trip = pd.read_csv(tmp_path / "table.tsv", sep="\t")
+    assert round_trip["tiller_length_cm"].iloc[0] == pytest.approx(simulated_result.traits["tiller_length_cm"].value)

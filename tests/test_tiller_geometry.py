@@ -1,0 +1,73 @@
+"""Automatic tiller traits on hand-built clouds whose answers are known by construction."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from cereal3d.landmarks import traits_from_landmarks
+from cereal3d.tiller import TillerParams, measure_auto
+from cereal3d.tiller.synthetic import LeafSpec, SceneSpec, TillerSpec, make_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def tiller_params(**overrides) -> TillerParams:
+    """The config defaults (config/config.yaml tiller.auto); the hand-built scenes have no clamp grip."""
+    auto = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["tiller"]["auto"]
+    return replace(TillerParams.from_config(auto), **{"clamp_grip_mm": 0.0, **overrides})
+
+
+BENT = TillerSpec(
+    internodes_mm=(80.0, 120.0, 160.0, 200.0, 300.0),
+    bends_deg=(0.0, 8.0, -8.0, 6.0, -5.0),
+    leaves=(
+        LeafSpec(sheath_mm=200.0, blade_mm=300.0, width_mm=16.0, angle_deg=30.0, azimuth_deg=0.0,
+                 droop_deg_per_100mm=0.0, twist_deg=0.0),
+        LeafSpec(sheath_mm=160.0, blade_mm=380.0, width_mm=13.0, angle_deg=45.0, azimuth_deg=140.0,
+                 droop_deg_per_100mm=0.0, twist_deg=0.0),
+        LeafSpec(sheath_mm=120.0, blade_mm=400.0, width_mm=12.0, angle_deg=60.0, azimuth_deg=250.0,
+                 droop_deg_per_100mm=0.0, twist_deg=0.0),
+    ),
+    angle_arm_mm=25.0,
+)
+
+
+@pytest.fixture(scope="module")
+def bent_tiller():
+    scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=BENT))
+    return measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "bent tiller")
+
+
+def test_bent_stem_length_is_the_sum_of_its_internodes(bent_tiller):
+    assert bent_tiller.traits["stem_length_cm"].value == pytest.approx(sum(BENT.internodes_mm) / 10, rel=0.01)
+    assert bent_tiller.traits["first_internode_length_cm"].value == pytest.approx(30.0, rel=0.03)
+
+
+def test_straight_leaves_at_known_angles_are_measured_within_3_degrees(bent_tiller):
+    for trait, leaf in zip(("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"), BENT.leaves):
+        assert bent_tiller.traits[trait].value == pytest.approx(leaf.angle_deg, abs=3.0), trait
+
+
+def test_straight_flag_leaf_length_is_its_blade_length(bent_tiller):
+    assert bent_tiller.traits["flag_leaf_length_cm"].value == pytest.approx(30.0, rel=0.03)
+
+
+def test_a_clean_hand_built_tiller_has_no_flags(bent_tiller):
+    assert {name: t.flags for name, t in bent_tiller.traits.items() if t.flags} == {}
+
+
+def test_result_does_not_depend_on_the_rigid_frame():
+    """The same tiller in two random frames gives the same traits (no hidden 'up' axis)."""
+    values = []
+    for seed in (3, 4):
+        scene = make_scene(np.random.default_rng(seed), SceneSpec(tiller=BENT))
+        result = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "frame")
+        truth = traits_from_landmarks(scene.landmarks)
+        values.append(result.traits["tiller_length_cm"].value / truth["tiller_length_cm"])
+    assert values[0] == pytest.approx(1.0, abs=0.024)
+    assert values[1] == pytest.approx(1.0, abs=0.024)
