@@ -89,6 +89,7 @@ def option(call: list[str], name: str) -> str:
     raise AssertionError(f"sbatch was called without {name}: {call}")
 
 
+@pytest.mark.slow  # three Snakemake processes per job: about 10 s quiet, 25 s on a busy machine
 def test_slurm_job_is_submitted_with_profile_partition_account_memory_time_and_cpus(
     tmp_path: Path,
 ) -> None:
@@ -108,6 +109,7 @@ def test_slurm_job_is_submitted_with_profile_partition_account_memory_time_and_c
     assert len(fam.read_text().splitlines()) == TINY_POPULATION["n_landraces"]
 
 
+@pytest.mark.slow
 def test_failing_slurm_job_is_reported_as_failed(tmp_path: Path) -> None:
     # Valid for the schema, rejected by the simulation when it runs: the polygenic fraction plus
     # the QTL fractions of a trait leave no room for noise. No retry, to keep the test short.
@@ -118,6 +120,9 @@ def test_failing_slurm_job_is_reported_as_failed(tmp_path: Path) -> None:
     assert run.states == ["FAILED"]
     assert "Error in rule simulate_population" in run.output
     assert "SLURM status is: 'FAILED'" in run.output
+    # The rule failed inside the SLURM job, and the plugin keeps that job's log for the user.
+    (slurm_log,) = run.workdir.glob(".snakemake/slurm_logs/rule_simulate_population/*.log")
+    assert "Error in rule simulate_population" in slurm_log.read_text()
 
 
 def test_profile_rule_settings_name_existing_rules_and_request_a_gpu_for_dense(

@@ -128,6 +128,7 @@ def triggered_by_params(plan) -> set[str]:
     return {job.rule for job in plan.jobs if PARAMS_CHANGED in job.reason}
 
 
+@pytest.mark.slow  # about 15 s on a quiet 2-core machine, over 30 s on a busy one
 def test_config_edit_reruns_only_the_rules_that_use_it(tmp_path: Path) -> None:
     workdir = copy_workflow(tmp_path / "workflow")
     samples = set(demo_sheet(workdir)["sample"])
@@ -137,13 +138,20 @@ def test_config_edit_reruns_only_the_rules_that_use_it(tmp_path: Path) -> None:
     assert touched.returncode == 0, touched.message
     assert dry_run(workdir).jobs == (), "the touched demo is not up to date"
 
+    # A population parameter: the population reruns, and everything built from it after it.
     population = plan_after_edit(workdir, "n_snps", {"demo": {"population": {"n_snps": 150}}})
     assert triggered_by_params(population) == {"simulate_population"}
     assert "simulate_capture" in population.rules(), "dependants of the population do not rerun"
-    for job in population.jobs:
-        assert job.rule == "simulate_population" or PARAMS_CHANGED not in job.reason
 
+    # A capture parameter reruns every capture, but not the population it does not concern.
     capture = plan_after_edit(workdir, "n_images", {"demo": {"capture": {"n_images": 9}}})
     assert triggered_by_params(capture) == {"simulate_capture"}
     assert {job.wildcards["sample"] for job in capture.of_rule("simulate_capture")} == samples
     assert "simulate_population" not in capture.rules()
+
+    # A GWAS filter reruns GWAS rules alone: no per-sample job, no simulation.
+    gwas = plan_after_edit(workdir, "maf", {"gwas": {"maf": 0.06}})
+    assert triggered_by_params(gwas), "editing gwas.maf reruns nothing"
+    per_sample = sorted({job.rule for job in gwas.jobs if "sample" in job.wildcards})
+    assert not per_sample, f"editing gwas.maf reruns per-sample rules {per_sample}"
+    assert not gwas.rules() & {"simulate_population", "simulate_capture"}
