@@ -42,7 +42,7 @@ class Rendering:
 def render(scene: Scene, camera: PinholeCamera, options: RenderOptions) -> Rendering:
     """Render colour, z-depth and surface ids of `scene` seen by `camera`."""
     h, w = camera.height, camera.width
-    u, v = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    u, v = np.meshgrid(np.arange(w, dtype=np.float32) + 0.5, np.arange(h, dtype=np.float32) + 0.5)
     centres = np.stack([u.ravel(), v.ravel()], axis=1)
     rgb, depth, gid = _shade(scene, camera, centres)
     gid_img = gid.reshape(h, w)
@@ -84,7 +84,7 @@ def _shade(scene: Scene, camera: PinholeCamera, pixels: np.ndarray) -> tuple[np.
         light = np.asarray(lighting.key_direction, np.float32)
         light /= np.linalg.norm(light)
         irradiance = lighting.ambient + lighting.key * np.clip(normals @ light, 0.0, None)
-        points = camera.centre + dirs.astype(float) * tv[:, None].astype(float)
+        points = camera.centre.astype(np.float32) + dirs * tv[:, None]
         ray_len = np.linalg.norm(dirs, axis=1)
         cos_incidence = np.clip(np.abs(facing) / ray_len, 0.2, 1.0)
         footprint = tv * ray_len / np.float32(camera.fx) / cos_incidence
@@ -95,7 +95,7 @@ def _shade(scene: Scene, camera: PinholeCamera, pixels: np.ndarray) -> tuple[np.
         for index in np.unique(ids):
             sel = np.nonzero(ids == index)[0]
             albedo[sel] = scene.surfaces[int(index)].colour(
-                SurfaceHits(points[sel], prim[sel].astype(np.int64), bary[sel], footprint[sel]))
+                SurfaceHits(points[sel], prim[sel], bary[sel], footprint[sel]))
         rgb[valid] = albedo * irradiance[:, None]
     depth = np.where(gid != NO_HIT, t, np.float32(0.0))
     return rgb, depth, gid

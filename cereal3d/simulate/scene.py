@@ -175,34 +175,37 @@ class PlaneTexture:
     mm_per_texel: float
 
     def __call__(self, hits: SurfaceHits) -> np.ndarray:
-        rel = hits.points - self.origin
-        col = rel @ self.u_axis / self.mm_per_texel
-        row = rel @ self.v_axis / self.mm_per_texel
-        level = np.clip(np.log2(np.maximum(hits.footprint_mm / self.mm_per_texel, 1e-6)), 0.0,
-                        len(self.pyramid) - 1.0)
-        low = np.floor(level).astype(int)
+        rel = hits.points.astype(np.float32) - self.origin.astype(np.float32)
+        scale = np.float32(1.0 / self.mm_per_texel)
+        col = rel @ (self.u_axis.astype(np.float32) * scale)
+        row = rel @ (self.v_axis.astype(np.float32) * scale)
+        level = np.log2(np.maximum(hits.footprint_mm.astype(np.float32) * scale, np.float32(1e-6)))
+        np.clip(level, 0.0, len(self.pyramid) - 1.0, out=level)
+        low = level.astype(np.int32)
         frac = (level - low)[:, None]
-        out = np.zeros((len(col), 3))
-        for lvl in np.unique(low):
-            sel = low == lvl
-            a = self._sample(int(lvl), col[sel], row[sel])
-            b = self._sample(min(int(lvl) + 1, len(self.pyramid) - 1), col[sel], row[sel])
-            out[sel] = (1 - frac[sel]) * a + frac[sel] * b
+        out = np.empty((len(col), 3), np.float32)
+        for lvl in range(int(low.min()), int(low.max()) + 1):
+            sel = np.nonzero(low == lvl)[0]
+            if not len(sel):
+                continue
+            a = self._sample(lvl, col[sel], row[sel])
+            b = self._sample(min(lvl + 1, len(self.pyramid) - 1), col[sel], row[sel])
+            out[sel] = a + frac[sel] * (b - a)
         return out
 
     def _sample(self, level: int, col: np.ndarray, row: np.ndarray) -> np.ndarray:
         """Bilinear lookup at texel coordinates of level 0, via cv2.remap on a 2D map."""
-        scale = 2.0**level
+        scale = np.float32(2.0**-level)
         n = len(col)
         width = 1024
         rows = -(-n // width)
         mapx = np.zeros(rows * width, np.float32)
         mapy = np.zeros(rows * width, np.float32)
-        mapx[:n] = (col + 0.5) / scale - 0.5
-        mapy[:n] = (row + 0.5) / scale - 0.5
+        mapx[:n] = (col + 0.5) * scale - 0.5
+        mapy[:n] = (row + 0.5) * scale - 0.5
         out = cv2.remap(self.pyramid[level], mapx.reshape(rows, width), mapy.reshape(rows, width),
                         interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
-        return out.reshape(-1, 3)[:n].astype(float)
+        return out.reshape(-1, 3)[:n]
 
 
 def texture_pyramid(image: np.ndarray, levels: int) -> tuple[np.ndarray, ...]:
