@@ -74,6 +74,9 @@ def main() -> None:
             "phenotypes": {"measured": False, "external": str(population_dir / "phenotypes.tsv")},
         }
     }
+    snakefile = work / "Snakefile"
+    if 'include: "rules/gwas.smk"' not in snakefile.read_text():  # until the integrator adds it
+        snakefile.write_text(snakefile.read_text() + '\ninclude: "rules/gwas.smk"\n')
     (work / "bench.yaml").write_text(yaml.safe_dump(override, sort_keys=False))
     targets = ["results/tables/gwas_summary.tsv"] + [
         f"results/gwas/{trait}/{name}" for trait in GWAS_TRAITS

@@ -137,7 +137,8 @@ def test_trait_values_follow_the_paper_ranges(population):
     assert (true["first_internode_length_cm"] < true["stem_length_cm"]).all()
     for angle in ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"):
         assert true[angle].between(0, 90).all()
-    assert true["flag_leaf_angle_deg"].mean() < true["second_leaf_angle_deg"].mean() < true["third_leaf_angle_deg"].mean()
+    means = [true[a].mean() for a in ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg")]
+    assert means == sorted(means)  # lower leaves stand out wider
 
 
 def test_measured_table_is_truth_plus_noise_with_some_missing(population):

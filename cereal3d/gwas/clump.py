@@ -98,7 +98,8 @@ def read_gff3_genes(path: str | os.PathLike) -> pd.DataFrame:
                                "phase", "attributes"])
     table = table[table["type"] == "gene"]
     if table.empty:
-        raise InputError(str(path), "holds no 'gene' features", "give a GFF3 gene annotation (gwas.annotation)")
+        raise InputError(str(path), "holds no 'gene' features",
+                         "give a GFF3 gene annotation (gwas.annotation)")
     attributes = table["attributes"].fillna("")
     ids = attributes.str.extract(r"(?:^|;)ID=([^;]+)")[0]
     names = attributes.str.extract(r"(?:^|;)Name=([^;]+)")[0]

@@ -179,9 +179,18 @@ def _check_lmm(run: GemmaRun, test: str) -> LmmFit:
             f"{n_snps} SNPs were analysed; GEMMA could not write to {run.outdir} (check free space "
             "and permissions there)"
         )
-    pve, se_pve = float(run.log["pve estimate in the null model"]), float(run.log["se(pve) in the null model"])
-    l_remle = np.loadtxt(assoc, skiprows=1, usecols=header.index("l_remle"), ndmin=1) if "l_remle" in header else np.array([])
-    at_bound = not np.isfinite(pve) or pve > 1 - 1e-4 or (l_remle.size > 0 and np.median(l_remle) >= 0.99 * LAMBDA_UPPER_BOUND)
+    pve = float(run.log["pve estimate in the null model"])
+    se_pve = float(run.log["se(pve) in the null model"])
     return LmmFit(assoc=assoc, log=run.output("log.txt"), test=test,
                   n_individuals=int(run.log["number of analyzed individuals"]), n_snps=n_snps,
-                  pve=pve, se_pve=se_pve, reml_boundary=bool(at_bound))
+                  pve=pve, se_pve=se_pve, reml_boundary=_at_reml_boundary(pve, assoc, header))
+
+
+def _at_reml_boundary(pve: float, assoc: Path, header: list[str]) -> bool:
+    """pve at 1 (or not a number), or the per-SNP REML lambdas at GEMMA's upper bound."""
+    if not np.isfinite(pve) or pve > 1 - 1e-4:
+        return True
+    if "l_remle" not in header:  # the LRT and score tests report no REML lambda
+        return False
+    l_remle = np.loadtxt(assoc, skiprows=1, usecols=header.index("l_remle"), ndmin=1)
+    return bool(np.median(l_remle) >= 0.99 * LAMBDA_UPPER_BOUND)

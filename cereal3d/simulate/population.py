@@ -206,9 +206,11 @@ def _chromosome(
     # haplotype patterns: a share of each block's SNPs carry one of a few allele patterns over
     # the founders (the same in every subpopulation: old variants on the shared haplotypes), which
     # is what gives neighbouring SNPs their high r2
-    patterns = (rng.random((n_blocks, cfg.patterns_per_block, h)) < rng.beta(1, 1, (n_blocks, cfg.patterns_per_block, 1))).astype(np.int8)
+    n_patterns = cfg.patterns_per_block
+    pattern_freq = rng.beta(1, 1, (n_blocks, n_patterns, 1))
+    patterns = (rng.random((n_blocks, n_patterns, h)) < pattern_freq).astype(np.int8)
     shared = np.flatnonzero(rng.random(m) < cfg.ld_shared_fraction)
-    chosen = patterns[block[shared], rng.integers(0, cfg.patterns_per_block, len(shared))]  # s x h
+    chosen = patterns[block[shared], rng.integers(0, n_patterns, len(shared))]  # shared x h
     founders[:, :, shared] = chosen.T[None, :, :]
     # founder frequencies per subpopulation and block, and per cluster (local groups of landraces
     # within a subpopulation, which share founders more often: the hierarchical relatedness that
@@ -216,6 +218,7 @@ def _chromosome(
     c = cfg.clusters_per_subpopulation
     base = rng.dirichlet(np.ones(h), (k, n_blocks))  # k x blocks x h
     weights = np.stack([
+        # (+1e-3 keeps every Dirichlet parameter positive)
         [[rng.dirichlet(cfg.cluster_concentration * h * base[s, b] + 1e-3) for b in range(n_blocks)]
          for _ in range(c)] for s in range(k)
     ])  # k x clusters x blocks x h
