@@ -207,8 +207,8 @@ def _chromosome(
     # the founders (the same in every subpopulation: old variants on the shared haplotypes), which
     # is what gives neighbouring SNPs their high r2
     n_patterns = cfg.patterns_per_block
-    pattern_freq = rng.beta(1, 1, (n_blocks, n_patterns, 1))
-    patterns = (rng.random((n_blocks, n_patterns, h)) < pattern_freq).astype(np.int8)
+    draws = rng.random((n_blocks, n_patterns, h))
+    patterns = (draws < rng.beta(1, 1, (n_blocks, n_patterns, 1))).astype(np.int8)
     shared = np.flatnonzero(rng.random(m) < cfg.ld_shared_fraction)
     chosen = patterns[block[shared], rng.integers(0, n_patterns, len(shared))]  # shared x h
     founders[:, :, shared] = chosen.T[None, :, :]
