@@ -205,6 +205,20 @@ def test_capture_is_written_atomically_and_replaces_an_old_one(tmp_path, monkeyp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["T01"]  # no temporary sibling left
 
 
+def test_video_of_a_continuous_path_is_written_when_asked(tmp_path):
+    cfg = _tiny_config()
+    cfg = dataclasses.replace(cfg, video=dataclasses.replace(cfg.video, enabled=True, n_frames=10, image_size=(160, 120)))
+    write_capture(tmp_path / "T01", small_capture_config()["traits"], "L001", "T01", cfg, 3)
+    video = cv2.VideoCapture(str(tmp_path / "T01" / "video.mp4"))
+    frames = []
+    while (frame := video.read())[0]:
+        frames.append(frame[1])
+    assert len(frames) == 10 and frames[0].shape == (120, 160, 3)
+    # a moving camera: consecutive frames differ, but less than the first and the last do
+    step = np.abs(frames[1].astype(float) - frames[0]).mean()
+    assert 0 < step < np.abs(frames[-1].astype(float) - frames[0]).mean()
+
+
 # ---------------------------------------------------------------- SfM on the renders
 
 

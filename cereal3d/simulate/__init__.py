@@ -10,6 +10,7 @@ Modules:
   render    a CPU ray-casting renderer (Open3D RaycastingScene): shading, anti-aliasing, noise, depth
   scene     surfaces with colour functions: the marker wall, cylinders, the T-frame
   tiller    the tiller geometry from trait parameters, with its landmarks
+  depth     the Azure-Kinect-like depth error model (noise, bias, invalid edges, flying pixels)
   capture   a whole capture: phone path, depth camera, video and the truth files
   population  (the population contributor's module) genotypes, QTLs and trait values
 

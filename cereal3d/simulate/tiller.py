@@ -53,7 +53,7 @@ class TillerShape:
     blade_width_mm: tuple[float, float]  # flag leaf, widest; lower leaves are 10% wider each
     lower_leaf_length_ratio: tuple[float, float]  # leaf2 and leaf3 blade length / flag leaf length
     blade_straight_mm: float  # straight first part of every blade
-    blade_droop_deg: tuple[float, float]  # total bending of the blade after its straight part
+    blade_droop_deg: tuple[float, float]  # total sag of the blade after its straight part (towards gravity)
     blade_twist_deg: tuple[float, float]
     panicle_curvature_deg: tuple[float, float]
     primary_branches: tuple[int, int]
@@ -295,7 +295,9 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
 
     collar = axis_points[node_index] + sheath_len * d + radial * sheath_r[-1]
     blade_dir = np.cos(np.radians(lp.angle_deg)) * d + np.sin(np.radians(lp.angle_deg)) * radial
-    droop_towards = -d + np.dot(d, blade_dir) * blade_dir
+    # Beyond its straight part the blade sags with gravity; the tiller hangs panicle-down, so
+    # gravity pulls towards the panicle end of the stem (+d in the upright frame).
+    droop_towards = d - np.dot(d, blade_dir) * blade_dir
     if np.linalg.norm(droop_towards) < 1e-6:
         droop_towards = radial
     straight = params.blade_straight_mm
