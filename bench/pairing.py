@@ -19,7 +19,7 @@ from pathlib import Path
 
 import yaml
 
-from cereal3d.ingest import IngestParams, atomic_directory, check_usable, ingest_capture
+from cereal3d.ingest import IngestParams, check_usable, stage_capture
 from cereal3d.io import write_json
 from cereal3d.sfm import SfmParams, extract_features, match_and_map
 from cereal3d.simulate.capture import CaptureConfig, write_capture
@@ -34,7 +34,9 @@ def render_capture(out: Path, n_images: int, image_size: tuple[int, int], seed: 
     capture = copy.deepcopy(config["demo"]["capture"])
     capture["n_images"] = n_images
     capture["phone"]["image_size"] = list(image_size)
-    traits = {k: v["mean"] for k, v in config["demo"]["population"]["traits"].items() if k != "null_trait"}
+    traits = {
+        k: v["mean"] for k, v in config["demo"]["population"]["traits"].items() if k != "null_trait"
+    }
     if not (out / "truth" / "cameras.json").exists():
         write_capture(out, traits, "L001", out.name, CaptureConfig.from_config(capture), seed)
     return out
@@ -44,9 +46,8 @@ def bench(capture: Path, work: Path, sfm: SfmParams, threads: int) -> list[dict]
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     ingest = IngestParams.from_config(config["ingest"])
     staging = work / "images"
-    manifest = atomic_directory(
-        lambda tmp: ingest_capture(capture.name, capture / "images", capture / "depth", tmp, ingest),
-        staging,
+    manifest = stage_capture(
+        capture.name, capture / "images", capture / "depth", staging, ingest
     )
     check_usable(manifest, ingest)
     features = work / "features.db"
@@ -63,23 +64,34 @@ def bench(capture: Path, work: Path, sfm: SfmParams, threads: int) -> list[dict]
         run_dir.mkdir(parents=True)
         database = run_dir / "database.db"
         shutil.copy(features, database)
-        result = match_and_map(capture.name, database, staging, manifest, run_dir, camera_ids,
-                               params, threads, {"extraction_s": extraction_s})
+        result = match_and_map(
+            capture.name,
+            database,
+            staging,
+            manifest,
+            run_dir,
+            camera_ids,
+            params,
+            threads,
+            {"extraction_s": extraction_s},
+        )
         summary, model = result.summary, result.reconstruction
         error = camera_centre_error(model_camera_centres(model), truth)
-        rows.append({
-            "pairing": pairing,
-            "pairs": summary["image_pairs"],
-            "verified_pairs": summary["verified_pairs"],
-            "matching_s": round(summary["timings_s"]["matching_s"], 1),
-            "mapping_s": round(summary["timings_s"]["mapping_s"], 1),
-            "registered": summary["registered"],
-            "total": summary["total"],
-            "depth_frame_registered": summary["depth_frame_registered"],
-            "camera_rms_percent_of_radius": round(100 * error.rms_fraction_of_radius, 4),
-            "camera_max_percent_of_radius": round(100 * error.max_fraction_of_radius, 4),
-            "mean_reprojection_error_px": summary["mean_reprojection_error_px"],
-        })
+        rows.append(
+            {
+                "pairing": pairing,
+                "pairs": summary["image_pairs"],
+                "verified_pairs": summary["verified_pairs"],
+                "matching_s": round(summary["timings_s"]["matching_s"], 1),
+                "mapping_s": round(summary["timings_s"]["mapping_s"], 1),
+                "registered": summary["registered"],
+                "total": summary["total"],
+                "depth_frame_registered": summary["depth_frame_registered"],
+                "camera_rms_percent_of_radius": round(100 * error.rms_fraction_of_radius, 4),
+                "camera_max_percent_of_radius": round(100 * error.max_fraction_of_radius, 4),
+                "mean_reprojection_error_px": summary["mean_reprojection_error_px"],
+            }
+        )
         print(rows[-1], flush=True)
     return rows
 
@@ -88,23 +100,37 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n-images", type=int, default=150)
     parser.add_argument("--image-size", default="480x640", help="phone image width x height")
-    parser.add_argument("--max-num-features", type=int, default=None, help="override sfm.max_num_features")
+    parser.add_argument(
+        "--max-num-features", type=int, default=None, help="override sfm.max_num_features"
+    )
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=20261214)
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench" / "pairing")
     args = parser.parse_args()
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    sfm = SfmParams.from_config(config["sfm"])
+    # Mapping on all threads (not the one-thread deterministic mode): the bench compares pairings.
+    sfm = dataclasses.replace(SfmParams.from_config(config["sfm"]), deterministic_mapping=False)
     if args.max_num_features:
         sfm = dataclasses.replace(sfm, max_num_features=args.max_num_features)
     width, height = map(int, args.image_size.split("x"))
-    capture = render_capture(args.out / "capture" / "BENCH", args.n_images, (width, height), args.seed)
+    capture = render_capture(
+        args.out / "capture" / "BENCH", args.n_images, (width, height), args.seed
+    )
     rows = bench(capture, args.out / "work", sfm, args.threads)
     fewer = rows[1]["pairs"] / rows[0]["pairs"]
     faster = rows[1]["matching_s"] / rows[0]["matching_s"]
-    write_json(args.out / "pairing.json", {"n_images": args.n_images, "image_size": [width, height],
-                                           "sfm": dataclasses.asdict(sfm), "threads": args.threads,
-                                           "rows": rows, "pairs_ratio": fewer, "matching_speedup": faster})
+    write_json(
+        args.out / "pairing.json",
+        {
+            "n_images": args.n_images,
+            "image_size": [width, height],
+            "sfm": dataclasses.asdict(sfm),
+            "threads": args.threads,
+            "rows": rows,
+            "pairs_ratio": fewer,
+            "matching_speedup": faster,
+        },
+    )
     header = list(rows[0])
     print("\t".join(header))
     for row in rows:

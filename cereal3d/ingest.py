@@ -104,7 +104,7 @@ def ingest_capture(
     phone = _phone_candidates(Path(images_path), params, records)
     phone = _reject_blurred(phone, params.blur_relative_min)
     depth_frames, depth_colour, calibration = _depth_candidates(Path(depth_path), params, records)
-    staging.mkdir(parents=True)
+    staging.mkdir(parents=True, exist_ok=True)
     for group, candidates in ((PHONE, phone), (DEPTH, depth_colour)):
         (staging / group).mkdir()
         for candidate in candidates:
@@ -124,6 +124,15 @@ def ingest_capture(
         "calibration": calibration,
         "files": [asdict(r) for r in records],
     }
+
+
+def stage_capture(
+    sample: str, images_path: Path, depth_path: Path, staging: Path, params: IngestParams
+) -> dict[str, Any]:
+    """`ingest_capture` into a sibling of `staging` that is renamed into place when complete."""
+    return atomic_directory(
+        lambda tmp: ingest_capture(sample, images_path, depth_path, tmp, params), staging
+    )
 
 
 def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
@@ -153,7 +162,7 @@ def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
 
 
 def atomic_directory(build: Callable[[Path], Any], staging: Path) -> Any:
-    """Run `build(tmp)` to fill a sibling folder, then rename it onto `staging` if it succeeds.
+    """Create a sibling folder, fill it with `build(tmp)`, rename it onto `staging` if that succeeds.
 
     Returns what `build` returns; a failed build leaves neither folder behind.
     """
@@ -164,6 +173,7 @@ def atomic_directory(build: Callable[[Path], Any], staging: Path) -> Any:
         elif path.exists():
             shutil.rmtree(path)
     try:
+        tmp.mkdir(parents=True)
         result = build(tmp)
         tmp.rename(staging)
         return result
@@ -266,7 +276,9 @@ def _depth_candidates(
     """Pair `<frame>.depth.png` with `<frame>.color.<ext>`, check both, read calibration.json."""
     if not depth_path.is_dir():
         raise InputError(
-            str(depth_path), "the depth path is not a folder", "point the sample's depth column at "
+            str(depth_path),
+            "the depth path is not a folder",
+            "point the sample's depth column at "
             "the folder holding <frame>.depth.png, <frame>.color.jpg and calibration.json",
         )
     depth_files: dict[str, Path] = {}
@@ -290,7 +302,9 @@ def _depth_candidates(
     frames: list[dict[str, Any]] = []
     colours: list[Candidate] = []
     for frame in sorted(set(depth_files) | set(colour_files)):
-        entry = _check_depth_pair(frame, depth_files.get(frame), colour_files.get(frame), params, records)
+        entry = _check_depth_pair(
+            frame, depth_files.get(frame), colour_files.get(frame), params, records
+        )
         if entry is not None:
             frames.append(entry[0])
             colours.append(entry[1])
@@ -318,9 +332,13 @@ def _check_depth_pair(
     depth_image = _open_image(depth_record)
     if colour_candidate is None or depth_image is None:
         if colour_candidate is None and depth_record.status == "accepted":
-            depth_record.reject("unpaired", f"its colour frame was rejected ({colour_record.reason})")
+            depth_record.reject(
+                "unpaired", f"its colour frame was rejected ({colour_record.reason})"
+            )
         elif colour_candidate is not None:
-            colour_record.reject("unpaired", f"its depth frame was rejected ({depth_record.reason})")
+            colour_record.reject(
+                "unpaired", f"its depth frame was rejected ({depth_record.reason})"
+            )
         return None
     depth_mm = np.asarray(depth_image)
     problem = _depth_problem(depth_mm, colour_candidate, params.depth_min_valid_fraction)
@@ -372,10 +390,13 @@ def _read_calibration(path: Path) -> dict[str, Any]:
         calibration = json.loads(path.read_text())
         missing = [k for k in CALIBRATION_KEYS if k not in calibration]
     except (OSError, ValueError, TypeError) as error:
-        raise InputError(str(path), f"cannot be read as JSON ({error})", "fix or remove it") from None
+        raise InputError(
+            str(path), f"cannot be read as JSON ({error})", "fix or remove it"
+        ) from None
     if missing:
         raise InputError(
-            str(path), f"lacks {', '.join(missing)}",
+            str(path),
+            f"lacks {', '.join(missing)}",
             f"write the colour camera's intrinsics as {{{', '.join(CALIBRATION_KEYS)}}} or remove it",
         )
     return {k: calibration[k] for k in CALIBRATION_KEYS}
@@ -468,7 +489,9 @@ def _camera_exif(exif: Image.Exif, width: int, height: int) -> dict[str, Any]:
         "focal_px": None,
     }
     if focal_35mm:
-        result["focal_px"] = float(focal_35mm) * float(np.hypot(width, height)) / FULL_FRAME_DIAGONAL_MM
+        result["focal_px"] = (
+            float(focal_35mm) * float(np.hypot(width, height)) / FULL_FRAME_DIAGONAL_MM
+        )
     return result
 
 

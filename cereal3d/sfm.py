@@ -75,7 +75,14 @@ def run_sfm(
     camera_ids = extract_features(database, image_dir, manifest, params, threads)
     extraction_s = time.perf_counter() - start
     return match_and_map(
-        sample, database, image_dir, manifest, work_dir, camera_ids, params, threads,
+        sample,
+        database,
+        image_dir,
+        manifest,
+        work_dir,
+        camera_ids,
+        params,
+        threads,
         {"extraction_s": extraction_s},
     )
 
@@ -215,15 +222,24 @@ def global_similarity(descriptors: list[np.ndarray], params: SfmParams) -> np.nd
     """
     rng = np.random.default_rng(params.seed)
     sample = np.concatenate(
-        [d[rng.choice(len(d), min(len(d), params.retrieval_descriptors_per_image), replace=False)]
-         for d in descriptors if len(d)]
+        [
+            d[
+                rng.choice(
+                    len(d), min(len(d), params.retrieval_descriptors_per_image), replace=False
+                )
+            ]
+            for d in descriptors
+            if len(d)
+        ]
     )
     words = _kmeans(sample, params.retrieval_words, rng)
     vlad = np.stack([_vlad(d, words) for d in descriptors])
     return vlad @ vlad.T
 
 
-def _kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 15) -> np.ndarray:
+def _kmeans(
+    points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 15
+) -> np.ndarray:
     """Spherical k-means (unit vectors, cosine assignment) with a seeded start: deterministic."""
     centres = points[rng.choice(len(points), min(k, len(points)), replace=False)].astype(np.float64)
     points = points.astype(np.float64)
@@ -264,7 +280,9 @@ def match_pairs(
     verification.ransac.random_seed = params.seed
     if pairs is None:
         pycolmap.match_exhaustive(
-            database, matching_options=matching, verification_options=verification,
+            database,
+            matching_options=matching,
+            verification_options=verification,
             device=pycolmap.Device.cpu,
         )
         return
@@ -332,7 +350,11 @@ def summarise(
         names = [image["name"] for image in manifest["images"] if image["group"] == group]
         groups[group] = {"registered": sum(n in registered for n in names), "total": len(names)}
     depth_frames = [
-        {"frame": f["frame"], "image_name": f["image_name"], "registered": f["image_name"] in registered}
+        {
+            "frame": f["frame"],
+            "image_name": f["image_name"],
+            "registered": f["image_name"] in registered,
+        }
         for f in manifest["depth_frames"]
     ]
     total = sum(g["total"] for g in groups.values())
@@ -345,10 +367,16 @@ def summarise(
         "groups": groups,
         "depth_frames": depth_frames,
         "depth_frame_registered": any(f["registered"] for f in depth_frames),
-        "unregistered": sorted(i["name"] for i in manifest["images"] if i["name"] not in registered),
+        "unregistered": sorted(
+            i["name"] for i in manifest["images"] if i["name"] not in registered
+        ),
         "cameras": {
-            str(camera_id): {"model": camera.model.name, "width": camera.width,
-                             "height": camera.height, "params": list(camera.params)}
+            str(camera_id): {
+                "model": camera.model.name,
+                "width": camera.width,
+                "height": camera.height,
+                "params": list(camera.params),
+            }
             for camera_id, camera in sorted(reconstruction.cameras.items())
         },
         "points3D": reconstruction.num_points3D(),

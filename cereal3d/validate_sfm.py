@@ -35,7 +35,9 @@ class CameraCentreError:
         return self.__dict__.copy()
 
 
-def similarity_transform(source: np.ndarray, target: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+def similarity_transform(
+    source: np.ndarray, target: np.ndarray
+) -> tuple[float, np.ndarray, np.ndarray]:
     """Scale s, rotation R and translation t minimising |s R source + t - target|² (Umeyama 1991)."""
     mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
     a, b = source - mu_s, target - mu_t
@@ -83,7 +85,9 @@ def model_camera_centres(reconstruction: pycolmap.Reconstruction) -> dict[str, n
     }
 
 
-def camera_centre_error(model: dict[str, np.ndarray], true_cameras: TrueCameras) -> CameraCentreError:
+def camera_centre_error(
+    model: dict[str, np.ndarray], true_cameras: TrueCameras
+) -> CameraCentreError:
     """Align the model's centres to the truth's (common names) and measure what is left."""
     truth = true_cameras.centres
     names = sorted(set(model) & set(truth))

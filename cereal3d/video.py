@@ -82,7 +82,9 @@ def candidate_frames(
     """Yield the sharpest of `candidates_per_window` evenly spaced frames in each window."""
     total = frame_count(path)
     if total == 0:
-        raise InputError(str(path), "the video holds no decodable frames", "re-export it as MP4 (H.264)")
+        raise InputError(
+            str(path), "the video holds no decodable frames", "re-export it as MP4 (H.264)"
+        )
     windows = _windows(total, params.target_frames, params.candidates_per_window)
     wanted = {index: window for window, indices in enumerate(windows) for index in indices}
     best: dict[int, VideoFrame] = {}

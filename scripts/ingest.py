@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from cereal3d.ingest import IngestParams, check_usable, ingest_capture, atomic_directory
+from cereal3d.ingest import IngestParams, check_usable, stage_capture
 from cereal3d.io import script_logger, write_json
 
 log = script_logger(snakemake.log[0], "ingest")  # noqa: F821 (snakemake injects it)
@@ -10,11 +10,8 @@ sample = snakemake.wildcards.sample  # noqa: F821
 params = IngestParams.from_config(snakemake.params.cfg)  # noqa: F821
 staging = Path(snakemake.output.images)  # noqa: F821
 
-manifest = atomic_directory(
-    lambda tmp: ingest_capture(
-        sample, Path(snakemake.input.images), Path(snakemake.input.depth), tmp, params  # noqa: F821
-    ),
-    staging,
+manifest = stage_capture(
+    sample, Path(snakemake.input.images), Path(snakemake.input.depth), staging, params  # noqa: F821
 )
 for record in manifest["files"]:
     if record["status"] == "rejected":

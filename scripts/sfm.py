@@ -23,10 +23,14 @@ summary = result.summary
 log.info(
     "sample %s: %d/%d images registered (%s), depth frame registered: %s, %d pairs, "
     "reprojection error %s px, timings %s",
-    sample, summary["registered"], summary["total"],
+    sample,
+    summary["registered"],
+    summary["total"],
     ", ".join(f"{g} {v['registered']}/{v['total']}" for g, v in summary["groups"].items()),
-    summary["depth_frame_registered"], summary["image_pairs"],
-    summary["mean_reprojection_error_px"], summary["timings_s"],
+    summary["depth_frame_registered"],
+    summary["image_pairs"],
+    summary["mean_reprojection_error_px"],
+    summary["timings_s"],
 )
 check_registration(summary, image_dir, params)
 atomic_directory(result.reconstruction.write, sparse)

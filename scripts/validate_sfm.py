@@ -13,9 +13,13 @@ error = camera_centre_error(
     model_camera_centres(reconstruction),
     read_true_cameras(Path(snakemake.input.cameras) / "cameras.json"),  # noqa: F821
 )
-write_json(snakemake.output.json, {"sample": snakemake.wildcards.sample, **error.to_dict()})  # noqa: F821
+write_json(
+    snakemake.output.json, {"sample": snakemake.wildcards.sample, **error.to_dict()}
+)  # noqa: F821
 log.info(
     "sample %s: camera centres %.4f %% (RMS) / %.4f %% (max) of the capture radius %.1f mm",
     snakemake.wildcards.sample,  # noqa: F821
-    100 * error.rms_fraction_of_radius, 100 * error.max_fraction_of_radius, error.capture_radius_mm,
+    100 * error.rms_fraction_of_radius,
+    100 * error.max_fraction_of_radius,
+    error.capture_radius_mm,
 )

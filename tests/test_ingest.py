@@ -14,7 +14,7 @@ import yaml
 from PIL import Image
 
 from cereal3d.errors import InputError
-from cereal3d.ingest import IngestParams, check_usable, ingest_capture, atomic_directory
+from cereal3d.ingest import IngestParams, check_usable, stage_capture
 
 CONFIG = yaml.safe_load(Path(__file__).parents[1].joinpath("config/config.yaml").read_text())
 PARAMS = dataclasses.replace(IngestParams.from_config(CONFIG["ingest"]), min_images=5)
@@ -40,7 +40,14 @@ def write_depth_folder(folder: Path, big: np.ndarray, calibration: bool = True) 
     depth = np.full(SIZE[::-1], 400, np.uint16)
     cv2.imwrite(str(folder / "frame_000.depth.png"), depth)
     if calibration:
-        intrinsics = {"width": SIZE[0], "height": SIZE[1], "fx": 400.0, "fy": 400.0, "cx": 240.0, "cy": 180.0}
+        intrinsics = {
+            "width": SIZE[0],
+            "height": SIZE[1],
+            "fx": 400.0,
+            "fy": 400.0,
+            "cx": 240.0,
+            "cy": 180.0,
+        }
         (folder / "calibration.json").write_text(json.dumps(intrinsics))
 
 
@@ -52,7 +59,7 @@ def write_photo_folder(folder: Path, big: np.ndarray, n: int) -> None:
 
 def run_ingest(tmp_path: Path, images: Path, depth: Path, params: IngestParams = PARAMS) -> dict:
     staging = tmp_path / "results" / "images"
-    return atomic_directory(lambda tmp: ingest_capture("T01", images, depth, tmp, params), staging)
+    return stage_capture("T01", images, depth, staging, params)
 
 
 def verdicts(manifest: dict) -> dict[str, tuple[str, str | None]]:
@@ -115,7 +122,9 @@ def test_staging_links_inputs_converts_heic_and_never_touches_inputs(tmp_path):
     before = digest_tree(tmp_path)
     manifest = run_ingest(tmp_path, images, tmp_path / "depth")
     staging = tmp_path / "results" / "images"
-    assert digest_tree(images) == {k[len("images/"):]: v for k, v in before.items() if k.startswith("images/")}
+    assert digest_tree(images) == {
+        k[len("images/") :]: v for k, v in before.items() if k.startswith("images/")
+    }
     names = sorted(i["name"] for i in manifest["images"])
     assert "phone/IMG_0200.jpg" in names and "depth/frame_000.color.jpg" in names
     assert (staging / "phone" / "IMG_0001.jpg").is_symlink()
@@ -140,7 +149,9 @@ def test_video_yields_sharp_distinct_frames(tmp_path):
     write_depth_folder(tmp_path / "depth", big)
     params = dataclasses.replace(PARAMS, video=dataclasses.replace(PARAMS.video, target_frames=20))
     manifest = run_ingest(tmp_path, video, tmp_path / "depth", params)
-    frames = {int(r["path"].split("=")[1]): r for r in manifest["files"] if r["kind"] == "video_frame"}
+    frames = {
+        int(r["path"].split("=")[1]): r for r in manifest["files"] if r["kind"] == "video_frame"
+    }
     kept = sorted(i for i, r in frames.items() if r["status"] == "accepted")
     assert len(frames) == 20
     assert all(frames[i]["reason"] == "blurred" for i in frames if 18 <= i < 24)
