@@ -84,6 +84,21 @@ def test_tiller_hangs_panicle_down_in_front_of_the_wall(small_capture):
     assert y.min() > 0.0  # nothing of the plant touches or passes through the wall (y = 0)
 
 
+def test_close_stem_views_resolve_the_4_mm_stem(small_capture):
+    """Some phone views are close enough that the stem spans several pixels (>= 4 px) in them."""
+    marks = _landmarks(small_capture)
+    diameter_mm = CaptureConfig.from_config(small_capture_config()["capture"]).tiller.stem_diameter_mm[1]
+    axis = np.linspace(marks["stem_base"], marks["panicle_base"], 200)
+    widths = []
+    for name, data in _truth(small_capture, "cameras.json").items():
+        camera = PinholeCamera.from_dict(data)
+        uv, z = camera.project(axis)
+        inside = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < camera.width) & (uv[:, 1] >= 0) & (uv[:, 1] < camera.height)
+        if inside.any():
+            widths.append(camera.fx * diameter_mm / z[inside].min())
+    assert sum(w >= 4.0 for w in widths) >= 5
+
+
 def test_phone_exif_focal_length_gives_the_true_intrinsics(small_capture):
     cameras = _truth(small_capture, "cameras.json")
     image = Image.open(small_capture / "images" / "IMG_0001.jpg")

@@ -4,7 +4,8 @@ Open3D's OffscreenRenderer needs Vulkan/EGL, which headless machines lack; ray c
 One ray per pixel centre finds the surfaces and depth; pixels at a silhouette or depth edge (and so
 every pixel of a thin stem) are then re-rendered with s x s sub-pixel rays and averaged, which is
 where aliasing shows. Textures are mip-mapped by the pixel footprint (see scene.PlaneTexture), so
-far-away markers do not shimmer either. `sensor_image` then adds optics blur and read + shot noise.
+far-away markers do not shimmer either. `sensor_image` then varies exposure and white balance a
+little from shot to shot and adds optics blur and read + shot noise.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ class RenderOptions:
     blur_px: float = 0.5  # Gaussian optics blur (sigma, px) before noise
     read_noise_dn: float = 1.5  # sensor read noise (sigma, 8-bit levels)
     shot_noise_dn: float = 0.35  # shot noise: sigma = shot_noise_dn * sqrt(level)
+    exposure_jitter: float = 0.0  # per-image auto-exposure gain error (sigma, relative)
+    white_balance_jitter: float = 0.0  # per-image, per-channel white-balance error (sigma, relative)
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,8 +117,11 @@ def _edge_pixels(gid: np.ndarray, depth: np.ndarray, depth_edge_fraction: float)
 
 
 def sensor_image(rgb: np.ndarray, options: RenderOptions, rng: np.random.Generator) -> np.ndarray:
-    """The 8-bit image a camera would record: optics blur, then shot and read noise."""
-    img = np.clip(rgb, 0.0, 1.0).astype(np.float32) * 255.0
+    """The 8-bit image a camera would record: auto exposure and white balance (never quite the same
+    from shot to shot), optics blur, then shot and read noise."""
+    gain = (1.0 + options.exposure_jitter * rng.standard_normal()) * (
+        1.0 + options.white_balance_jitter * rng.standard_normal(3))
+    img = np.clip(rgb * gain.astype(np.float32), 0.0, 1.0).astype(np.float32) * 255.0
     if options.blur_px > 0:
         img = cv2.GaussianBlur(img, (0, 0), options.blur_px)
     sigma = np.sqrt(options.read_noise_dn**2 + options.shot_noise_dn**2 * img)
