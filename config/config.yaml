@@ -83,6 +83,8 @@ demo:
       blur_px: 0.5                # optics blur (Gaussian sigma)
       read_noise_dn: 1.5          # sensor noise, 8-bit levels
       shot_noise_dn: 0.35
+      exposure_jitter: 0.04       # auto exposure differs from shot to shot (sigma, relative) ...
+      white_balance_jitter: 0.015 # ... and so does white balance, per channel
     depth_camera:                 # Azure Kinect colour camera at 720p; depth is aligned to it
       n_frames: 1
       width: 1280

@@ -127,13 +127,16 @@ properties:
           render:
             type: object
             additionalProperties: false
-            required: [supersampling, depth_edge_fraction, blur_px, read_noise_dn, shot_noise_dn]
+            required: [supersampling, depth_edge_fraction, blur_px, read_noise_dn, shot_noise_dn, exposure_jitter,
+                       white_balance_jitter]
             properties:
               supersampling: {type: integer, minimum: 1, maximum: 8}
               depth_edge_fraction: {type: number, exclusiveMinimum: 0}
               blur_px: {type: number, minimum: 0}
               read_noise_dn: {type: number, minimum: 0}
               shot_noise_dn: {type: number, minimum: 0}
+              exposure_jitter: {type: number, minimum: 0, maximum: 0.5}
+              white_balance_jitter: {type: number, minimum: 0, maximum: 0.5}
           depth_camera:
             type: object
             additionalProperties: false
