@@ -1,0 +1,75 @@
+"""Per-sample quality control across the stages, as one tidy table.
+
+The table is assembled from whatever each stage wrote for a sample, so that a batch run with
+`--keep-going` still records, for a sample that failed, how far it got and where its log is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from cereal3d.io import read_json
+
+#: The per-sample summary files in pipeline order, relative to the results folder.
+STAGE_FILES: dict[str, str] = {
+    "ingest": "ingest/{sample}/manifest.json",
+    "sfm": "sfm/{sample}/sfm.json",
+    "dense": "dense/{sample}/dense.json",
+    "scale": "scale/{sample}/scale.json",
+    "tiller": "tiller/{sample}/traits.json",
+}
+
+COLUMNS: tuple[str, ...] = (
+    "sample", "landrace", "last_stage", "failed_stage", "log",
+    "images_accepted", "images_rejected", "images_registered", "images_total",
+    "depth_frame_registered", "mean_reprojection_error_px", "dense_backend", "dense_points",
+    "mm_per_sfm_unit", "scale_ci_width_rel", "scale_flags", "traits_measured", "trait_flags",
+)
+
+
+def sample_qc(sample: str, landrace: str, results: Path, logs: Path) -> dict[str, Any]:
+    """One row: the stages a sample completed, and the key figures each of them recorded."""
+    row: dict[str, Any] = {"sample": sample, "landrace": landrace}
+    done = {stage: read_json(path) for stage, path in _stage_paths(sample, results).items()
+            if path.exists()}
+    stages = list(STAGE_FILES)
+    reached = [stage for stage in stages if stage in done]
+    row["last_stage"] = reached[-1] if reached else ""
+    missing = [stage for stage in stages if stage not in done]
+    row["failed_stage"] = missing[0] if missing else ""
+    row["log"] = str(logs / missing[0] / f"{sample}.log") if missing else ""
+    if "ingest" in done:
+        groups = done["ingest"]["groups"].values()
+        row["images_accepted"] = sum(g["accepted"] for g in groups)
+        row["images_rejected"] = sum(g["rejected"] for g in groups)
+    if "sfm" in done:
+        sfm = done["sfm"]
+        row.update(images_registered=sfm["registered"], images_total=sfm["total"],
+                   depth_frame_registered=sfm["depth_frame_registered"],
+                   mean_reprojection_error_px=sfm["mean_reprojection_error_px"])
+    if "dense" in done:
+        row.update(dense_backend=done["dense"]["backend"], dense_points=done["dense"]["n_points"])
+    if "scale" in done:
+        scale = done["scale"]
+        row.update(mm_per_sfm_unit=scale["mm_per_sfm_unit"],
+                   scale_ci_width_rel=scale["ci"]["width_rel"], scale_flags=";".join(scale["flags"]))
+    if "tiller" in done:
+        traits = done["tiller"]["traits"]
+        row["traits_measured"] = sum(t["value"] is not None for t in traits.values())
+        row["trait_flags"] = ";".join(f"{name}:{flag}" for name, t in traits.items()
+                                      for flag in t["flags"])
+    return row
+
+
+def qc_table(samples: Iterable[tuple[str, str]], results: str | Path, logs: str | Path) -> pd.DataFrame:
+    """The QC table for (sample, landrace) pairs, one row each, in the order given."""
+    rows = [sample_qc(sample, landrace, Path(results), Path(logs)) for sample, landrace in samples]
+    return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def _stage_paths(sample: str, results: Path) -> dict[str, Path]:
+    return {stage: results / pattern.format(sample=sample) for stage, pattern in STAGE_FILES.items()}

@@ -1,0 +1,20 @@
+# Per-sample QC across stages: written at the end of every run, whether it succeeded or not, so a
+# batch run with --keep-going still records how far each sample got and where its log is.
+from cereal3d.io import write_tsv
+from cereal3d.qc import qc_table
+
+
+def write_qc_table() -> None:
+    table = qc_table(zip(SAMPLES["sample"], SAMPLES["landrace"]), "results", "logs")
+    write_tsv("results/tables/qc.tsv", table)
+    failed = table[table["failed_stage"] != ""]
+    for row in failed.itertuples():
+        print(f"cereal3d QC: sample {row.sample} stopped before {row.failed_stage}; see {row.log}")
+
+
+onsuccess:
+    write_qc_table()
+
+
+onerror:
+    write_qc_table()

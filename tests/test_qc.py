@@ -1,0 +1,45 @@
+"""QC table: how far each sample got, and the figures each stage recorded."""
+
+from pathlib import Path
+
+from cereal3d.io import write_json
+from cereal3d.qc import qc_table
+
+
+def _write_stages(results: Path, sample: str, stages: set[str]) -> None:
+    if "ingest" in stages:
+        write_json(results / f"ingest/{sample}/manifest.json", {"groups": {
+            "phone": {"accepted": 38, "rejected": 2}, "depth": {"accepted": 1, "rejected": 0}}})
+    if "sfm" in stages:
+        write_json(results / f"sfm/{sample}/sfm.json", {
+            "registered": 39, "total": 39, "depth_frame_registered": True,
+            "mean_reprojection_error_px": 0.6})
+
+
+def test_qc_records_the_stage_a_failed_sample_stopped_before(tmp_path: Path) -> None:
+    results = tmp_path / "results"
+    _write_stages(results, "A", {"ingest", "sfm"})
+    _write_stages(results, "B", {"ingest"})
+    table = qc_table([("A", "L001"), ("B", "L002")], results, tmp_path / "logs").set_index("sample")
+    assert table.loc["A", "failed_stage"] == "dense"
+    assert table.loc["B", "failed_stage"] == "sfm"
+    assert table.loc["B", "log"].endswith("logs/sfm/B.log")
+    assert table.loc["A", "images_accepted"] == 39
+    assert table.loc["A", "images_registered"] == 39
+    assert table.loc["A", "last_stage"] == "sfm"
+
+
+def test_qc_lists_every_trait_flag_with_its_trait(tmp_path: Path) -> None:
+    results = tmp_path / "results"
+    _write_stages(results, "A", {"ingest", "sfm"})
+    write_json(results / "dense/A/dense.json", {"backend": "cpu", "n_points": 1000})
+    write_json(results / "scale/A/scale.json", {"mm_per_sfm_unit": 2.5, "ci": {"width_rel": 0.004},
+                                                 "flags": []})
+    write_json(results / "tiller/A/traits.json", {"traits": {
+        "panicle_length_cm": {"value": 21.0, "flags": []},
+        "flag_leaf_angle_deg": {"value": None, "flags": ["organ_not_found"]}}})
+    row = qc_table([("A", "L001")], results, tmp_path / "logs").iloc[0]
+    assert row["failed_stage"] == ""
+    assert row["traits_measured"] == 1
+    assert row["trait_flags"] == "flag_leaf_angle_deg:organ_not_found"
+    assert row["mm_per_sfm_unit"] == 2.5
