@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from helpers_workflow import (
+    Plan,
     copy_workflow,
     create_placeholder_outputs,
     dry_run,
@@ -119,12 +120,12 @@ def test_demo_dry_run_plans_every_per_sample_rule_once_per_sample(workflow: Path
 # ------------------------------------------------------------------- reruns after an edit
 
 
-def plan_after_edit(workdir: Path, name: str, overrides: dict):
+def plan_after_edit(workdir: Path, name: str, overrides: dict) -> Plan:
     configfile = write_yaml(workdir / "overrides" / f"{name}.yaml", overrides)
     return dry_run(workdir, "--configfile", str(configfile))
 
 
-def triggered_by_params(plan) -> set[str]:
+def triggered_by_params(plan: Plan) -> set[str]:
     return {job.rule for job in plan.jobs if PARAMS_CHANGED in job.reason}
 
 
