@@ -7,6 +7,14 @@ configfile: "config/config.yaml"
 
 include: "rules/common.smk"
 include: "rules/simulate.smk"
+include: "rules/ingest.smk"
+include: "rules/sfm.smk"
+include: "rules/dense.smk"
+include: "rules/scale.smk"
+include: "rules/tiller.smk"
+include: "rules/validate.smk"
+include: "rules/gwas.smk"
+include: "rules/report.smk"
 
 
 rule all:

@@ -21,7 +21,8 @@ def get_manual_lengths() -> dict[str, float]:
 rule validate_tiller:
     input:
         table="results/tables/tiller_traits.tsv",
-        truth=lambda wildcards: list(get_truth_files().values()),
+        # the truth/ folders (directory outputs of simulate_capture); the script reads truth.json
+        truth=lambda wildcards: [os.path.dirname(f) for f in get_truth_files().values()],
     output:
         pairs="results/validation/tiller_pairs.tsv",
         metrics="results/validation/tiller_metrics.tsv",
