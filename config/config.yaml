@@ -232,12 +232,59 @@ scale:
 
 # ---------------------------------------------------------------- tiller
 tiller:
-  mode: auto
+  mode: auto                    # auto: picks where the sheet's landmarks column has them; landmarks: picks required
+  landmark_traits: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
+                    flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, tiller_length_cm]
+  skeleton_step_mm: 1.0         # point spacing along the skeleton in skeleton.ply
+  auto:
+    voxel_mm: 1.0               # the model is thinned to this voxel first
+    wall_distance_mm: 4.0       # RANSAC inlier distance of the wall plane
+    wall_iterations: 1000       # RANSAC iterations (wall and further planes)
+    wall_min_fraction: 0.05     # a plane with fewer inliers is not the wall (flag wall_not_found)
+    front_min_mm: 12.0          # keep points this far in front of the wall ...
+    front_max_mm: 600.0         # ... and no farther
+    extra_planes: 2             # further large planes (floor, table) removed with what lies beyond them
+    plane_min_extent_mm: 200.0  # ... when at least this wide both ways
+    plane_min_fill: 0.5         # ... and its points cover this share of its extent (not a flat tiller)
+    knn: 10                     # neighbours in the geodesic graph
+    link_mm: 4.0                # longest graph edge
+    min_component_points: 200   # smaller pieces are stray points
+    bridge_mm: 12.0             # holes up to this size are bridged
+    bridge_min_points: 20       # pieces smaller than this are not bridged
+    fragment_gap_mm: 40.0       # large pieces this close are one broken tiller (flag tiller_fragmented)
+    slice_mm: 3.0               # level-set slice thickness of the skeleton
+    thick_mm: 11.0              # a slice wider than this (2nd width) is not stem, sheath or blade
+    thick_radius_mm: 15.0       # neighbourhood radius of the bulkiness test
+    thick_depth_mm: 7.0         # bulky: 3rd width at least this ...
+    bulky_width_mm: 20.0        # ... and 2nd width at least this (pole, clamp)
+    support_max_chroma: 0.08    # grey/black parts (max - min of RGB in [0, 1] below this) are support
+    min_tiller_mm: 250.0        # a tiller's thin skeleton is at least this long
+    second_tiller_fraction: 0.5 # another separate structure this long (x the tiller) is a second tiller
+    end_radius_mm: 40.0         # thick parts this close to an end of the stem are the clamp
+    seed: 1                     # RANSAC seed
+    axis_wide_ratio: 1.6        # axis slices this much wider than typical are interpolated over
+    axis_round_ratio: 1.5       # ... as are slices this much flatter than round
+    min_leaf_mm: 60.0           # a side branch at least this long and flat is a leaf
+    blade_flatness: 2.5         # 1st / 2nd width of a blade slice
+    blade_min_width_mm: 8.0     # ... and its 1st width at least this (a spikelet is flat but narrow)
+    collar_fit_mm: 30.0         # first stretch of a branch fitted to place its collar
+    angle_arm_mm: 25.0          # blade and stem points this far from the collar define the leaf angle
+    panicle_width_mm: 10.0      # the axis this wide beyond the last leaf is the panicle
+    min_panicle_branches: 2     # branches within collar_fit_mm that mark the panicle base
+    panicle_tip_min_ratio: 0.9  # the axis end is the tip unless shorter than this x the farthest point
+    node_band_mm: 4.0           # width of a node band
+    node_window_mm: 20.0        # stem on each side a node is compared with
+    node_darkness: 0.12         # a node is this much darker than the stem either side ...
+    node_swelling: 0.2          # ... or this much wider
+    node_min_internode_mm: 30.0 # nodes closer than this are one node
+    max_sheath_mm: 300.0        # node_1 farther below the flag collar than this is flagged
+    clamp_grip_mm: 12.0         # stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at the base
 
 # ---------------------------------------------------------------- validation
 validation:
   # Ground truth of the simulated demo captures; read by validation rules alone.
   truth_root: resources/demo/captures
+  against_truth: true           # also compare with truth_root/{sample}/truth/truth.json where it exists
 
 # ---------------------------------------------------------------- gwas
 gwas:

@@ -57,8 +57,10 @@ def test_straight_flag_leaf_length_is_its_blade_length(bent_tiller):
     assert bent_tiller.traits["flag_leaf_length_cm"].value == pytest.approx(30.0, rel=0.03)
 
 
-def test_a_clean_hand_built_tiller_has_no_flags(bent_tiller):
-    assert {name: t.flags for name, t in bent_tiller.traits.items() if t.flags} == {}
+def test_a_clean_hand_built_tiller_has_no_stem_node_or_leaf_flags(bent_tiller):
+    """(Its long apical branches reach past the rachis apex, so the panicle tip may be flagged.)"""
+    flags = {f for t in bent_tiller.traits.values() for f in t.flags}
+    assert flags <= {"panicle_tip_uncertain"}
 
 
 def test_result_does_not_depend_on_the_rigid_frame():

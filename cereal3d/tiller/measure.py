@@ -22,13 +22,13 @@ from cereal3d.tiller.skeleton import Skeleton, knn_graph, level_set_skeleton
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
     "flag_leaf_length_cm": ("flag_leaf",),
-    "panicle_length_cm": ("panicle",),
+    "panicle_length_cm": ("panicle", "panicle_tip"),
     "first_internode_length_cm": ("panicle", "nodes"),
     "stem_length_cm": ("stem", "panicle", "nodes"),
     "flag_leaf_angle_deg": ("flag_leaf",),
     "second_leaf_angle_deg": ("leaf2",),
     "third_leaf_angle_deg": ("leaf3",),
-    "tiller_length_cm": ("stem", "panicle", "nodes"),
+    "tiller_length_cm": ("stem", "panicle", "panicle_tip", "nodes"),
 }
 #: Isolation flags and the traits they cast doubt on.
 ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {

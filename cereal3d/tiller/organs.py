@@ -68,15 +68,28 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
         back = skel.positions[path[-1]] - skel.positions[path[max(0, len(path) - 1 - look)]]
         best, best_score = kids[0], -np.inf
         for kid in kids:
-            ahead = _heavy_path(kid, children, size, look)
+            ahead = _straight_path(skel, kid, children, back, look)
             forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
             cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
-            flat = _flatness(skel, ahead) >= params.blade_flatness
+            flat = (_flatness(skel, ahead) >= params.blade_flatness
+                    and np.median(skel.widths_mm[ahead, 0]) >= params.blade_min_width_mm)
             tiny = size[kid] < 0.02 * size[path[-1]]
             score = cos - 0.6 * flat - 1.0 * tiny if len(path) > 1 else size[kid]
             if score > best_score:
                 best, best_score = kid, score
         path.append(best)
+    return path
+
+
+def _straight_path(skel: Skeleton, start: int, children: list[list[int]], direction: np.ndarray, n: int) -> list[int]:
+    """`n` nodes from `start`, always into the child that best keeps `direction` (a branch leaves
+    at an angle; the axis goes on)."""
+    path = [start]
+    unit = direction / max(np.linalg.norm(direction), 1e-9)
+    while len(path) < n and children[path[-1]]:
+        here = skel.positions[path[-1]]
+        path.append(max(children[path[-1]], key=lambda c: float((skel.positions[c] - here) @ unit)
+                        / (np.linalg.norm(skel.positions[c] - here) + 1e-9)))
     return path
 
 
@@ -191,6 +204,23 @@ def level_centroids(skel: Skeleton, nodes: np.ndarray, first_level: int, n_level
     return np.array(out)
 
 
+def _panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, axis_line: np.ndarray, params: TillerParams
+                 ) -> tuple[np.ndarray, list[str]]:
+    """The rachis apex: the main axis's end, extended to the cloud along its last direction. When
+    the axis stops well short of the panicle's far end (it followed a branch), the far end instead,
+    flagged."""
+    end = axis_line[-1]
+    back = point_along(axis_line[::-1], end, params.collar_fit_mm)
+    direction = (end - back) / max(np.linalg.norm(end - back), 1e-9)
+    near = panicle_pts[np.linalg.norm(panicle_pts - end, axis=1) <= params.collar_fit_mm / 2]
+    reach = max(0.0, float(np.max((near - end) @ direction))) if len(near) else 0.0
+    axis_tip = end + reach * direction
+    far_tip = _extreme_point(panicle_pts, base)
+    if np.linalg.norm(axis_tip - base) >= params.panicle_tip_min_ratio * np.linalg.norm(far_tip - base):
+        return axis_tip, []
+    return far_tip, ["panicle_tip_uncertain"]
+
+
 def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.ndarray:
     """The mean of the `n` points farthest from `origin` (the organ's far end)."""
     d = np.linalg.norm(points - origin, axis=1)
@@ -250,9 +280,34 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
     return sorted(float(centres[i]) for i in peaks)
 
 
-def _radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams) -> float | None:
-    """Where the axis narrows most sharply within [s_lo, s_hi] (peduncle to rachis), or None when
-    no narrowing of at least `node_swelling` (relative) stands out."""
+def _nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
+                            params: TillerParams, flags: list[str]) -> list[float]:
+    """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
+    leaf down) the node is the candidate band nearest the place where the stem widens into the
+    sheath; the widening itself when no band is near. Bands inside a sheath are not nodes."""
+    nodes, remaining = [], sorted(candidates, reverse=True)
+    upper = np.inf
+    for collar in collars:
+        lo = collar - params.max_sheath_mm
+        start = _radius_step(s, radius, max(lo, 0.0), collar - params.node_band_mm, params, widening=True)
+        below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
+        if start is None:
+            if not below:
+                break
+            flags.append("sheath_start_not_found")
+            start = below[0]
+        near = [c for c in below if abs(c - start) <= params.node_window_mm]
+        node = min(near, key=lambda c: abs(c - start)) if near else start
+        nodes.append(node)
+        remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
+        upper = node
+    return nodes + remaining
+
+
+def _radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams,
+                 widening: bool = False) -> float | None:
+    """Where the axis narrows (or, with `widening`, widens going towards the panicle) most sharply
+    within [s_lo, s_hi], or None when no step of at least `node_swelling` (relative) stands out."""
     w = params.node_window_mm / 2
     best, best_drop = None, params.node_swelling
     for c in np.arange(s_lo, s_hi + 0.25, 0.5):
@@ -261,7 +316,7 @@ def _radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, pa
         if len(before) < 10 or len(after) < 10:
             continue
         r0, r1 = np.median(before), np.median(after)
-        drop = (r0 - r1) / max(r0, 1e-6)
+        drop = (r1 - r0) / max(r0, 1e-6) if widening else (r0 - r1) / max(r0, 1e-6)
         if drop > best_drop:
             best, best_drop = float(c), drop
     return best
@@ -285,7 +340,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     axis_s = arc_length(axis_line)
     on_axis = np.zeros(len(skel.parent), bool)
     on_axis[axis] = True
-    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "nodes": [], **{leaf: [] for leaf in LEAVES}}
+    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [],
+                                   **{leaf: [] for leaf in LEAVES}}
     node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
 
     side: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []  # axis index, kid, nodes, path, length
@@ -301,7 +357,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     leaves: list[Leaf] = []
     others = []
     for i, kid, nodes, path, length in side:
-        if length >= params.min_leaf_mm and len(path) >= 4 and _flatness(skel, path) >= params.blade_flatness:
+        if (length >= params.min_leaf_mm and len(path) >= 4 and _flatness(skel, path) >= params.blade_flatness
+                and np.median(skel.widths_mm[path, 0]) >= params.blade_min_width_mm):
             fit = level_centroids(skel, nodes, skel.level[kid], params.collar_fit_mm / params.slice_mm)
             _, s_collar, _, direction = branch_origin(axis_line, fit)
             s_collar = min(s_collar, axis_s[i])
@@ -362,7 +419,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
         panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
-        landmarks["panicle_tip"] = _extreme_point(panicle_pts, landmarks["panicle_base"])
+        landmarks["panicle_tip"], tip_flag = _panicle_tip(panicle_pts, landmarks["panicle_base"], axis_line, params)
+        flags["panicle_tip"].extend(tip_flag)
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
 
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
@@ -392,7 +450,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     s_nodes = _profile_nodes(s_pts[close], luminance(colors[stem_mask][close]), r_pts[close], s_stem_end, params)
     collars = [leaf.junction_s_mm for leaf in leaves]
     s_flag = collars[0] if collars else s_stem_end
-    s_nodes = [s for s in s_nodes if s < s_flag - 5.0 and all(abs(s - c) > 5.0 for c in collars)]
+    s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm
+               and all(abs(s - c) > params.node_band_mm for c in collars)]
+    s_nodes = _nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close], params,
+                                      flags["nodes"])
     for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
     if not s_nodes:

@@ -42,10 +42,12 @@ class TillerParams:
     axis_round_ratio: float
     min_leaf_mm: float
     blade_flatness: float
+    blade_min_width_mm: float
     collar_fit_mm: float
     angle_arm_mm: float
     panicle_width_mm: float
     min_panicle_branches: int
+    panicle_tip_min_ratio: float
     node_window_mm: float
     node_min_internode_mm: float
     node_band_mm: float

@@ -271,7 +271,23 @@ def tiller_parts(rng: np.random.Generator, spec: TillerSpec, density: float) -> 
         landmarks[f"{name}_stem"] = _point_on_axis(axis_pts, node_index, leaf.sheath_mm + arm)
         landmarks[f"{name}_tip"] = centre[-1]
     parts.extend(_panicle(rng, spec, axis_pts[-1], dirs[-1], density, landmarks))
-    return parts, landmarks
+    return [_hide_stem_in_sheaths(part, axis_pts, spec) for part in parts], landmarks
+
+
+def _hide_stem_in_sheaths(part: _Part, axis_pts: np.ndarray, spec: TillerSpec) -> _Part:
+    """Drop the stem (and node) surface wrapped by a sheath: no camera sees it."""
+    if part.organ not in ("stem", "node"):
+        return part
+    from cereal3d.tiller.organs import arc_length, project_on_polyline
+
+    s, _ = project_on_polyline(axis_pts, part.points)
+    node_s = arc_length(axis_pts)
+    n_nodes = len(spec.internodes_mm) - 1
+    hidden = np.zeros(len(s), bool)
+    for number, leaf in enumerate(spec.leaves, start=1):
+        start = node_s[n_nodes + 1 - number]
+        hidden |= (s > start + 2.5) & (s < start + leaf.sheath_mm)
+    return _Part(part.points[~hidden], part.organ)
 
 
 def _panicle(rng: np.random.Generator, spec: TillerSpec, base: np.ndarray, direction: np.ndarray,

@@ -379,17 +379,71 @@ properties:
   tiller:
     type: object
     additionalProperties: false
-    required: [mode]
+    required: [mode, landmark_traits, skeleton_step_mm, auto]
     properties:
       mode: {type: string, enum: [auto, landmarks]}
+      landmark_traits:
+        type: array
+        uniqueItems: true
+        items: {type: string, enum: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
+                                   flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, tiller_length_cm]}
+      skeleton_step_mm: {type: number, exclusiveMinimum: 0}
+      auto:
+        type: object
+        additionalProperties: false
+        required: [blade_min_width_mm, panicle_tip_min_ratio, fragment_gap_mm, support_max_chroma, extra_planes, plane_min_extent_mm, plane_min_fill, voxel_mm, wall_distance_mm, front_min_mm, front_max_mm, link_mm, bridge_mm, slice_mm, thick_mm, thick_radius_mm, thick_depth_mm, bulky_width_mm, min_tiller_mm, end_radius_mm, min_leaf_mm, collar_fit_mm, angle_arm_mm, panicle_width_mm, node_band_mm, node_window_mm, node_min_internode_mm, max_sheath_mm, wall_iterations, knn, min_component_points, bridge_min_points, min_panicle_branches, axis_wide_ratio, axis_round_ratio, blade_flatness, wall_min_fraction, second_tiller_fraction, node_darkness, node_swelling, seed, clamp_grip_mm]
+        properties:
+          voxel_mm: {type: number, exclusiveMinimum: 0}
+          extra_planes: {type: integer, minimum: 0}
+          blade_min_width_mm: {type: number, exclusiveMinimum: 0}
+          panicle_tip_min_ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
+          fragment_gap_mm: {type: number, exclusiveMinimum: 0}
+          support_max_chroma: {type: number, minimum: 0, maximum: 1}
+          plane_min_extent_mm: {type: number, exclusiveMinimum: 0}
+          plane_min_fill: {type: number, exclusiveMinimum: 0, maximum: 1}
+          wall_distance_mm: {type: number, exclusiveMinimum: 0}
+          front_min_mm: {type: number, exclusiveMinimum: 0}
+          front_max_mm: {type: number, exclusiveMinimum: 0}
+          link_mm: {type: number, exclusiveMinimum: 0}
+          bridge_mm: {type: number, exclusiveMinimum: 0}
+          slice_mm: {type: number, exclusiveMinimum: 0}
+          thick_mm: {type: number, exclusiveMinimum: 0}
+          thick_radius_mm: {type: number, exclusiveMinimum: 0}
+          thick_depth_mm: {type: number, exclusiveMinimum: 0}
+          bulky_width_mm: {type: number, exclusiveMinimum: 0}
+          min_tiller_mm: {type: number, exclusiveMinimum: 0}
+          end_radius_mm: {type: number, exclusiveMinimum: 0}
+          min_leaf_mm: {type: number, exclusiveMinimum: 0}
+          collar_fit_mm: {type: number, exclusiveMinimum: 0}
+          angle_arm_mm: {type: number, exclusiveMinimum: 0}
+          panicle_width_mm: {type: number, exclusiveMinimum: 0}
+          node_band_mm: {type: number, exclusiveMinimum: 0}
+          node_window_mm: {type: number, exclusiveMinimum: 0}
+          node_min_internode_mm: {type: number, exclusiveMinimum: 0}
+          max_sheath_mm: {type: number, exclusiveMinimum: 0}
+          wall_iterations: {type: integer, minimum: 1}
+          knn: {type: integer, minimum: 1}
+          min_component_points: {type: integer, minimum: 1}
+          bridge_min_points: {type: integer, minimum: 1}
+          min_panicle_branches: {type: integer, minimum: 1}
+          axis_wide_ratio: {type: number, minimum: 1}
+          axis_round_ratio: {type: number, minimum: 1}
+          blade_flatness: {type: number, minimum: 1}
+          wall_min_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+          second_tiller_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+          node_darkness: {type: number, exclusiveMinimum: 0, maximum: 1}
+          node_swelling: {type: number, exclusiveMinimum: 0, maximum: 1}
+          seed: {type: integer, minimum: 0}
+          clamp_grip_mm: {type: number, minimum: 0}
 
   # ---------------------------------------------------------------- validation
   validation:
     type: object
     additionalProperties: false
-    required: [truth_root]
+    required: [truth_root, against_truth]
     properties:
       truth_root: {type: string}
+      against_truth: {type: boolean}
 
   # ---------------------------------------------------------------- gwas
   gwas:
