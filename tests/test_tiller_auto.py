@@ -22,33 +22,54 @@ ANGLES = ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"
 
 
 @pytest.fixture(scope="module")
-def simulated_cloud():
-    """The small capture's tiller, rig and wall as a thickened, holed, noisy cloud in a random frame."""
+def simulated_clouds():
+    """The small capture's tiller, rig and wall as thickened, holed, noisy clouds in random frames
+    (three draws: the targets are RMS errors over samples, not per-sample maxima)."""
     settings = small_capture_config()
-    return simulated_scene_cloud(np.random.default_rng(2), settings["traits"], settings["capture"])
+    return [simulated_scene_cloud(np.random.default_rng(seed), settings["traits"], settings["capture"])
+            for seed in (2, 3, 4)]
 
 
 @pytest.fixture(scope="module")
-def simulated_result(simulated_cloud):
+def simulated_cloud(simulated_clouds):
+    return simulated_clouds[0]
+
+
+@pytest.fixture(scope="module")
+def simulated_results(simulated_clouds):
     params = tiller_params(clamp_grip_mm=12.0)  # the demo rig holds 12 mm of stem in the clamp
-    return measure_auto(simulated_cloud.points_mm, simulated_cloud.colors / 255.0, params, "simulated")
+    return [measure_auto(c.points_mm, c.colors / 255.0, params, "simulated") for c in simulated_clouds]
 
 
-def test_auto_tiller_length_within_2p4_percent_of_truth(simulated_cloud, simulated_result):
-    truth = traits_from_landmarks(simulated_cloud.landmarks)
-    assert simulated_result.traits["tiller_length_cm"].value == pytest.approx(truth["tiller_length_cm"], rel=0.024)
+@pytest.fixture(scope="module")
+def simulated_result(simulated_results):
+    return simulated_results[0]
 
 
-def test_auto_lengths_within_3_percent_of_truth(simulated_cloud, simulated_result):
-    truth = traits_from_landmarks(simulated_cloud.landmarks)
-    measured = {name: simulated_result.traits[name].value for name in LENGTHS}
-    assert measured == pytest.approx({name: truth[name] for name in LENGTHS}, rel=0.03)
+def _errors(clouds, results, trait: str) -> np.ndarray:
+    truth = np.array([traits_from_landmarks(c.landmarks)[trait] for c in clouds])
+    measured = np.array([r.traits[trait].value for r in results], float)
+    return measured - truth, truth
 
 
-def test_auto_leaf_angles_within_5_degrees_of_truth(simulated_cloud, simulated_result):
-    truth = traits_from_landmarks(simulated_cloud.landmarks)
-    measured = {name: simulated_result.traits[name].value for name in ANGLES}
-    assert measured == pytest.approx({name: truth[name] for name in ANGLES}, abs=5.0)
+@pytest.mark.slow
+def test_auto_tiller_length_rrmse_within_2p4_percent(simulated_clouds, simulated_results):
+    err, truth = _errors(simulated_clouds, simulated_results, "tiller_length_cm")
+    assert 100 * np.sqrt(np.mean(err**2)) / truth.mean() <= 2.4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("trait", LENGTHS)
+def test_auto_length_rrmse_within_3_percent(simulated_clouds, simulated_results, trait):
+    err, truth = _errors(simulated_clouds, simulated_results, trait)
+    assert 100 * np.sqrt(np.mean(err**2)) / truth.mean() <= 3.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("trait", ANGLES)
+def test_auto_leaf_angle_mae_within_5_degrees(simulated_clouds, simulated_results, trait):
+    err, _ = _errors(simulated_clouds, simulated_results, trait)
+    assert np.mean(np.abs(err)) <= 5.0
 
 
 def test_a_degraded_cloud_gives_flags_or_values_never_a_crash():
