@@ -69,19 +69,22 @@ def test_plane_homography_maps_points_of_the_plane_onto_the_source():
     np.testing.assert_allclose(mapped[:, :2] / mapped[:, 2:], expected, atol=1e-6)
 
 
-def test_region_box_holds_the_foreground_and_the_wall_behind_it_but_not_the_far_wall():
+def test_region_box_holds_the_tiller_and_the_wall_behind_it_but_not_the_floor_or_far_wall():
     rng = np.random.default_rng(2)
     wall = np.column_stack([rng.uniform(-800, 800, 3000), np.zeros(3000), rng.uniform(0, 1200, 3000)])
     stem = np.column_stack([rng.normal(0, 2, 200), 250 + rng.normal(0, 2, 200), rng.uniform(300, 1000, 200)])
-    cameras = np.column_stack([np.linspace(-400, 400, 10), np.full(10, 900.0), np.full(10, 650.0)])
+    floor = np.column_stack([rng.uniform(-800, 800, 800), rng.uniform(0, 900, 800), np.zeros(800)])
+    centres = np.column_stack([np.linspace(-400, 400, 10), np.full(10, 900.0), np.full(10, 650.0)])
+    views = [pinhole_view(f"v{i}", c, np.array([0.0, 250, 650]), f=150.0) for i, c in enumerate(centres)]
     params = RegionParams(**DENSE_CONFIG["cpu"]["region"])
-    region = tiller_region(np.concatenate([wall, stem]), cameras, params)
+    region = tiller_region(np.concatenate([wall, floor, stem]), views, params)
     assert region.wall_found
     assert region.contains(stem).mean() > 0.95
     behind = np.array([[0.0, 0.0, 650.0], [30.0, 1.0, 400.0]])
     far_wall = np.array([[700.0, 0.0, 650.0], [-700.0, 0.0, 100.0]])
     assert region.contains(behind).all()
     assert not region.contains(far_wall).any()
+    assert region.contains(floor).mean() < 0.05
 
 
 def test_geometric_consistency_keeps_agreeing_depths_and_drops_view_dependent_ones():

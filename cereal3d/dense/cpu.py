@@ -20,7 +20,7 @@ import pycolmap
 from cereal3d.dense.fusion import DenseCloud, FusionParams, consistent_points, merge_on_voxels
 from cereal3d.dense.neighbours import NeighbourParams, select_source_views
 from cereal3d.dense.planesweep import DepthMap, SweepParams, sweep_depth_map
-from cereal3d.dense.region import Region, RegionParams, tiller_region
+from cereal3d.dense.region import Region, RegionParams, tiller_region, view_depth_limits
 from cereal3d.dense.views import View, sparse_points
 
 
@@ -79,7 +79,7 @@ def run_cpu_mvs(
     cv2.setNumThreads(max(threads, 1))
     ids, xyz = sparse_points(reconstruction)
     xyz_by_id = dict(zip(ids.tolist(), xyz))
-    region = tiller_region(xyz, np.array([v.center for v in views]), params.region)
+    region = tiller_region(xyz, views, params.region)
     if log:
         log.info(
             "region: wall %s, %d foreground sparse points, box %s",
@@ -89,7 +89,7 @@ def run_cpu_mvs(
     sources = select_source_views(views, xyz_by_id, params.neighbours)
 
     def sweep(i: int) -> DepthMap:
-        near, far = region.ray_depths(views[i])
+        near, far = view_depth_limits(views[i], region, xyz_by_id, params.region)
         result = sweep_depth_map(views[i], [views[j] for j in sources[i]], near, far, params.sweep)
         if log:
             log.info(

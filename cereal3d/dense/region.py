@@ -1,7 +1,8 @@
 """The region worth reconstructing: the tiller in front of the marker wall, plus the wall behind it.
 
 The marker wall carries most sparse points and is the dominant plane; the tiller (and its clamp)
-is the sparse structure on the cameras' side of it. The region is a box in the wall's frame that
+is the sparse structure on the cameras' side of it, once large planes that meet the wall (the
+floor) are set aside. The region is a box in the wall's frame that
 spans the foreground points (with a lateral margin, so that later stages see enough wall to fit
 its plane) from just behind the wall to just in front of the nearest foreground point. Plane
 sweeping only the pixels whose rays cross the box, and only at depths inside it, saves most of the
@@ -28,10 +29,15 @@ class RegionParams:
     min_wall_inlier_fraction: float
     foreground_min_distance: float  # fraction of the robust scene size, from the wall
     min_foreground_points: int
+    min_view_fraction: float  # foreground points must be in the image of this share of views
     foreground_percentile: float  # trims stray sparse points at both ends of each axis
     lateral_margin: float  # fraction of the foreground's largest extent, added on each side
     front_margin: float  # fraction of the foreground height above the wall
     behind_wall: float  # fraction of the foreground height, behind the wall
+    max_floor_planes: int  # further planes that meet the wall (floor, side walls) to drop
+    min_floor_fraction: float  # ... when they hold at least this share of the foreground points
+    depth_percentile: float  # per view: depth range from these percentiles of its sparse points
+    depth_margin: float  # ... widened by this fraction
 
 
 @dataclass(frozen=True)
@@ -71,6 +77,32 @@ class Region:
         return near.astype(np.float32), far.astype(np.float32)
 
 
+def view_depth_limits(
+    view: View, region: Region, xyz_by_id: dict[int, np.ndarray], p: RegionParams
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-pixel entry and exit depths of `view`'s rays in the region, further limited to the depth
+    range of the region's sparse points that this view sees (percentiles, widened by a margin).
+
+    The box alone is not enough: close-up views sit inside it, and a sweep from the camera centre
+    would spend its planes on empty space."""
+    near, far = region.ray_depths(view)
+    seen = np.array([xyz_by_id[i] for i in sorted(view.point3D_ids) if i in xyz_by_id]).reshape(-1, 3)
+    seen = seen[region.contains(seen)]
+    if len(seen) == 0:
+        return near, far
+    depth = view.to_camera(seen)[:, 2]
+    depth = depth[depth > 0]
+    if len(depth) == 0:
+        return near, far
+    low, high = np.percentile(depth, [p.depth_percentile, 100 - p.depth_percentile])
+    near = np.maximum(near, np.float32(low * (1 - p.depth_margin)))
+    far = np.minimum(far, np.float32(high * (1 + p.depth_margin)))
+    empty = ~(far > near)
+    near[empty] = np.nan
+    far[empty] = np.nan
+    return near, far
+
+
 def fit_dominant_plane(
     points: np.ndarray, inlier_distance: float, iterations: int, seed: int = 0
 ) -> tuple[np.ndarray, float, np.ndarray]:
@@ -92,13 +124,52 @@ def fit_dominant_plane(
     return normal, float(normal @ centroid), best
 
 
+def floor_points(
+    points: np.ndarray, front: np.ndarray, wall_normal: np.ndarray, height: np.ndarray,
+    size: float, p: RegionParams,
+) -> np.ndarray:
+    """Foreground points that lie on a floor (or side wall, ceiling): a plane holding at least
+    `min_floor_fraction` of the foreground, steeper than 60 deg to the wall and reaching down to it.
+
+    The tiller hangs clear of the wall, so a large plane that meets the wall is not the tiller,
+    however flat the tiller is; without this the floor in front of the wall would inflate the
+    region to the whole room."""
+    drop = np.zeros(len(points), bool)
+    for k in range(p.max_floor_planes):
+        candidates = front & ~drop
+        if candidates.sum() < 3:
+            break
+        normal, _, inliers = fit_dominant_plane(  # far from most cameras: a looser tolerance
+            points[candidates], 3 * p.wall_inlier_distance * size, p.ransac_iterations, seed=k + 1
+        )
+        touches_wall = height[candidates][inliers].min() < 2 * p.foreground_min_distance * size
+        steep = abs(float(normal @ wall_normal)) < np.cos(np.radians(60.0))
+        if inliers.mean() < p.min_floor_fraction or not (steep and touches_wall):
+            break
+        drop[np.nonzero(candidates)[0][inliers]] = True
+    return drop
+
+
 def robust_size(points: np.ndarray) -> float:
     """Twice the median distance of the points to their median: a scale-free size of the scene."""
     return 2.0 * float(np.median(np.linalg.norm(points - np.median(points, axis=0), axis=1)))
 
 
-def tiller_region(points: np.ndarray, camera_centers: np.ndarray, p: RegionParams) -> Region:
-    """The box to reconstruct, from the sparse points and camera centres (SfM units)."""
+def view_fraction(points: np.ndarray, views: list[View]) -> np.ndarray:
+    """Share of the views in whose image (in front of the camera) each point falls."""
+    count = np.zeros(len(points))
+    for view in views:
+        uv, depth = view.project(points)
+        count += (depth > 0) & np.all((uv >= -0.5) & (uv <= [view.width - 0.5, view.height - 0.5]), axis=1)
+    return count / max(len(views), 1)
+
+
+def tiller_region(points: np.ndarray, views: list[View], p: RegionParams) -> Region:
+    """The box to reconstruct, from the sparse points (SfM units) and the views.
+
+    The photographer aims at the tiller, so its points fall in the image of most views; stray
+    points in front of the wall (the far floor, a chair) are seen by few, and are left out."""
+    camera_centers = np.array([v.center for v in views])
     size = robust_size(points)
     q = p.foreground_percentile
     if p.enabled and len(points) >= 3:
@@ -110,8 +181,13 @@ def tiller_region(points: np.ndarray, camera_centers: np.ndarray, p: RegionParam
         height = points @ normal - offset
         front = ~inliers & (height > p.foreground_min_distance * size)
         front &= height < np.median(camera_centers @ normal - offset)
+        front &= ~floor_points(points, front, normal, height, size, p)
+        front[front] = view_fraction(points[front], views) >= p.min_view_fraction
         if inliers.mean() >= p.min_wall_inlier_fraction and front.sum() >= p.min_foreground_points:
-            u = np.linalg.svd(points[inliers] - points[inliers].mean(axis=0))[2][0]
+            flat = points[front] - np.outer(height[front], normal)  # foreground, on the wall
+            u = np.linalg.svd(flat - flat.mean(axis=0))[2][0]  # the tiller's long direction
+            u -= (u @ normal) * normal
+            u /= np.linalg.norm(u)
             axes = np.array([u, np.cross(normal, u), normal])
             coords = (points[front] - offset * normal) @ axes.T
             lo, hi = np.percentile(coords, [q, 100 - q], axis=0)
