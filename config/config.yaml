@@ -187,12 +187,17 @@ dense:
       ransac_iterations: 300
       wall_inlier_distance: 0.005   # RANSAC wall-plane tolerance, x robust scene size
       min_wall_inlier_fraction: 0.3 # fewer sparse points on the plane: no wall, use all points
-      foreground_min_distance: 0.03 # foreground = farther than this (x scene size) from the wall
+      foreground_min_distance: 0.06 # foreground = farther than this (x scene size) from the wall
       min_foreground_points: 10
+      min_view_fraction: 0.4        # foreground points must fall in the image of this share of views
       foreground_percentile: 1.0    # trim this percentage of stray points at each end of each axis
-      lateral_margin: 0.1           # wall kept around the tiller, x the tiller's largest extent
+      lateral_margin: 0.15          # wall kept around the tiller, x the tiller's largest extent
       front_margin: 0.15            # room in front of the nearest foreground point, x its height
       behind_wall: 0.05             # room behind the wall, x the foreground height
+      max_floor_planes: 2           # drop up to this many planes meeting the wall (floor, side walls)
+      min_floor_fraction: 0.3       # ... holding at least this share of the foreground points
+      depth_percentile: 1.0         # per view, sweep the depths of its sparse points in the region
+      depth_margin: 0.25            # ... between these percentiles, widened by this fraction
     sweep:
       window_radius_px: 2         # NCC window (2 = 5x5 px); small, so thin stems are not fattened
       plane_step_px: 1.0          # largest image motion between consecutive depth planes

@@ -301,8 +301,10 @@ properties:
             type: object
             additionalProperties: false
             required: [enabled, ransac_iterations, wall_inlier_distance, min_wall_inlier_fraction,
-                       foreground_min_distance, min_foreground_points, foreground_percentile,
-                       lateral_margin, front_margin, behind_wall]
+                       foreground_min_distance, min_foreground_points, min_view_fraction,
+                       foreground_percentile,
+                       lateral_margin, front_margin, behind_wall, max_floor_planes,
+                       min_floor_fraction, depth_percentile, depth_margin]
             properties:
               enabled: {type: boolean}
               ransac_iterations: {type: integer, minimum: 1}
@@ -310,10 +312,15 @@ properties:
               min_wall_inlier_fraction: {type: number, minimum: 0, maximum: 1}
               foreground_min_distance: {type: number, minimum: 0}
               min_foreground_points: {type: integer, minimum: 1}
+              min_view_fraction: {type: number, minimum: 0, maximum: 1}
               foreground_percentile: {type: number, minimum: 0, maximum: 49}
               lateral_margin: {type: number, minimum: 0}
               front_margin: {type: number, minimum: 0}
               behind_wall: {type: number, minimum: 0}
+              max_floor_planes: {type: integer, minimum: 0}
+              min_floor_fraction: {type: number, minimum: 0, maximum: 1}
+              depth_percentile: {type: number, minimum: 0, maximum: 49}
+              depth_margin: {type: number, minimum: 0, maximum: 0.99}
           sweep:
             type: object
             additionalProperties: false
