@@ -44,12 +44,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--images", type=int, default=40)
-    parser.add_argument("--size", type=int, nargs=2, default=[1600, 1200], metavar=("WIDTH", "HEIGHT"))
+    parser.add_argument(
+        "--size", type=int, nargs=2, default=[1600, 1200], metavar=("WIDTH", "HEIGHT")
+    )
     args = parser.parse_args()
     defaults = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["demo"]["capture"]
     cfg = CaptureConfig.from_config(defaults)
-    cfg = dataclasses.replace(cfg, n_images=args.images,
-                              phone=dataclasses.replace(cfg.phone, image_size=tuple(args.size)))
+    cfg = dataclasses.replace(
+        cfg, n_images=args.images, phone=dataclasses.replace(cfg.phone, image_size=tuple(args.size))
+    )
     times: list[float] = []
     cpu: list[float] = []
     for run in range(args.runs):
@@ -61,9 +64,11 @@ def main() -> None:
         print(f"run {run + 1}: {times[-1]:.1f} s wall, {cpu[-1]:.1f} s CPU (all threads)")
     median = statistics.median(times)
     width, height = args.size
-    print(f"render_capture: {args.images} images at {width}x{height} + 1 RGB-D frame: median {median:.1f} s "
-          f"over {args.runs} runs; target {TARGET_S:.0f} s; ratio {median / TARGET_S:.2f} "
-          f"(median CPU {statistics.median(cpu):.1f} s: on a busy machine wall time overstates the cost)")
+    print(
+        f"render_capture: {args.images} images at {width}x{height} + 1 RGB-D frame: median {median:.1f} s "
+        f"over {args.runs} runs; target {TARGET_S:.0f} s; ratio {median / TARGET_S:.2f} "
+        f"(median CPU {statistics.median(cpu):.1f} s: on a busy machine wall time overstates the cost)"
+    )
 
 
 if __name__ == "__main__":

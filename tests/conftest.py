@@ -24,7 +24,8 @@ def _deep_update(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, A
 
 def small_capture_config() -> dict[str, Any]:
     """The small test capture's settings: {"capture": demo.capture config, "sample", "landrace",
-    "seed", "traits"}; config/config.yaml's demo.capture with tests/data/small_capture.yaml applied."""
+    "seed", "traits"}; config/config.yaml's demo.capture with tests/data/small_capture.yaml applied.
+    """
     defaults = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["demo"]["capture"]
     small = yaml.safe_load(SMALL_CAPTURE_YAML.read_text())
     small["capture"] = _deep_update(copy.deepcopy(defaults), small["capture"])
@@ -39,6 +40,12 @@ def small_capture(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
     settings = small_capture_config()
     out = tmp_path_factory.mktemp("small_capture") / settings["sample"]
-    write_capture(out, settings["traits"], settings["landrace"], settings["sample"],
-                  CaptureConfig.from_config(settings["capture"]), settings["seed"])
+    write_capture(
+        out,
+        settings["traits"],
+        settings["landrace"],
+        settings["sample"],
+        CaptureConfig.from_config(settings["capture"]),
+        settings["seed"],
+    )
     return out

@@ -17,7 +17,7 @@ from PIL import Image
 from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.simulate.camera import PinholeCamera, focal_px_from_35mm
 from cereal3d.simulate.capture import CaptureConfig, write_capture
-from cereal3d.simulate.depth import DepthModel, depth_edge_band
+from cereal3d.simulate.depth import depth_edge_band
 from cereal3d.simulate.tiller import build_tiller, draw_tiller_params
 
 from conftest import small_capture_config
@@ -58,7 +58,9 @@ def test_traits_equal_parameters_across_the_population_ranges(seed):
         "second_leaf_angle_deg": rng.uniform(15, 75),
         "third_leaf_angle_deg": rng.uniform(20, 85),
     }
-    traits["stem_length_cm"] = max(traits["stem_length_cm"], traits["first_internode_length_cm"] + 8)
+    traits["stem_length_cm"] = max(
+        traits["stem_length_cm"], traits["first_internode_length_cm"] + 8
+    )
     shape = CaptureConfig.from_config(small_capture_config()["capture"]).tiller
     tiller = build_tiller(draw_tiller_params(traits, shape, rng))
     measured = traits_from_landmarks(tiller.landmarks)
@@ -77,7 +79,12 @@ def test_landmark_picks_file_matches_landmarks_json(small_capture):
 def test_tiller_hangs_panicle_down_in_front_of_the_wall(small_capture):
     marks = _landmarks(small_capture)
     truth = _truth(small_capture, "truth.json")
-    assert marks["panicle_tip"][2] < marks["panicle_base"][2] < marks["node_1"][2] < marks["stem_base"][2]
+    assert (
+        marks["panicle_tip"][2]
+        < marks["panicle_base"][2]
+        < marks["node_1"][2]
+        < marks["stem_base"][2]
+    )
     mesh = o3d.io.read_triangle_mesh(str(small_capture / "truth" / "tiller_mesh.ply"))
     y = np.asarray(mesh.vertices)[:, 1]
     assert 100.0 <= truth["tiller_wall_distance_mm"] <= 300.0
@@ -87,13 +94,21 @@ def test_tiller_hangs_panicle_down_in_front_of_the_wall(small_capture):
 def test_close_stem_views_resolve_the_4_mm_stem(small_capture):
     """Some phone views are close enough that the stem spans several pixels (>= 4 px) in them."""
     marks = _landmarks(small_capture)
-    diameter_mm = CaptureConfig.from_config(small_capture_config()["capture"]).tiller.stem_diameter_mm[1]
+    diameter_mm = CaptureConfig.from_config(
+        small_capture_config()["capture"]
+    ).tiller.stem_diameter_mm[1]
     axis = np.linspace(marks["stem_base"], marks["panicle_base"], 200)
     widths = []
     for name, data in _truth(small_capture, "cameras.json").items():
         camera = PinholeCamera.from_dict(data)
         uv, z = camera.project(axis)
-        inside = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < camera.width) & (uv[:, 1] >= 0) & (uv[:, 1] < camera.height)
+        inside = (
+            (z > 0)
+            & (uv[:, 0] >= 0)
+            & (uv[:, 0] < camera.width)
+            & (uv[:, 1] >= 0)
+            & (uv[:, 1] < camera.height)
+        )
         if inside.any():
             widths.append(camera.fx * diameter_mm / z[inside].min())
     assert sum(w >= 4.0 for w in widths) >= 5
@@ -108,7 +123,9 @@ def test_phone_exif_focal_length_gives_the_true_intrinsics(small_capture):
     assert exif[0x010F] and exif[0x0110] and float(sub[0x920A]) > 0
     assert image.width * 3 == image.height * 4 or image.width * 4 == image.height * 3
     assert cameras["phone/IMG_0001.jpg"]["fx"] == pytest.approx(focal_px, rel=0.02)
-    assert len([k for k in cameras if k.startswith("phone/")]) == len(list((small_capture / "images").glob("*.jpg")))
+    assert len([k for k in cameras if k.startswith("phone/")]) == len(
+        list((small_capture / "images").glob("*.jpg"))
+    )
 
 
 # ---------------------------------------------------------------- depth frame
@@ -118,12 +135,17 @@ def _true_depth(capture: Path, camera: PinholeCamera) -> tuple[np.ndarray, np.nd
     """z-depth of the truth mesh, the wall (y = 0) and the floor (z = 0) seen by `camera`; tiller mask."""
     scene = o3d.t.geometry.RaycastingScene()
     mesh = o3d.t.geometry.TriangleMesh.from_legacy(
-        o3d.io.read_triangle_mesh(str(capture / "truth" / "tiller_mesh.ply")))
-    scene.add_triangles(mesh.vertex.positions.to(o3d.core.float32), mesh.triangle.indices.to(o3d.core.uint32))
+        o3d.io.read_triangle_mesh(str(capture / "truth" / "tiller_mesh.ply"))
+    )
+    scene.add_triangles(
+        mesh.vertex.positions.to(o3d.core.float32), mesh.triangle.indices.to(o3d.core.uint32)
+    )
     wall = np.array([[-1e4, 0, -1e4], [1e4, 0, -1e4], [1e4, 0, 1e4], [-1e4, 0, 1e4]], np.float32)
     floor = np.array([[-1e4, 0, 0], [1e4, 0, 0], [1e4, 1e4, 0], [-1e4, 1e4, 0]], np.float32)
     for plane in (wall, floor):
-        scene.add_triangles(o3d.core.Tensor(plane), o3d.core.Tensor(np.array([[0, 1, 2], [0, 2, 3]], np.uint32)))
+        scene.add_triangles(
+            o3d.core.Tensor(plane), o3d.core.Tensor(np.array([[0, 1, 2], [0, 2, 3]], np.uint32))
+        )
     u, v = np.meshgrid(np.arange(camera.width) + 0.5, np.arange(camera.height) + 0.5)
     dirs = camera.ray_directions(np.stack([u.ravel(), v.ravel()], 1))
     rays = np.concatenate([np.broadcast_to(camera.centre, dirs.shape), dirs], 1).astype(np.float32)
@@ -146,7 +168,8 @@ def test_depth_frame_agrees_with_the_mesh_within_the_noise_model(small_capture):
     calibration = json.loads((small_capture / "depth" / "calibration.json").read_text())
     assert measured.dtype == np.uint16 and measured.shape == (camera.height, camera.width)
     assert {k: calibration[k] for k in ("fx", "fy", "cx", "cy")} == pytest.approx(
-        {k: getattr(camera, k) for k in ("fx", "fy", "cx", "cy")})
+        {k: getattr(camera, k) for k in ("fx", "fy", "cx", "cy")}
+    )
     usable = (measured > 0) & (true_z > 0) & ~depth_edge_band(true_z.astype(np.float32), model)
     residual = (measured[usable] - true_z[usable]) / model.sigma_mm(true_z[usable])
     # Rounding to whole mm adds 1/sqrt(12) mm of noise; the T-frame (not in the truth mesh) a few outliers,
@@ -165,7 +188,9 @@ def test_depth_frame_is_invalid_at_depth_edges_and_on_thin_structures(small_capt
     open_wall = (true_z > 0) & ~band & ~tiller
     invalid = measured == 0
     assert tiller.sum() > 500  # the tiller is in view ...
-    assert invalid[tiller].mean() > 0.7  # ... but a thin plant is mostly invalid, as on a real sensor
+    assert (
+        invalid[tiller].mean() > 0.7
+    )  # ... but a thin plant is mostly invalid, as on a real sensor
     assert invalid[band].mean() > 1 - model.flying_pixel_fraction - 0.1
     assert invalid[open_wall].mean() < model.dropout_fraction + 0.02
     kept = band & ~invalid  # flying pixels: kept edge pixels whose depth lies off both surfaces
@@ -185,8 +210,15 @@ def _tiny_config() -> CaptureConfig:
         n_images=6,
         phone=dataclasses.replace(cfg.phone, image_size=(120, 160)),
         rig=dataclasses.replace(cfg.rig, texels_per_marker=32),
-        depth_camera=dataclasses.replace(dc, width=dc.width // 8, height=dc.height // 8, fx=dc.fx / 8,
-                                         fy=dc.fy / 8, cx=dc.cx / 8, cy=dc.cy / 8),
+        depth_camera=dataclasses.replace(
+            dc,
+            width=dc.width // 8,
+            height=dc.height // 8,
+            fx=dc.fx / 8,
+            fy=dc.fy / 8,
+            cx=dc.cx / 8,
+            cy=dc.cy / 8,
+        ),
     )
 
 
@@ -222,7 +254,9 @@ def test_capture_is_written_atomically_and_replaces_an_old_one(tmp_path, monkeyp
 
 def test_video_of_a_continuous_path_is_written_when_asked(tmp_path):
     cfg = _tiny_config()
-    cfg = dataclasses.replace(cfg, video=dataclasses.replace(cfg.video, enabled=True, n_frames=10, image_size=(160, 120)))
+    cfg = dataclasses.replace(
+        cfg, video=dataclasses.replace(cfg.video, enabled=True, n_frames=10, image_size=(160, 120))
+    )
     write_capture(tmp_path / "T01", small_capture_config()["traits"], "L001", "T01", cfg, 3)
     video = cv2.VideoCapture(str(tmp_path / "T01" / "video.mp4"))
     frames = []
@@ -249,7 +283,9 @@ def _umeyama_residual(src: np.ndarray, dst: np.ndarray) -> float:
 
 
 @pytest.mark.slow
-def test_pycolmap_registers_every_image_of_the_small_capture_into_one_model(small_capture, tmp_path):
+def test_pycolmap_registers_every_image_of_the_small_capture_into_one_model(
+    small_capture, tmp_path
+):
     import pycolmap
 
     images = tmp_path / "images"
@@ -266,23 +302,37 @@ def test_pycolmap_registers_every_image_of_the_small_capture_into_one_model(smal
     extraction = pycolmap.FeatureExtractionOptions()
     extraction.sift.max_num_features = 2048
     phone = [n for n in names if n.startswith("phone/")]
-    pycolmap.extract_features(database, images, image_names=phone, camera_mode=pycolmap.CameraMode.SINGLE,
-                              extraction_options=extraction)
+    pycolmap.extract_features(
+        database,
+        images,
+        image_names=phone,
+        camera_mode=pycolmap.CameraMode.SINGLE,
+        extraction_options=extraction,
+    )
     # The depth camera's colour frame carries no EXIF; its factory intrinsics come from calibration.json.
     calibration = json.loads((small_capture / "depth" / "calibration.json").read_text())
     reader = pycolmap.ImageReaderOptions()
     reader.camera_model = "PINHOLE"
     reader.camera_params = ",".join(str(calibration[k]) for k in ("fx", "fy", "cx", "cy"))
-    pycolmap.extract_features(database, images, image_names=[n for n in names if n.startswith("depth/")],
-                              camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
-                              extraction_options=extraction)
-    pycolmap.match_sequential(database, pairing_options=pycolmap.SequentialPairingOptions(
-        overlap=6, quadratic_overlap=False))
+    pycolmap.extract_features(
+        database,
+        images,
+        image_names=[n for n in names if n.startswith("depth/")],
+        camera_mode=pycolmap.CameraMode.SINGLE,
+        reader_options=reader,
+        extraction_options=extraction,
+    )
+    pycolmap.match_sequential(
+        database,
+        pairing_options=pycolmap.SequentialPairingOptions(overlap=6, quadratic_overlap=False),
+    )
     options = pycolmap.IncrementalPipelineOptions()
     options.random_seed = 0
     # A single frontal view of a wall cannot pin its own focal length: keep the factory calibration.
     database_handle = pycolmap.Database.open(database)
-    options.constant_cameras = {im.camera_id for im in database_handle.read_all_images() if im.name.startswith("depth/")}
+    options.constant_cameras = {
+        im.camera_id for im in database_handle.read_all_images() if im.name.startswith("depth/")
+    }
     database_handle.close()
     models = pycolmap.incremental_mapping(database, images, tmp_path / "sparse", options)
     assert len(models) >= 1

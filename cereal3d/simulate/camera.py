@@ -51,7 +51,9 @@ class PinholeCamera:
         cam = self.to_camera(np.atleast_2d(points_world))
         z = cam[:, 2]
         with np.errstate(divide="ignore", invalid="ignore"):
-            uv = np.stack([self.fx * cam[:, 0] / z + self.cx, self.fy * cam[:, 1] / z + self.cy], axis=1)
+            uv = np.stack(
+                [self.fx * cam[:, 0] / z + self.cx, self.fy * cam[:, 1] / z + self.cy], axis=1
+            )
         return uv, z
 
     def ray_directions(self, pixels: np.ndarray) -> np.ndarray:
@@ -69,7 +71,9 @@ class PinholeCamera:
     def with_size(self, width: int, height: int) -> PinholeCamera:
         """The same lens and pose at another resolution (intrinsics scaled)."""
         sx, sy = width / self.width, height / self.height
-        return PinholeCamera(width, height, self.fx * sx, self.fy * sy, self.cx * sx, self.cy * sy, self.R, self.t)
+        return PinholeCamera(
+            width, height, self.fx * sx, self.fy * sy, self.cx * sx, self.cy * sy, self.R, self.t
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The cameras.json entry: intrinsics, R (3x3 world->camera) and t (3)."""
@@ -87,8 +91,14 @@ class PinholeCamera:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> PinholeCamera:
         return cls(
-            int(data["width"]), int(data["height"]), float(data["fx"]), float(data["fy"]),
-            float(data["cx"]), float(data["cy"]), np.asarray(data["R"], float), np.asarray(data["t"], float),
+            int(data["width"]),
+            int(data["height"]),
+            float(data["fx"]),
+            float(data["fy"]),
+            float(data["cx"]),
+            float(data["cy"]),
+            np.asarray(data["R"], float),
+            np.asarray(data["t"], float),
         )
 
 
@@ -117,11 +127,19 @@ def look_at(
     up: np.ndarray = (0.0, 0.0, 1.0),
 ) -> PinholeCamera:
     """A camera at `centre` (mm) looking at `target`; principal point at the image centre by default."""
-    R = rotation_look_at(np.asarray(centre, float), np.asarray(target, float), np.asarray(up, float))
+    R = rotation_look_at(
+        np.asarray(centre, float), np.asarray(target, float), np.asarray(up, float)
+    )
     t = -R @ np.asarray(centre, float)
     return PinholeCamera(
-        int(width), int(height), float(fx), float(fy if fy is not None else fx),
-        float(cx if cx is not None else width / 2.0), float(cy if cy is not None else height / 2.0), R, t,
+        int(width),
+        int(height),
+        float(fx),
+        float(fy if fy is not None else fx),
+        float(cx if cx is not None else width / 2.0),
+        float(cy if cy is not None else height / 2.0),
+        R,
+        t,
     )
 
 

@@ -30,10 +30,25 @@ from cereal3d.landmarks import TRAITS, traits_from_landmarks, write_picked_point
 from cereal3d.simulate.camera import PinholeCamera, focal_px_from_35mm, look_at
 from cereal3d.simulate.depth import DepthModel, simulate_depth
 from cereal3d.simulate.render import RenderOptions, render, sensor_image
-from cereal3d.simulate.scene import (Lighting, PlaneTexture, Scene, Surface, marker_wall, quad, t_frame,
-                                     texture_pyramid)
-from cereal3d.simulate.tiller import (Tiller, TillerShape, build_tiller, draw_tiller_params, hanging_pose,
-                                      tiller_mesh, transformed)
+from cereal3d.simulate.scene import (
+    Lighting,
+    PlaneTexture,
+    Scene,
+    Surface,
+    marker_wall,
+    quad,
+    t_frame,
+    texture_pyramid,
+)
+from cereal3d.simulate.tiller import (
+    Tiller,
+    TillerShape,
+    build_tiller,
+    draw_tiller_params,
+    hanging_pose,
+    tiller_mesh,
+    transformed,
+)
 
 #: The seven traits the tiller geometry is drawn from (tiller length follows from them).
 INPUT_TRAITS = TRAITS[:7]
@@ -109,25 +124,29 @@ class CaptureConfig:
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any]) -> CaptureConfig:
-        def build(kind: type, section: Mapping[str, Any]) -> Any:
-            return kind(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in section.items()})
-
         for key in ("phone", "video"):
             width, height = cfg[key]["image_size"]
             if 3 * max(width, height) != 4 * min(width, height):
-                raise ValueError(f"config demo.capture.{key}.image_size {width}x{height} is not 4:3 "
-                                 "(phones shoot 4:3); use e.g. [1200, 900] or [900, 1200]")
+                raise ValueError(
+                    f"config demo.capture.{key}.image_size {width}x{height} is not 4:3 "
+                    "(phones shoot 4:3); use e.g. [1200, 900] or [900, 1200]"
+                )
         return cls(
             n_images=int(cfg["n_images"]),
-            phone=build(PhoneConfig, cfg["phone"]),
-            path=build(PathConfig, cfg["path"]),
-            rig=build(RigConfig, cfg["rig"]),
-            render=build(RenderOptions, cfg["render"]),
-            depth_camera=build(DepthCameraConfig, cfg["depth_camera"]),
-            depth_model=build(DepthModel, cfg["depth_model"]),
-            video=build(VideoConfig, cfg["video"]),
-            tiller=TillerShape.from_config(cfg["tiller"]),
+            phone=_from_section(PhoneConfig, cfg["phone"]),
+            path=_from_section(PathConfig, cfg["path"]),
+            rig=_from_section(RigConfig, cfg["rig"]),
+            render=_from_section(RenderOptions, cfg["render"]),
+            depth_camera=_from_section(DepthCameraConfig, cfg["depth_camera"]),
+            depth_model=_from_section(DepthModel, cfg["depth_model"]),
+            video=_from_section(VideoConfig, cfg["video"]),
+            tiller=_from_section(TillerShape, cfg["tiller"]),
         )
+
+
+def _from_section(kind: type, section: Mapping[str, Any]) -> Any:
+    """A settings dataclass from its config section (YAML lists become tuples)."""
+    return kind(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in section.items()})
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,7 +162,9 @@ def capture_rng(seed: int, sample: str) -> np.random.Generator:
     return np.random.default_rng([seed, zlib.crc32(sample.encode())])
 
 
-def build_capture_scene(traits: Mapping[str, float], cfg: CaptureConfig, rng: np.random.Generator) -> CaptureScene:
+def build_capture_scene(
+    traits: Mapping[str, float], cfg: CaptureConfig, rng: np.random.Generator
+) -> CaptureScene:
     """The rig: marker wall, floor, T-frame with clamp, and the tiller hanging panicle-down."""
     missing = [t for t in INPUT_TRAITS if t not in traits]
     if missing:
@@ -157,8 +178,20 @@ def build_capture_scene(traits: Mapping[str, float], cfg: CaptureConfig, rng: np
     tiller = transformed(upright, *hanging_pose(stem_base, azimuth))
     jaw = stem_base - np.array([0.0, 0.0, 12.0])
     wall_height = stem_base[2] + 3 * rig.marker_mm
-    wall = marker_wall(rig.wall_width_mm, wall_height, rng, rig.marker_mm, rig.marker_pitch_mm, rig.texels_per_marker)
-    surfaces = [wall, _floor(rig.wall_width_mm, rng), *t_frame(jaw, pole_offset_x_mm=-450.0), *tiller.surfaces]
+    wall = marker_wall(
+        rig.wall_width_mm,
+        wall_height,
+        rng,
+        rig.marker_mm,
+        rig.marker_pitch_mm,
+        rig.texels_per_marker,
+    )
+    surfaces = [
+        wall,
+        _floor(rig.wall_width_mm, rng),
+        *t_frame(jaw, pole_offset_x_mm=-450.0),
+        *tiller.surfaces,
+    ]
     return CaptureScene(Scene(tuple(surfaces), Lighting()), tiller, wall_distance, jaw)
 
 
@@ -170,7 +203,13 @@ def _floor(width_mm: float, rng: np.random.Generator, depth_mm: float = 3000.0) 
     image = np.repeat(grey[:, :, None], 3, axis=2) * np.array([1.0, 0.98, 0.94], np.float32)
     mm_per_texel = max(width_mm, depth_mm) / texels
     origin = np.array([-width_mm / 2, 0.0, 0.0])
-    texture = PlaneTexture(texture_pyramid(image, 8), origin, np.array([1.0, 0, 0]), np.array([0, 1.0, 0]), mm_per_texel)
+    texture = PlaneTexture(
+        texture_pyramid(image, 8),
+        origin,
+        np.array([1.0, 0, 0]),
+        np.array([0, 1.0, 0]),
+        mm_per_texel,
+    )
     vertices, triangles = quad(origin, [0, depth_mm, 0], [width_mm, 0, 0])
     return Surface("floor", vertices, triangles, texture)
 
@@ -180,7 +219,9 @@ def phone_intrinsics(phone: PhoneConfig) -> tuple[int, int, float]:
     return width, height, focal_px_from_35mm(width, height, phone.focal_length_35mm)
 
 
-def phone_path(cs: CaptureScene, cfg: CaptureConfig, n_images: int, rng: np.random.Generator) -> list[PinholeCamera]:
+def phone_path(
+    cs: CaptureScene, cfg: CaptureConfig, n_images: int, rng: np.random.Generator
+) -> list[PinholeCamera]:
     """Phone poses in the paper's order: a full-coverage sweep, a slow stem sweep, close panicle views.
 
     Every view aims at the tiller with the wall behind it, as a person walking a half circle in
@@ -205,7 +246,9 @@ def phone_path(cs: CaptureScene, cfg: CaptureConfig, n_images: int, rng: np.rand
         z = mid + 0.08 * length * np.sin(3 * i)
         views.append((a, full_r, z, mid))
     stem_top, stem_bottom = top[2] - 60.0, marks["panicle_base"][2]
-    for a, z in zip(np.linspace(0.6 * half, -0.6 * half, n_stem), np.linspace(stem_top, stem_bottom, n_stem)):
+    for a, z in zip(
+        np.linspace(0.6 * half, -0.6 * half, n_stem), np.linspace(stem_top, stem_bottom, n_stem)
+    ):
         views.append((a, p.stem_distance_mm, z, z))
     pan_mid = 0.5 * (marks["panicle_base"][2] + bottom[2])
     for i, a in enumerate(np.linspace(-0.8 * half, 0.8 * half, n_pan)):
@@ -229,14 +272,29 @@ def depth_camera_poses(cs: CaptureScene, cfg: CaptureConfig) -> list[PinholeCame
     marks = cs.tiller.landmarks
     top, bottom = marks["stem_base"], marks["panicle_tip"]
     length = top[2] - bottom[2]
-    r = max(cfg.depth_model.min_range_mm * 1.2,
-            0.5 * length / np.tan(np.arctan(0.5 * dc.height / dc.fy)) * dc.distance_margin)
+    r = max(
+        cfg.depth_model.min_range_mm * 1.2,
+        0.5 * length / np.tan(np.arctan(0.5 * dc.height / dc.fy)) * dc.distance_margin,
+    )
     mid = 0.5 * (top[2] + bottom[2])
-    angles = np.radians(np.linspace(-dc.spread_deg / 2, dc.spread_deg / 2, dc.n_frames)) if dc.n_frames > 1 else [0.0]
+    angles = (
+        np.radians(np.linspace(-dc.spread_deg / 2, dc.spread_deg / 2, dc.n_frames))
+        if dc.n_frames > 1
+        else [0.0]
+    )
     cams = []
     for a in angles:
         centre = np.array([top[0] + r * np.sin(a), cs.wall_distance_mm + r * np.cos(a), mid])
-        cam = look_at(centre, [top[0], cs.wall_distance_mm, mid], dc.width, dc.height, dc.fx, dc.fy, dc.cx, dc.cy)
+        cam = look_at(
+            centre,
+            [top[0], cs.wall_distance_mm, mid],
+            dc.width,
+            dc.height,
+            dc.fx,
+            dc.fy,
+            dc.cx,
+            dc.cy,
+        )
         cams.append(cam)
     return cams
 
@@ -252,8 +310,15 @@ def write_phone_jpeg(path: Path, rgb: np.ndarray, phone: PhoneConfig) -> None:
     Image.fromarray(rgb).save(path, quality=phone.jpeg_quality, exif=exif)
 
 
-def write_capture(out_dir: str | os.PathLike, traits: Mapping[str, float], landrace: str, sample: str,
-                  cfg: CaptureConfig, seed: int, progress: Callable[[str], None] = lambda _: None) -> dict[str, Any]:
+def write_capture(
+    out_dir: str | os.PathLike,
+    traits: Mapping[str, float],
+    landrace: str,
+    sample: str,
+    cfg: CaptureConfig,
+    seed: int,
+    progress: Callable[[str], None] = lambda _: None,
+) -> dict[str, Any]:
     """Render one capture into out_dir (images/, depth/, truth/, video.mp4), atomically.
 
     Everything goes into a temporary sibling first and is renamed into place at the end, so an
@@ -273,22 +338,41 @@ def write_capture(out_dir: str | os.PathLike, traits: Mapping[str, float], landr
         for i, cam in enumerate(phones, start=1):
             name = f"IMG_{i:04d}.jpg"
             shot = render(cs.scene, cam, cfg.render)
-            write_phone_jpeg(tmp / "images" / name, sensor_image(shot.rgb, cfg.render, rng), cfg.phone)
+            write_phone_jpeg(
+                tmp / "images" / name, sensor_image(shot.rgb, cfg.render, rng), cfg.phone
+            )
             cameras[f"phone/{name}"] = cam.to_dict()
             progress(f"phone image {i}/{len(phones)}")
-        plant = [i for i, n in enumerate(cs.scene.surface_names) if n in {s.name for s in cs.tiller.surfaces}]
+        plant = [
+            i
+            for i, n in enumerate(cs.scene.surface_names)
+            if n in {s.name for s in cs.tiller.surfaces}
+        ]
         for k, cam in enumerate(depth_camera_poses(cs, cfg)):
             frame = f"frame_{k:03d}"
             shot = render(cs.scene, cam, cfg.render)
             colour = sensor_image(shot.rgb, cfg.render, rng)
-            Image.fromarray(colour).save(tmp / "depth" / f"{frame}.color.jpg", quality=cfg.depth_camera.jpeg_quality)
+            Image.fromarray(colour).save(
+                tmp / "depth" / f"{frame}.color.jpg", quality=cfg.depth_camera.jpeg_quality
+            )
             depth = simulate_depth(shot.depth_mm, cfg.depth_model, rng)
             cv2.imwrite(str(tmp / "depth" / f"{frame}.depth.png"), depth)
             cameras[f"depth/{frame}.color.jpg"] = cam.to_dict()
-            progress(f"depth frame {k + 1}/{cfg.depth_camera.n_frames} ({np.isin(shot.surface_index, plant).mean():.1%} tiller pixels)")
+            progress(
+                f"depth frame {k + 1}/{cfg.depth_camera.n_frames} ({np.isin(shot.surface_index, plant).mean():.1%} tiller pixels)"
+            )
         dc = cfg.depth_camera
-        write_json(tmp / "depth" / "calibration.json",
-                   {"width": dc.width, "height": dc.height, "fx": dc.fx, "fy": dc.fy, "cx": dc.cx, "cy": dc.cy})
+        write_json(
+            tmp / "depth" / "calibration.json",
+            {
+                "width": dc.width,
+                "height": dc.height,
+                "fx": dc.fx,
+                "fy": dc.fy,
+                "cx": dc.cx,
+                "cy": dc.cy,
+            },
+        )
         if cfg.video.enabled:
             _write_video(tmp / "video.mp4", cs, cfg, rng)
             progress("video written")
@@ -300,12 +384,18 @@ def write_capture(out_dir: str | os.PathLike, traits: Mapping[str, float], landr
     return truth
 
 
-def _write_video(path: Path, cs: CaptureScene, cfg: CaptureConfig, rng: np.random.Generator) -> None:
+def _write_video(
+    path: Path, cs: CaptureScene, cfg: CaptureConfig, rng: np.random.Generator
+) -> None:
     """An MP4 of a continuous path (the same kind of sweep, denser), for video ingestion."""
     width, height = cfg.video.image_size
     phone = dataclasses.replace(cfg.phone, image_size=(width, height))
-    video_cfg = dataclasses.replace(cfg, phone=phone, path=dataclasses.replace(cfg.path, jitter_deg=0.0))
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), cfg.video.fps, (width, height))
+    video_cfg = dataclasses.replace(
+        cfg, phone=phone, path=dataclasses.replace(cfg.path, jitter_deg=0.0)
+    )
+    writer = cv2.VideoWriter(
+        str(path), cv2.VideoWriter_fourcc(*"mp4v"), cfg.video.fps, (width, height)
+    )
     if not writer.isOpened():
         raise RuntimeError(f"OpenCV cannot write MP4 video to {path}")
     try:
@@ -316,8 +406,15 @@ def _write_video(path: Path, cs: CaptureScene, cfg: CaptureConfig, rng: np.rando
         writer.release()
 
 
-def _write_truth(folder: Path, cs: CaptureScene, cameras: dict[str, Any], traits_in: Mapping[str, float],
-                 landrace: str, sample: str, seed: int) -> dict[str, Any]:
+def _write_truth(
+    folder: Path,
+    cs: CaptureScene,
+    cameras: dict[str, Any],
+    traits_in: Mapping[str, float],
+    landrace: str,
+    sample: str,
+    seed: int,
+) -> dict[str, Any]:
     marks = cs.tiller.landmarks
     traits = traits_from_landmarks(marks)
     truth = {
@@ -335,9 +432,13 @@ def _write_truth(folder: Path, cs: CaptureScene, cameras: dict[str, Any], traits
     }
     write_json(folder / "truth.json", truth)
     write_json(folder / "cameras.json", cameras)
-    write_json(folder / "landmarks.json", {k: np.asarray(v, float).tolist() for k, v in marks.items()})
+    write_json(
+        folder / "landmarks.json", {k: np.asarray(v, float).tolist() for k, v in marks.items()}
+    )
     write_picked_points(folder / "landmarks.pp", marks)
-    o3d.io.write_triangle_mesh(str(folder / "tiller_mesh.ply"), tiller_mesh(cs.tiller), write_ascii=False)
+    o3d.io.write_triangle_mesh(
+        str(folder / "tiller_mesh.ply"), tiller_mesh(cs.tiller), write_ascii=False
+    )
     return truth
 
 

@@ -27,7 +27,9 @@ class DepthModel:
     noise_exponent: float
     bias_mm: float
     bias_fraction: float
-    edge_jump_fraction: float  # a neighbour this much nearer or farther (relative) marks a depth edge
+    edge_jump_fraction: (
+        float  # a neighbour this much nearer or farther (relative) marks a depth edge
+    )
     edge_band_px: int  # pixels within this distance of a depth edge are invalid ...
     flying_pixel_fraction: float  # ... except this fraction of them, which get a mixed depth
     dropout_fraction: float

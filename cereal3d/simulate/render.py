@@ -27,12 +27,16 @@ class RenderOptions:
     """How images are formed. Defaults are given by the capture config (config.yaml demo.capture)."""
 
     supersampling: int = 3  # s: an edge pixel averages s x s sub-pixel rays
-    depth_edge_fraction: float = 0.02  # a relative depth jump above this between neighbours is an edge
+    depth_edge_fraction: float = (
+        0.02  # a relative depth jump above this between neighbours is an edge
+    )
     blur_px: float = 0.5  # Gaussian optics blur (sigma, px) before noise
     read_noise_dn: float = 1.5  # sensor read noise (sigma, 8-bit levels)
     shot_noise_dn: float = 0.35  # shot noise: sigma = shot_noise_dn * sqrt(level)
     exposure_jitter: float = 0.0  # per-image auto-exposure gain error (sigma, relative)
-    white_balance_jitter: float = 0.0  # per-image, per-channel white-balance error (sigma, relative)
+    white_balance_jitter: float = (
+        0.0  # per-image, per-channel white-balance error (sigma, relative)
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,14 +60,18 @@ def render(scene: Scene, camera: PinholeCamera, options: RenderOptions) -> Rende
         rows, cols = np.nonzero(edges)
         offsets = (np.arange(s) + 0.5) / s
         ox, oy = np.meshgrid(offsets, offsets)
-        sub = np.stack([cols[:, None] + ox.ravel(), rows[:, None] + oy.ravel()], axis=-1).reshape(-1, 2)
+        sub = np.stack([cols[:, None] + ox.ravel(), rows[:, None] + oy.ravel()], axis=-1).reshape(
+            -1, 2
+        )
         sub_rgb, _, _ = _shade(scene, camera, sub)
         rgb.reshape(h, w, 3)[rows, cols] = sub_rgb.reshape(len(rows), s * s, 3).mean(axis=1)
     surface = np.where(gid_img == NO_HIT, -1, gid_img).astype(np.int32)
     return Rendering(rgb.reshape(h, w, 3).astype(np.float32), depth_img.astype(np.float32), surface)
 
 
-def _shade(scene: Scene, camera: PinholeCamera, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _shade(
+    scene: Scene, camera: PinholeCamera, pixels: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Colour (N x 3), z-depth (N, 0 for none) and geometry id (N) of the rays through `pixels`."""
     directions = camera.ray_directions(pixels)
     rays = np.empty((len(pixels), 6), np.float32)
@@ -98,7 +106,8 @@ def _shade(scene: Scene, camera: PinholeCamera, pixels: np.ndarray) -> tuple[np.
         for index in np.unique(ids):
             sel = np.nonzero(ids == index)[0]
             albedo[sel] = scene.surfaces[int(index)].colour(
-                SurfaceHits(points[sel], prim[sel], bary[sel], footprint[sel]))
+                SurfaceHits(points[sel], prim[sel], bary[sel], footprint[sel])
+            )
         rgb[valid] = albedo * irradiance[:, None]
     depth = np.where(gid != NO_HIT, t, np.float32(0.0))
     return rgb, depth, gid
@@ -110,7 +119,9 @@ def _edge_pixels(gid: np.ndarray, depth: np.ndarray, depth_edge_fraction: float)
     for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
         a = (slice(0, gid.shape[0] - dy), slice(max(0, -dx), gid.shape[1] - max(0, dx)))
         b = (slice(dy, None), slice(max(0, dx), gid.shape[1] + min(0, dx) or None))
-        jump = (gid[a] != gid[b]) | (np.abs(depth[a] - depth[b]) > depth_edge_fraction * np.maximum(depth[a], depth[b]))
+        jump = (gid[a] != gid[b]) | (
+            np.abs(depth[a] - depth[b]) > depth_edge_fraction * np.maximum(depth[a], depth[b])
+        )
         edges[a] |= jump
         edges[b] |= jump
     return edges
@@ -120,7 +131,8 @@ def sensor_image(rgb: np.ndarray, options: RenderOptions, rng: np.random.Generat
     """The 8-bit image a camera would record: auto exposure and white balance (never quite the same
     from shot to shot), optics blur, then shot and read noise."""
     gain = (1.0 + options.exposure_jitter * rng.standard_normal()) * (
-        1.0 + options.white_balance_jitter * rng.standard_normal(3))
+        1.0 + options.white_balance_jitter * rng.standard_normal(3)
+    )
     img = np.clip(rgb * gain.astype(np.float32), 0.0, 1.0).astype(np.float32) * 255.0
     if options.blur_px > 0:
         img = cv2.GaussianBlur(img, (0, 0), options.blur_px)

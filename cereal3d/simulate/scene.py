@@ -107,7 +107,9 @@ class Scene:
                 o3d.core.Tensor(np.ascontiguousarray(surface.triangles, np.uint32)),
             )
             if gid != index:
-                raise RuntimeError(f"Open3D gave geometry id {gid} to surface {index} ({surface.name})")
+                raise RuntimeError(
+                    f"Open3D gave geometry id {gid} to surface {index} ({surface.name})"
+                )
         return rc
 
     def subset(self, names: Sequence[str]) -> Scene:
@@ -154,7 +156,11 @@ def vertex_colours(vertex_rgb: np.ndarray, triangles: np.ndarray) -> ColourFn:
     def fn(hits: SurfaceHits) -> np.ndarray:
         tri = triangles[hits.triangle_ids]
         u, v = hits.barycentric[:, :1], hits.barycentric[:, 1:]
-        return (1 - u - v) * vertex_rgb[tri[:, 0]] + u * vertex_rgb[tri[:, 1]] + v * vertex_rgb[tri[:, 2]]
+        return (
+            (1 - u - v) * vertex_rgb[tri[:, 0]]
+            + u * vertex_rgb[tri[:, 1]]
+            + v * vertex_rgb[tri[:, 2]]
+        )
 
     return fn
 
@@ -203,8 +209,13 @@ class PlaneTexture:
         mapy = np.zeros(rows * width, np.float32)
         mapx[:n] = (col + 0.5) * scale - 0.5
         mapy[:n] = (row + 0.5) * scale - 0.5
-        out = cv2.remap(self.pyramid[level], mapx.reshape(rows, width), mapy.reshape(rows, width),
-                        interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+        out = cv2.remap(
+            self.pyramid[level],
+            mapx.reshape(rows, width),
+            mapy.reshape(rows, width),
+            interpolation=cv2.INTER_LINEAR,
+            borderMode=cv2.BORDER_REFLECT,
+        )
         return out.reshape(-1, 3)[:n]
 
 
@@ -221,7 +232,9 @@ def texture_pyramid(image: np.ndarray, levels: int) -> tuple[np.ndarray, ...]:
 # ---------------------------------------------------------------- geometry builders
 
 
-def quad(origin: Sequence[float], u_vec: Sequence[float], v_vec: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def quad(
+    origin: Sequence[float], u_vec: Sequence[float], v_vec: Sequence[float]
+) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and triangles of the parallelogram origin + a u_vec + b v_vec, a, b in [0, 1]."""
     o, u, v = (np.asarray(x, float) for x in (origin, u_vec, v_vec))
     vertices = np.array([o, o + u, o + u + v, o + v])
@@ -245,7 +258,9 @@ def marker_pattern(rng: np.random.Generator, size_px: int, margin_px: int) -> np
             if kind == 0:
                 cv2.circle(img, centre, radius, colour, -1, cv2.LINE_AA)
             elif kind == 1:
-                box = cv2.boxPoints((centre, (2 * radius, rng.uniform(0.4, 2.0) * radius), rng.uniform(0, 180)))
+                box = cv2.boxPoints(
+                    (centre, (2 * radius, rng.uniform(0.4, 2.0) * radius), rng.uniform(0, 180))
+                )
                 cv2.fillPoly(img, [np.round(box).astype(np.int32)], colour, cv2.LINE_AA)
             elif kind == 2:
                 angles = rng.uniform(0, 2 * np.pi, 3)
@@ -253,7 +268,14 @@ def marker_pattern(rng: np.random.Generator, size_px: int, margin_px: int) -> np
                 cv2.fillPoly(img, [np.round(pts).astype(np.int32)], colour, cv2.LINE_AA)
             else:
                 end = np.array(centre) + rng.uniform(-2, 2, 2) * radius
-                cv2.line(img, centre, tuple(int(c) for c in end), colour, max(1, radius // 4), cv2.LINE_AA)
+                cv2.line(
+                    img,
+                    centre,
+                    tuple(int(c) for c in end),
+                    colour,
+                    max(1, radius // 4),
+                    cv2.LINE_AA,
+                )
     img[:margin_px] = img[-margin_px:] = 250
     img[:, :margin_px] = img[:, -margin_px:] = 250
     return img
@@ -263,7 +285,9 @@ def _random_colour(rng: np.random.Generator) -> np.ndarray:
     """Saturated print colours, with some black and white."""
     if rng.random() < 0.15:
         return np.full(3, 20 if rng.random() < 0.5 else 240, np.uint8)
-    hsv = np.array([[[rng.integers(0, 180), rng.integers(140, 256), rng.integers(90, 256)]]], np.uint8)
+    hsv = np.array(
+        [[[rng.integers(0, 180), rng.integers(140, 256), rng.integers(90, 256)]]], np.uint8
+    )
     return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0]
 
 
@@ -287,7 +311,9 @@ def marker_wall(
     marker is a different random pattern, so no two places on the wall look alike.
     """
     if pitch_mm < marker_mm:
-        raise ValueError(f"marker pitch {pitch_mm} mm is smaller than the marker size {marker_mm} mm")
+        raise ValueError(
+            f"marker pitch {pitch_mm} mm is smaller than the marker size {marker_mm} mm"
+        )
     cols, rows = int(np.ceil(width_mm / pitch_mm)), int(np.ceil(height_mm / pitch_mm))
     x0 = -cols * pitch_mm / 2 if x0_mm is None else x0_mm
     mm_per_texel = marker_mm / texels_per_marker
@@ -299,17 +325,25 @@ def marker_wall(
     for r in range(rows):
         for c in range(cols):
             top_px, left_px = r * cell + pad, c * cell + pad
-            atlas[top_px:top_px + texels_per_marker, left_px:left_px + texels_per_marker] = marker_pattern(
-                rng, texels_per_marker, margin_px)
+            atlas[top_px : top_px + texels_per_marker, left_px : left_px + texels_per_marker] = (
+                marker_pattern(rng, texels_per_marker, margin_px)
+            )
     size_x, size_z = cols * cell * mm_per_texel, rows * cell * mm_per_texel
     levels = int(np.log2(cell)) + 1
-    texture = PlaneTexture(texture_pyramid(atlas, levels), np.array([x0, WALL_Y_MM, z0_mm + size_z]),
-                           np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, -1.0]), mm_per_texel)
+    texture = PlaneTexture(
+        texture_pyramid(atlas, levels),
+        np.array([x0, WALL_Y_MM, z0_mm + size_z]),
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.0, -1.0]),
+        mm_per_texel,
+    )
     vertices, triangles = quad([x0, WALL_Y_MM, z0_mm], [size_x, 0, 0], [0, 0, size_z])
     return Surface(name, vertices, triangles, texture)
 
 
-def tube(centreline: np.ndarray, radii: np.ndarray, segments: int = 12, capped: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def tube(
+    centreline: np.ndarray, radii: np.ndarray, segments: int = 12, capped: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and triangles of a tube along a polyline (N x 3) with a radius per point.
 
     Rings are oriented by parallel transport, so bends do not twist the tube. Vertex k of ring i is
@@ -319,7 +353,9 @@ def tube(centreline: np.ndarray, radii: np.ndarray, segments: int = 12, capped: 
     radii = np.broadcast_to(np.asarray(radii, float), (len(centreline),))
     tangents = np.gradient(centreline, axis=0)
     tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
-    normal = np.cross(tangents[0], [1.0, 0.0, 0.0] if abs(tangents[0][0]) < 0.9 else [0.0, 1.0, 0.0])
+    normal = np.cross(
+        tangents[0], [1.0, 0.0, 0.0] if abs(tangents[0][0]) < 0.9 else [0.0, 1.0, 0.0]
+    )
     normal /= np.linalg.norm(normal)
     angles = np.linspace(0, 2 * np.pi, segments, endpoint=False)
     rings = []
@@ -327,7 +363,9 @@ def tube(centreline: np.ndarray, radii: np.ndarray, segments: int = 12, capped: 
         normal = normal - np.dot(normal, tangent) * tangent
         normal /= np.linalg.norm(normal)
         binormal = np.cross(tangent, normal)
-        ring = centreline[i] + radii[i] * (np.outer(np.cos(angles), normal) + np.outer(np.sin(angles), binormal))
+        ring = centreline[i] + radii[i] * (
+            np.outer(np.cos(angles), normal) + np.outer(np.sin(angles), binormal)
+        )
         rings.append(ring)
     vertices = np.concatenate(rings)
     n = len(centreline)
@@ -335,7 +373,9 @@ def tube(centreline: np.ndarray, radii: np.ndarray, segments: int = 12, capped: 
     a = i * segments + k
     b = i * segments + (k + 1) % segments
     c, d = a + segments, b + segments
-    triangles = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
+    triangles = np.concatenate(
+        [np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)]
+    )
     if capped:
         start, end = len(vertices), len(vertices) + 1
         vertices = np.concatenate([vertices, centreline[:1], centreline[-1:]])
@@ -346,22 +386,38 @@ def tube(centreline: np.ndarray, radii: np.ndarray, segments: int = 12, capped: 
     return vertices, triangles
 
 
-def cylinder(p0: Sequence[float], p1: Sequence[float], radius_mm: float, colour: ColourFn,
-             name: str = "cylinder", segments: int = 24) -> Surface:
+def cylinder(
+    p0: Sequence[float],
+    p1: Sequence[float],
+    radius_mm: float,
+    colour: ColourFn,
+    name: str = "cylinder",
+    segments: int = 24,
+) -> Surface:
     """A closed cylinder from p0 to p1 (mm)."""
-    vertices, triangles = tube(np.array([p0, p1], float), np.array([radius_mm, radius_mm]), segments)
+    vertices, triangles = tube(
+        np.array([p0, p1], float), np.array([radius_mm, radius_mm]), segments
+    )
     return Surface(name, vertices, triangles, colour)
 
 
-def box(centre: Sequence[float], size_mm: Sequence[float], colour: ColourFn, name: str = "box") -> Surface:
+def box(
+    centre: Sequence[float], size_mm: Sequence[float], colour: ColourFn, name: str = "box"
+) -> Surface:
     """An axis-aligned box."""
     mesh = o3d.geometry.TriangleMesh.create_box(*size_mm)
-    vertices = np.asarray(mesh.vertices) - np.asarray(size_mm, float) / 2 + np.asarray(centre, float)
+    vertices = (
+        np.asarray(mesh.vertices) - np.asarray(size_mm, float) / 2 + np.asarray(centre, float)
+    )
     return Surface(name, vertices, np.asarray(mesh.triangles), colour)
 
 
-def t_frame(clamp_mm: Sequence[float], pole_offset_x_mm: float, floor_z_mm: float = 0.0,
-            pole_radius_mm: float = 12.0) -> list[Surface]:
+def t_frame(
+    clamp_mm: Sequence[float],
+    pole_offset_x_mm: float,
+    floor_z_mm: float = 0.0,
+    pole_radius_mm: float = 12.0,
+) -> list[Surface]:
     """A T-frame: a vertical pole standing on the floor, a bar to the clamp, and the clamp itself.
 
     The clamp's jaws are centred at `clamp_mm`, where the stem is held.
@@ -371,8 +427,19 @@ def t_frame(clamp_mm: Sequence[float], pole_offset_x_mm: float, floor_z_mm: floa
     bar_z = clamp[2] + 45.0
     pole_x = clamp[0] + pole_offset_x_mm
     return [
-        cylinder([pole_x, clamp[1], floor_z_mm], [pole_x, clamp[1], bar_z + pole_radius_mm], pole_radius_mm, metal, "frame_pole"),
-        cylinder([pole_x, clamp[1], bar_z], [clamp[0] - np.sign(pole_offset_x_mm) * 40.0, clamp[1], bar_z],
-                 pole_radius_mm * 0.7, metal, "frame_bar"),
+        cylinder(
+            [pole_x, clamp[1], floor_z_mm],
+            [pole_x, clamp[1], bar_z + pole_radius_mm],
+            pole_radius_mm,
+            metal,
+            "frame_pole",
+        ),
+        cylinder(
+            [pole_x, clamp[1], bar_z],
+            [clamp[0] - np.sign(pole_offset_x_mm) * 40.0, clamp[1], bar_z],
+            pole_radius_mm * 0.7,
+            metal,
+            "frame_bar",
+        ),
         box(clamp + [0, 0, 20.0], [22.0, 22.0, 40.0], uniform_colour([0.12, 0.12, 0.13]), "clamp"),
     ]

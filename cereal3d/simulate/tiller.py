@@ -15,7 +15,7 @@ branches and dough-stage spikelets).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -53,16 +53,14 @@ class TillerShape:
     blade_width_mm: tuple[float, float]  # flag leaf, widest; lower leaves are 10% wider each
     lower_leaf_length_ratio: tuple[float, float]  # leaf2 and leaf3 blade length / flag leaf length
     blade_straight_mm: float  # straight first part of every blade
-    blade_droop_deg: tuple[float, float]  # total sag of the blade after its straight part (towards gravity)
+    blade_droop_deg: tuple[
+        float, float
+    ]  # total sag of the blade after its straight part (towards gravity)
     blade_twist_deg: tuple[float, float]
     panicle_curvature_deg: tuple[float, float]
     primary_branches: tuple[int, int]
     spikelets_per_branch: tuple[int, int]
     spikelet_size_mm: tuple[float, float, float]  # length, width, thickness
-
-    @classmethod
-    def from_config(cls, cfg: Mapping) -> TillerShape:
-        return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in cfg.items()})
 
 
 @dataclass(frozen=True)
@@ -107,17 +105,25 @@ class Tiller:
     params: TillerParams
 
 
-def draw_tiller_params(traits: Mapping[str, float], shape: TillerShape, rng: np.random.Generator) -> TillerParams:
+def draw_tiller_params(
+    traits: Mapping[str, float], shape: TillerShape, rng: np.random.Generator
+) -> TillerParams:
     """Tiller parameters with the given trait values (cm, degrees) and the rest drawn from `shape`."""
     first = traits["first_internode_length_cm"] * MM_PER_CM
     stem = traits["stem_length_cm"] * MM_PER_CM
     rest = stem - first
     if rest < 10.0 * shape.n_nodes:
-        raise ValueError(f"stem_length_cm {traits['stem_length_cm']} leaves {rest:.0f} mm below the first "
-                         f"internode for {shape.n_nodes} internodes; check the trait table")
+        raise ValueError(
+            f"stem_length_cm {traits['stem_length_cm']} leaves {rest:.0f} mm below the first "
+            f"internode for {shape.n_nodes} internodes; check the trait table"
+        )
     weights = shape.internode_decay ** np.arange(shape.n_nodes)
     lengths = (first, *(rest * weights / weights.sum()))
-    u = lambda pair: float(rng.uniform(*pair))  # noqa: E731 - one draw from a (low, high) range
+
+    def u(pair: tuple[float, float]) -> float:
+        """One draw from a (low, high) range of the shape settings."""
+        return float(rng.uniform(*pair))
+
     flag_length = traits["flag_leaf_length_cm"] * MM_PER_CM
     width = u(shape.blade_width_mm)
     leaves = {}
@@ -144,8 +150,12 @@ def draw_tiller_params(traits: Mapping[str, float], shape: TillerShape, rng: np.
         leaves=leaves,
         panicle_length_mm=traits["panicle_length_cm"] * MM_PER_CM,
         panicle_curvature_deg=u(shape.panicle_curvature_deg),
-        primary_branches=int(rng.integers(shape.primary_branches[0], shape.primary_branches[1] + 1)),
-        spikelets_per_branch=int(rng.integers(shape.spikelets_per_branch[0], shape.spikelets_per_branch[1] + 1)),
+        primary_branches=int(
+            rng.integers(shape.primary_branches[0], shape.primary_branches[1] + 1)
+        ),
+        spikelets_per_branch=int(
+            rng.integers(shape.spikelets_per_branch[0], shape.spikelets_per_branch[1] + 1)
+        ),
         spikelet_size_mm=shape.spikelet_size_mm,
         blade_straight_mm=shape.blade_straight_mm,
         seed=int(rng.integers(0, 2**31)),
@@ -159,11 +169,20 @@ def _rotate(vectors: np.ndarray, axis: np.ndarray, angle_rad: float) -> np.ndarr
     """Rodrigues rotation of vectors (... x 3) about a unit axis."""
     axis = axis / np.linalg.norm(axis)
     c, s = np.cos(angle_rad), np.sin(angle_rad)
-    return vectors * c + np.cross(axis, vectors) * s + np.outer(vectors @ axis, axis).reshape(vectors.shape) * (1 - c)
+    return (
+        vectors * c
+        + np.cross(axis, vectors) * s
+        + np.outer(vectors @ axis, axis).reshape(vectors.shape) * (1 - c)
+    )
 
 
-def bent_curve(start: np.ndarray, direction: np.ndarray, bend_towards: np.ndarray,
-               pieces: list[tuple[float, float]], step_mm: float) -> tuple[np.ndarray, np.ndarray]:
+def bent_curve(
+    start: np.ndarray,
+    direction: np.ndarray,
+    bend_towards: np.ndarray,
+    pieces: list[tuple[float, float]],
+    step_mm: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """Points and unit tangents of a planar curve of pieces (length mm, turn deg) of constant curvature.
 
     The curve starts at `start` along `direction` and turns towards `bend_towards` (a vector
@@ -183,7 +202,7 @@ def bent_curve(start: np.ndarray, direction: np.ndarray, bend_towards: np.ndarra
     return np.array(points), np.array(tangents)
 
 
-def _solve_length(chord_of: callable, target_mm: float) -> float:
+def _solve_length(chord_of: Callable[[float], float], target_mm: float) -> float:
     """The free length for which a curve's straight base-to-tip distance is `target_mm`."""
     return float(brentq(lambda L: chord_of(L) - target_mm, 1e-3, 10.0 * target_mm, xtol=1e-6))
 
@@ -233,19 +252,30 @@ def _stem_axis(params: TillerParams) -> tuple[np.ndarray, np.ndarray]:
     return np.array(points), np.array(dirs)
 
 
-def _stem_radius(params: TillerParams, s: np.ndarray, node_s: np.ndarray, total: float) -> np.ndarray:
+def _stem_radius(
+    params: TillerParams, s: np.ndarray, node_s: np.ndarray, total: float
+) -> np.ndarray:
     base, top = (d / 2 for d in params.stem_diameter_mm)
     r = base + (top - base) * s / total
-    bump = np.exp(-0.5 * ((s[:, None] - node_s[None, :]) / 2.0) ** 2).max(axis=1) if len(node_s) else 0 * s
+    bump = (
+        np.exp(-0.5 * ((s[:, None] - node_s[None, :]) / 2.0) ** 2).max(axis=1)
+        if len(node_s)
+        else 0 * s
+    )
     return r * (1.0 + (params.node_swelling - 1.0) * bump)
 
 
-def _stem_surface(params: TillerParams, axis_points: np.ndarray, rng: np.random.Generator) -> Surface:
+def _stem_surface(
+    params: TillerParams, axis_points: np.ndarray, rng: np.random.Generator
+) -> Surface:
     seg = np.linalg.norm(np.diff(axis_points, axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     node_s = cum[1:-1]
-    s = np.unique(np.concatenate([np.arange(0, cum[-1], 6.0), cum,
-                                  *(ns + np.arange(-8.0, 8.01, 1.0) for ns in node_s)]))
+    s = np.unique(
+        np.concatenate(
+            [np.arange(0, cum[-1], 6.0), cum, *(ns + np.arange(-8.0, 8.01, 1.0) for ns in node_s)]
+        )
+    )
     s = s[(s >= 0) & (s <= cum[-1])]
     idx = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1)
     frac = (s - cum[idx]) / seg[idx]
@@ -266,12 +296,17 @@ def _smooth_noise(rng: np.random.Generator, n: int, width: int) -> np.ndarray:
     """Low-frequency noise of unit scale along n samples (weak, realistic colour variation)."""
     raw = rng.standard_normal(n + 4 * width)
     kernel = np.exp(-0.5 * (np.arange(-2 * width, 2 * width + 1) / width) ** 2)
-    smooth = np.convolve(raw, kernel / kernel.sum(), mode="same")[2 * width:2 * width + n]
+    smooth = np.convolve(raw, kernel / kernel.sum(), mode="same")[2 * width : 2 * width + n]
     return smooth / max(smooth.std(), 1e-9)
 
 
-def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: np.ndarray,
-          rng: np.random.Generator) -> tuple[Surface, Surface, dict[str, np.ndarray]]:
+def _leaf(
+    params: TillerParams,
+    lp: LeafParams,
+    axis_points: np.ndarray,
+    dirs: np.ndarray,
+    rng: np.random.Generator,
+) -> tuple[Surface, Surface, dict[str, np.ndarray]]:
     """Sheath and blade of one leaf, and its collar / blade / stem / tip landmarks."""
     n = len(axis_points) - 2
     node_index = n + 1 - lp.node  # index into axis_points (base = 0)
@@ -281,7 +316,9 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
     sheath_len = min(lp.sheath_fraction * internode, internode - 2 * arm)
     r_stem = params.stem_diameter_mm[0] / 2
     r_sheath = r_stem * (1.0 + 0.6 * (params.node_swelling - 1.0)) + 0.4
-    ref = np.array([1.0, 0.0, 0.0]) - d[0] * d  # azimuth 0 points along +x: leaves spread in the x-z plane
+    ref = (
+        np.array([1.0, 0.0, 0.0]) - d[0] * d
+    )  # azimuth 0 points along +x: leaves spread in the x-z plane
     radial = _rotate(ref / np.linalg.norm(ref), d, np.radians(lp.azimuth_deg))
     tangential = np.cross(d, radial)
     s = np.linspace(0.0, sheath_len, max(2, int(sheath_len / 6.0)))
@@ -289,7 +326,9 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
     taper = np.clip((sheath_len - s) / 15.0, 0.0, 1.0)  # closes onto the stem at the collar
     sheath_r = r_stem + (r_sheath - r_stem) * (0.4 + 0.6 * taper)
     sv, st = tube(sheath_axis, sheath_r, 14)
-    srgb = np.repeat(SHEATH_RGB[None, :] * (1 + 0.04 * _smooth_noise(rng, len(s), 8))[:, None], 14, axis=0)
+    srgb = np.repeat(
+        SHEATH_RGB[None, :] * (1 + 0.04 * _smooth_noise(rng, len(s), 8))[:, None], 14, axis=0
+    )
     srgb = np.concatenate([srgb, srgb[[0, -1]]])
     sheath = Surface("sheath", sv, st, vertex_colours(srgb, st))
 
@@ -303,7 +342,9 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
     straight = params.blade_straight_mm
 
     def midline(rest_mm: float) -> tuple[np.ndarray, np.ndarray]:
-        return bent_curve(collar, blade_dir, droop_towards, [(straight, 0.0), (rest_mm, lp.droop_deg)], 4.0)
+        return bent_curve(
+            collar, blade_dir, droop_towards, [(straight, 0.0), (rest_mm, lp.droop_deg)], 4.0
+        )
 
     rest = _solve_length(lambda L: np.linalg.norm(midline(L)[0][-1] - collar), lp.blade_length_mm)
     points, tangents = midline(rest)
@@ -318,7 +359,11 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
         side /= np.linalg.norm(side)
         side = _rotate(side, t, np.radians(lp.twist_deg) * u[i])
         normal = np.cross(t, side)
-        rows.append(p + np.outer(across * width[i] / 2, side) + np.outer(0.12 * width[i] * across**2, normal))
+        rows.append(
+            p
+            + np.outer(across * width[i] / 2, side)
+            + np.outer(0.12 * width[i] * across**2, normal)
+        )
         base_rgb = (1 - u[i] ** 3) * BLADE_RGB + u[i] ** 3 * BLADE_TIP_RGB
         vein = 1.0 + 0.06 * (np.abs(across) < 0.2) + 0.015 * np.cos(across * 9.0)
         colours.append(base_rgb[None, :] * vein[:, None])
@@ -326,8 +371,12 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
     m, k = len(points), len(across)
     i, j = np.meshgrid(np.arange(m - 1), np.arange(k - 1), indexing="ij")
     a = i * k + j
-    bt = np.concatenate([np.stack([a, a + 1, a + k + 1], -1).reshape(-1, 3),
-                         np.stack([a, a + k + 1, a + k], -1).reshape(-1, 3)])
+    bt = np.concatenate(
+        [
+            np.stack([a, a + 1, a + k + 1], -1).reshape(-1, 3),
+            np.stack([a, a + k + 1, a + k], -1).reshape(-1, 3),
+        ]
+    )
     brgb = np.concatenate(colours) * (1 + 0.03 * np.repeat(_smooth_noise(rng, m, 10), k))[:, None]
     blade = Surface("blade", bv, bt, vertex_colours(brgb, bt))
     marks = {
@@ -339,18 +388,24 @@ def _leaf(params: TillerParams, lp: LeafParams, axis_points: np.ndarray, dirs: n
     return sheath, blade, marks
 
 
-def _panicle(params: TillerParams, base: np.ndarray, d: np.ndarray, rng: np.random.Generator) -> tuple[Surface, np.ndarray]:
+def _panicle(
+    params: TillerParams, base: np.ndarray, d: np.ndarray, rng: np.random.Generator
+) -> tuple[Surface, np.ndarray]:
     """Rachis, primary branches and spikelets; the tip is the apex of the last spikelet."""
     length_sp, width_sp, thick_sp = params.spikelet_size_mm
     bend = _perpendicular(d)
 
     def rachis(arc_mm: float) -> tuple[np.ndarray, np.ndarray]:
-        return bent_curve(base, d, bend, [(arc_mm, params.panicle_curvature_deg), (length_sp, 0.0)], 4.0)
+        return bent_curve(
+            base, d, bend, [(arc_mm, params.panicle_curvature_deg), (length_sp, 0.0)], 4.0
+        )
 
     arc = _solve_length(lambda L: np.linalg.norm(rachis(L)[0][-1] - base), params.panicle_length_mm)
     points, tangents = rachis(arc)
     tip = points[-1]
-    n_rachis = int(np.ceil(arc / 4.0)) + 1  # points of the rachis proper (without the apical spikelet)
+    n_rachis = (
+        int(np.ceil(arc / 4.0)) + 1
+    )  # points of the rachis proper (without the apical spikelet)
     parts_v, parts_t, parts_rgb = [], [], []
 
     def add(vertices: np.ndarray, triangles: np.ndarray, rgb: np.ndarray) -> None:
@@ -373,7 +428,9 @@ def _panicle(params: TillerParams, base: np.ndarray, d: np.ndarray, rng: np.rand
         add(centre + sphere_v @ frame, sphere_t, shade)
 
     spikelet(tip - tangents[-1] * length_sp / 2, tangents[-1])
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points[:n_rachis], axis=0), axis=1))])
+    cum = np.concatenate(
+        [[0.0], np.cumsum(np.linalg.norm(np.diff(points[:n_rachis], axis=0), axis=1))]
+    )
     golden = np.radians(137.5)
     for b in range(params.primary_branches):
         f = 0.05 + 0.8 * b / max(1, params.primary_branches - 1)
@@ -384,7 +441,9 @@ def _panicle(params: TillerParams, base: np.ndarray, d: np.ndarray, rng: np.rand
         angle = np.radians(rng.uniform(20, 35))
         bdir = np.cos(angle) * t + np.sin(angle) * out
         blen = params.panicle_length_mm * (0.45 - 0.3 * f) * rng.uniform(0.85, 1.1)
-        bpts, btan = bent_curve(points[at], bdir, -out + np.dot(out, bdir) * bdir, [(blen, -15.0)], 4.0)
+        bpts, btan = bent_curve(
+            points[at], bdir, -out + np.dot(out, bdir) * bdir, [(blen, -15.0)], 4.0
+        )
         bv, bt = tube(bpts, 0.45, 6)
         add(bv, bt, RACHIS_RGB)
         bcum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(bpts, axis=0), axis=1))])
@@ -416,7 +475,9 @@ def hanging_pose(stem_base_mm: np.ndarray, azimuth_deg: float) -> tuple[np.ndarr
 
 def transformed(tiller: Tiller, rotation: np.ndarray, translation: np.ndarray) -> Tiller:
     """The tiller moved rigidly: x' = rotation x + translation (surfaces and landmarks)."""
-    surfaces = tuple(replace(s, vertices=s.vertices @ rotation.T + translation) for s in tiller.surfaces)
+    surfaces = tuple(
+        replace(s, vertices=s.vertices @ rotation.T + translation) for s in tiller.surfaces
+    )
     landmarks = {k: rotation @ v + translation for k, v in tiller.landmarks.items()}
     return Tiller(surfaces, landmarks, tiller.params)
 
