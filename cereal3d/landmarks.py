@@ -179,3 +179,9 @@ def _parse_ascii(path: Path, text: str) -> list[tuple[str, list[float]]]:
             raise InputError(f"{path} line {number}", f"expected 'name,x,y,z', got '{line.strip()}'",
                              "export picks as ASCII with the label first, or as .pp") from None
     return rows
+
+
+def sample_picks_path(sample_row) -> str | None:
+    """The sample sheet's `landmarks` cell as a path, or None when the cell is empty or absent."""
+    path = sample_row.get("landmarks") if hasattr(sample_row, "get") else None
+    return path if isinstance(path, str) and path.strip() else None

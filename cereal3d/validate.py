@@ -112,3 +112,22 @@ def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | No
                     rows.append((sample, name, "deg" if name.endswith("_deg") else "cm", "truth", rec[name],
                                  float(value)))
     return pd.DataFrame(rows, columns=["sample", "trait", "unit", "reference", "measured", "expected"])
+
+
+def manual_tiller_lengths(sheet: pd.DataFrame) -> dict[str, float]:
+    """sample -> manual_tiller_length_cm for the rows of the sample sheet that give one."""
+    if "manual_tiller_length_cm" not in sheet:
+        return {}
+    values = pd.to_numeric(sheet["manual_tiller_length_cm"], errors="coerce")
+    return {str(s): float(v) for s, v in zip(sheet["sample"], values) if pd.notna(v)}
+
+
+def truth_files(samples: list[str], truth_root: str, demo_outdir: str | None) -> dict[str, str]:
+    """sample -> {truth_root}/{sample}/truth/truth.json where it exists, or where the demo's
+    simulate rules will write it (`truth_root` inside `demo_outdir`)."""
+    import os
+    from pathlib import Path
+
+    files = {s: f"{truth_root}/{s}/truth/truth.json" for s in samples}
+    in_demo = demo_outdir is not None and Path(truth_root).is_relative_to(demo_outdir)
+    return {s: f for s, f in files.items() if in_demo or os.path.exists(f)}

@@ -1,15 +1,11 @@
 # Tiller traits from the actual-size model (automatic) or from CloudCompare picks (landmarks column).
-
-
-def get_landmarks(wildcards) -> str | None:
-    """The sample's CloudCompare picks, or None: it switches the sample to landmark measurement."""
-    return get_sample(wildcards).get("landmarks") or None
+from cereal3d.landmarks import sample_picks_path
 
 
 rule tiller:
     input:
         model="results/models/{sample}.ply",
-        landmarks=lambda wildcards: [get_landmarks(wildcards)] if get_landmarks(wildcards) else [],
+        landmarks=lambda wildcards: list(filter(None, [sample_picks_path(get_sample(wildcards))])),
     output:
         traits="results/tiller/{sample}/traits.json",
         skeleton="results/tiller/{sample}/skeleton.ply",
@@ -17,7 +13,7 @@ rule tiller:
     params:
         cfg=config["tiller"],
         landrace=lambda wildcards: get_sample(wildcards)["landrace"],
-        landmarks=get_landmarks,
+        landmarks=lambda wildcards: sample_picks_path(get_sample(wildcards)),
     log:
         "logs/tiller/{sample}.log",
     benchmark:

@@ -1,28 +1,23 @@
 # Validation of the tiller traits: against the sheet's manual tiller length and, for simulated
 # captures, against their truth (the only rule besides simulation that reads truth/ folders).
+from cereal3d.validate import manual_tiller_lengths, truth_files
 
-
-def get_truth_files(wildcards=None) -> dict[str, str]:
-    """truth.json of each sample whose capture has one (demo captures), when validation asks for it."""
-    if not config["validation"]["against_truth"]:
-        return {}
-    root = config["validation"]["truth_root"]
-    files = {s: f"{root}/{s}/truth/truth.json" for s in SAMPLES.index}
-    return {s: f for s, f in files.items() if is_demo_path(f) or os.path.exists(f)}
-
-
-def get_manual_lengths() -> dict[str, float]:
-    column = "manual_tiller_length_cm"
-    if column not in SAMPLES:
-        return {}
-    return {s: float(v) for s, v in SAMPLES[column].items() if v is not None}
+MANUAL_TILLER_LENGTHS = manual_tiller_lengths(SAMPLES)
+TILLER_TRUTH = (
+    truth_files(
+        list(SAMPLES.index),
+        config["validation"]["truth_root"],
+        DEMO_OUTDIR if config["demo"]["enabled"] else None,
+    )
+    if config["validation"]["against_truth"]
+    else {}
+)
 
 
 rule validate_tiller:
     input:
         table="results/tables/tiller_traits.tsv",
-        # the truth/ folders (directory outputs of simulate_capture); the script reads truth.json
-        truth=lambda wildcards: [os.path.dirname(f) for f in get_truth_files().values()],
+        truth=list(TILLER_TRUTH.values()),
     output:
         pairs="results/validation/tiller_pairs.tsv",
         metrics="results/validation/tiller_metrics.tsv",
@@ -32,8 +27,8 @@ rule validate_tiller:
             category="Validation",
         ),
     params:
-        manual=get_manual_lengths(),
-        truth_files=get_truth_files(),
+        manual=MANUAL_TILLER_LENGTHS,
+        truth_files=TILLER_TRUTH,
     log:
         "logs/validation/tiller.log",
     benchmark:
@@ -48,5 +43,5 @@ rule validate_tiller:
         "../scripts/validate_tiller.py"
 
 
-if get_manual_lengths() or get_truth_files():
+if MANUAL_TILLER_LENGTHS or TILLER_TRUTH:
     FINAL_TARGETS.extend(rules.validate_tiller.output)
