@@ -73,3 +73,14 @@ def test_result_does_not_depend_on_the_rigid_frame():
         values.append(result.traits["tiller_length_cm"].value / truth["tiller_length_cm"])
     assert values[0] == pytest.approx(1.0, abs=0.024)
     assert values[1] == pytest.approx(1.0, abs=0.024)
+
+
+def test_a_cloud_cut_above_the_panicle_flags_what_it_cannot_measure():
+    """The lower part missing (panicle and leaf tips): no panicle traits, leaf numbering flagged."""
+    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    keep = scene.points_mm[:, 1] > -500.0  # y is up; the stem base is at y = 0
+    result = measure_auto(scene.points_mm[keep], scene.colors[keep] / 255.0, tiller_params(), "cut")
+    for name in ("panicle_length_cm", "stem_length_cm", "tiller_length_cm", "first_internode_length_cm"):
+        assert result.traits[name].value is None and "panicle_not_found" in result.traits[name].flags
+    assert all(result.traits[name].value is None or result.traits[name].flags
+               for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg"))

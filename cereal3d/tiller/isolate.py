@@ -62,6 +62,10 @@ def fit_wall(points: np.ndarray, params: TillerParams) -> WallPlane | None:
         return None
     inlier_pts = points[inliers]
     centre = inlier_pts.mean(axis=0)
+    extents = np.sqrt(12.0 * np.clip(np.linalg.eigvalsh(np.cov((inlier_pts - centre).T)), 0, None))
+    if (extents[1] < params.plane_min_extent_mm
+            or _plane_fill(inlier_pts - centre, params.plane_min_extent_mm / 20) < params.plane_min_fill):
+        return None  # a strip or a sparse plane through the plant, not a wall
     normal = np.linalg.svd(inlier_pts - centre, full_matrices=False)[2][-1]
     signed = (points - centre) @ normal
     band = (np.abs(signed) > params.front_min_mm) & (np.abs(signed) < params.front_max_mm)
@@ -183,7 +187,8 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     sizes = np.bincount(label)
     kept = np.flatnonzero(sizes >= params.min_component_points)
     if len(kept) == 0:
-        raise InputError(what, "nothing is left in front of the wall but scattered points",
+        raise InputError(what, f"no connected structure of {params.min_component_points} points or more "
+                               "(in front of the wall, if one was found): only scattered points",
                          "check that the model covers the tiller (tiller.front_max_mm, dense reconstruction)")
     structures: list[_ThinStructure] = []
     skeletons: dict[int, tuple[np.ndarray, Skeleton, object]] = {}

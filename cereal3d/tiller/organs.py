@@ -439,6 +439,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             flags[name].append("leaf_beyond_panicle_base")
     for name in LEAVES[len(leaves):]:
         flags[name].append("leaf_not_found")
+    if panicle_index is None:  # leaves are numbered from the panicle
+        for name in LEAVES[:len(leaves)]:
+            flags[name].append("leaf_numbering_uncertain")
 
     # ---- nodes: dark bands / swellings on the stem below the flag leaf's collar
     stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
