@@ -17,7 +17,8 @@ TILLER_TRUTH = (
 rule validate_tiller:
     input:
         table="results/tables/tiller_traits.tsv",
-        truth=list(TILLER_TRUTH.values()),
+        # truth/ folders: simulate_capture declares them as directory outputs
+        truth=[os.path.dirname(f) for f in TILLER_TRUTH.values()],
     output:
         pairs="results/validation/tiller_pairs.tsv",
         metrics="results/validation/tiller_metrics.tsv",
