@@ -241,6 +241,7 @@ tiller:
   landmark_traits: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
                     flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, tiller_length_cm]
   skeleton_step_mm: 1.0         # point spacing along the skeleton in skeleton.ply
+  on_error: fail                # fail: a sample with no (or two) tillers stops its job; flag: empty traits, flagged
   auto:
     voxel_mm: 1.0               # the model is thinned to this voxel first
     wall_distance_mm: 4.0       # RANSAC inlier distance of the wall plane

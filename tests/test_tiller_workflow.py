@@ -42,16 +42,24 @@ def tiller_run(tmp_path_factory):
         (work / "captures" / sample / "depth").mkdir(parents=True)
         if sample == "B2":
             write_picked_points(work / "picks" / "B2.pp", scene.landmarks)
+    rig_only = make_scene(np.random.default_rng(23), SceneSpec())
+    rig = np.isin(rig_only.organ, ["wall", "support", "outlier"])
+    _write_model(work / "results" / "models" / "C3.ply",
+                 type(rig_only)(rig_only.points_mm[rig], rig_only.colors[rig], rig_only.organ[rig], {}))
+    for folder in ("images", "depth"):
+        (work / "captures" / "C3" / folder).mkdir(parents=True)
     sheet = pd.DataFrame({
-        "sample": ["A1", "B2"], "landrace": ["L001", "L002"],
-        "images": ["captures/A1/images", "captures/B2/images"], "depth": ["captures/A1/depth", "captures/B2/depth"],
-        "manual_tiller_length_cm": [round(truths["A1"]["tiller_length_cm"], 1), None],
-        "landmarks": [None, "picks/B2.pp"],
+        "sample": ["A1", "B2", "C3"], "landrace": ["L001", "L002", "L003"],
+        "images": [f"captures/{s}/images" for s in ("A1", "B2", "C3")],
+        "depth": [f"captures/{s}/depth" for s in ("A1", "B2", "C3")],
+        "manual_tiller_length_cm": [round(truths["A1"]["tiller_length_cm"], 1), None, None],
+        "landmarks": [None, "picks/B2.pp", None],
     })
     sheet.to_csv(work / "samples.tsv", sep="\t", index=False)
     overrides = write_yaml(work / "override.yaml", {
         "samples": "samples.tsv", "demo": {"enabled": False},
-        "tiller": {"auto": {"clamp_grip_mm": 0.0}},  # the hand-built rig holds no stem in its clamp
+        "tiller": {"auto": {"clamp_grip_mm": 0.0},  # the hand-built rig holds no stem in its clamp
+                   "on_error": "flag"},
         "validation": {"truth_root": "truth"},
     })
     result = snakemake(work, "--cores", "2", "--configfile", "config/config.yaml", str(overrides), timeout_s=600)
@@ -62,9 +70,16 @@ def test_rules_run_and_write_a_row_per_sample_with_units_and_flags(tiller_run):
     work, truths, result = tiller_run
     assert result.returncode == 0, result.stderr[-3000:]
     table = pd.read_csv(work / "results" / "tables" / "tiller_traits.tsv", sep="\t")
-    assert table["sample"].tolist() == ["A1", "B2"]
+    assert table["sample"].tolist() == ["A1", "B2", "C3"]
     assert list(table.columns[2:10]) == list(TRAITS)
     assert table.loc[0, "tiller_length_cm"] == pytest.approx(truths["A1"]["tiller_length_cm"], rel=0.024)
+
+
+def test_with_on_error_flag_a_model_without_a_tiller_gets_empty_flagged_traits(tiller_run):
+    work, _, _ = tiller_run
+    row = pd.read_csv(work / "results" / "tables" / "tiller_traits.tsv", sep="\t").set_index("sample").loc["C3"]
+    assert row[list(TRAITS)].isna().all()
+    assert all("no tiller found" in row[f"{name}_flags"] for name in TRAITS)
 
 
 def test_a_sample_with_picks_is_measured_from_them(tiller_run):

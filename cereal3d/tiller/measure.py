@@ -181,3 +181,9 @@ def measure_sample(points_mm: np.ndarray, colors: np.ndarray, picks: Landmarks |
     if picks is not None and auto is not None:
         qc["auto_values"] = {name: auto.traits[name].value for name in TRAITS}
     return SampleResult(traits, landmarks, auto, qc)
+
+
+def failed_sample(message: str) -> SampleResult:
+    """A sample that could not be measured: every trait None, flagged with the error."""
+    traits = {name: Trait(None, trait_unit(name), "auto", (f"error: {message}",)) for name in TRAITS}
+    return SampleResult(traits, {}, None, {"error": message})

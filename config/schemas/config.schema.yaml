@@ -386,7 +386,7 @@ properties:
   tiller:
     type: object
     additionalProperties: false
-    required: [mode, landmark_traits, skeleton_step_mm, auto]
+    required: [mode, landmark_traits, skeleton_step_mm, on_error, auto]
     properties:
       mode: {type: string, enum: [auto, landmarks]}
       landmark_traits:
@@ -395,6 +395,7 @@ properties:
         items: {type: string, enum: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
                                    flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, tiller_length_cm]}
       skeleton_step_mm: {type: number, exclusiveMinimum: 0}
+      on_error: {type: string, enum: [fail, flag]}
       auto:
         type: object
         additionalProperties: false
