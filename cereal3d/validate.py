@@ -38,7 +38,8 @@ def agreement(measured: np.ndarray, reference: np.ndarray, trait: str, reference
     err = m - r
     rmse = float(np.sqrt(np.mean(err**2)))
     ss_tot = float(np.sum((r - r.mean()) ** 2))
-    r2 = float(1 - np.sum(err**2) / ss_tot) if n >= 2 and ss_tot > 0 else float("nan")
+    spread = ss_tot > 1e-12 * float(np.sum(r**2))  # equal references (to rounding) have no R²
+    r2 = float(1 - np.sum(err**2) / ss_tot) if n >= 2 and spread else float("nan")
     lengths = unit != "deg"
     rrmse = 100 * rmse / float(np.mean(r)) if lengths and np.mean(r) != 0 else float("nan")
     mape = float(100 * np.mean(np.abs(err) / np.abs(r))) if lengths and np.all(r != 0) else float("nan")

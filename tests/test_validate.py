@@ -50,3 +50,9 @@ def test_pairs_from_manual_lengths_and_truth_files(tmp_path):
     assert set(metrics.reference) == {"manual", "truth"}
     scatter(pairs, metrics, str(tmp_path / "scatter.png"))
     assert (tmp_path / "scatter.png").stat().st_size > 10_000  # one panel per trait and reference
+
+
+def test_r2_is_undefined_when_all_references_are_equal():
+    reference = np.full(3, 0.1 + 0.2)  # equal up to rounding
+    a = agreement(np.array([0.29, 0.31, 0.30]), reference + [0, 1e-17, 0], "x_cm", "truth", "cm")
+    assert np.isnan(a.r2) and a.rmse > 0
