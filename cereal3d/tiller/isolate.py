@@ -43,7 +43,6 @@ class Isolation:
     n_stray: int
     n_support: int
     flags: tuple[str, ...]
-    fragments: tuple[np.ndarray, ...]  # thin pieces left out (a broken-off blade tip, another plant)
 
 
 def voxel_downsample(points: np.ndarray, colors: np.ndarray, voxel_mm: float) -> tuple[np.ndarray, np.ndarray]:
@@ -232,10 +231,8 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     tiller_idx = idx[in_tiller]
     n_support = int(len(idx) - in_tiller.sum()) + int(sum(sizes[c] for c in kept if c != main.component))
     n_stray = int(len(pts) - sizes[kept].sum())
-    fragments = tuple(pts[skeletons[s.component][0][np.isin(skeletons[s.component][1].point_node, s.nodes)]]
-                      for s in structures[1:] if s.component != main.component and s.length_mm >= params.min_leaf_mm)
     return Isolation(pts[tiller_idx], cols[tiller_idx], base_end, wall, n_input, n_wall, n_stray, n_support,
-                     tuple(flags), fragments)
+                     tuple(flags))
 
 
 def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: float | None = None,

@@ -93,14 +93,6 @@ def _straight_path(skel: Skeleton, start: int, children: list[list[int]], direct
     return path
 
 
-def _heavy_path(start: int, children: list[list[int]], size: np.ndarray, n: int) -> list[int]:
-    """`n` nodes from `start`, always into the heaviest child."""
-    path = [start]
-    while len(path) < n and children[path[-1]]:
-        path.append(max(children[path[-1]], key=lambda c: size[c]))
-    return path
-
-
 def _flatness(skel: Skeleton, nodes: list[int] | np.ndarray) -> float:
     """Median ratio of first to second cross-section width: a blade is a flat strip (ratio >> 1)."""
     w = skel.widths_mm[np.asarray(nodes)]
