@@ -30,9 +30,9 @@ TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
     "third_leaf_angle_deg": ("leaf3",),
     "tiller_length_cm": ("stem", "panicle", "panicle_tip", "nodes"),
 }
-#: Isolation flags and the traits they cast doubt on.
+#: Isolation flags and the traits they cast doubt on (the others, e.g. wall_not_found when the model
+#: was cropped to the tiller, are kept in traits.json's qc only).
 ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
-    "wall_not_found": TRAITS,
     "clamp_not_found": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_end_uncertain": TRAITS,
     "tiller_fragmented": TRAITS,
