@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import copy
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -92,18 +93,26 @@ def main() -> None:
     if done.returncode != 0:
         sys.exit(f"workflow failed:\n{done.stderr[-3000:]}")
 
-    bare_s = bare_gemma_seconds(work, config["gwas"])
+    bare_s, bare_cpu_s = bare_gemma_seconds(work, config["gwas"])
     ideal_s = sum(bare_s.values()) / args.cores
+    jobs = pd.concat([pd.read_csv(f, sep="\t").assign(job=f.stem)
+                      for f in sorted((work / "benchmarks/gwas").glob("*.tsv"))])
     summary = pd.read_csv(work / "results/tables/gwas_summary.tsv", sep="\t")
     print(summary.to_string(index=False))
-    print("bare GEMMA runs (s): " + ", ".join(f"{k} {v:.1f}" for k, v in bare_s.items()))
+    print("workflow jobs (wall s / CPU s): "
+          + ", ".join(f"{j.job} {j.s:.1f}/{j.cpu_time:.1f}" for j in jobs.itertuples()))
+    print("bare GEMMA runs (wall s / CPU s): "
+          + ", ".join(f"{k} {v:.1f}/{bare_cpu_s[k]:.1f}" for k, v in bare_s.items()))
     print(f"workflow wall time: {workflow_s:.1f} s with --cores {args.cores}")
     print(f"sum of bare GEMMA runs / cores: {sum(bare_s.values()):.1f} / {args.cores} = {ideal_s:.1f} s")
     print(f"ratio: {workflow_s / ideal_s:.2f}x (aim <= 1.1x)")
+    # CPU seconds do not depend on what else the machine runs: the workflow's own overhead
+    print(f"CPU: workflow jobs {jobs['cpu_time'].sum():.1f} s vs bare GEMMA {sum(bare_cpu_s.values()):.1f} s")
 
 
-def bare_gemma_seconds(work: Path, gwas: dict) -> dict[str, float]:
-    """Time GEMMA alone: kinship and each trait's LMM, the workflow's commands on its files."""
+def bare_gemma_seconds(work: Path, gwas: dict) -> tuple[dict[str, float], dict[str, float]]:
+    """Time GEMMA alone (wall and CPU s): kinship and each trait's LMM, the workflow's commands on
+    its files."""
     bfile = work / "results/gwas/genotypes/qc"
     fam_ids = read_fam(f"{bfile}.fam")["iid"].tolist()
     bare = work / "bare"
@@ -124,12 +133,18 @@ def bare_gemma_seconds(work: Path, gwas: dict) -> dict[str, float]:
         commands[trait] = ["-bfile", str(bfile), "-p", f"{trait}.txt", "-k", str(kinship),
                            "-lmm", str(gemma.LMM_TESTS[gwas["lmm"]["test"]]), *filters, *covariates,
                            "-o", trait]
-    seconds = {}
+    seconds, cpu_seconds = {}, {}
     for name, command in commands.items():
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), _children_cpu_s()
         subprocess.run([gwas["gemma"], *command], cwd=bare, env=env, check=True, capture_output=True)
         seconds[name] = time.perf_counter() - start
-    return seconds
+        cpu_seconds[name] = _children_cpu_s() - cpu_start
+    return seconds, cpu_seconds
+
+
+def _children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":
