@@ -13,7 +13,7 @@ from scipy import stats
 
 from cereal3d.errors import InputError
 from cereal3d.gwas import clump, gemma
-from cereal3d.gwas.phenotypes import CleaningRules, assemble, read_numeric_table
+from cereal3d.gwas.phenotypes import CleaningRules, aligned, assemble, read_numeric_table
 from cereal3d.gwas.plink import Genotypes, write_plink
 from cereal3d.gwas.stats import lambda_gc, qq_band
 
@@ -240,3 +240,10 @@ def test_a_trait_without_hits_gives_empty_leads_and_candidates():
     genes = pd.DataFrame({"gene_id": ["g"], "name": ["g"], "chrom": ["1"], "start": [1], "end": [9]})
     candidates = clump.candidate_genes(leads, genes, None)
     assert len(clump.annotate_leads(leads, candidates)) == 0 and len(candidates) == 0
+
+
+def test_genotyped_landrace_without_phenotype_reaches_gemma_as_na(tmp_path):
+    values = pd.DataFrame({"landrace": ["L002", "L001"], "t": [2.0, 1.0]})
+    y = aligned(values, "t", ["L001", "L002", "L003"])
+    gemma.write_phenotype(tmp_path / "p.txt", y)
+    assert (tmp_path / "p.txt").read_text() == "1.0\n2.0\nNA\n"
