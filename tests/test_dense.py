@@ -15,7 +15,9 @@ from cereal3d.dense.colmap_backend import (
     stereo_fusion_options,
 )
 from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
-from cereal3d.dense.fusion import DenseCloud, FusionParams, consistent_points
+from cereal3d.dense.fusion import (
+    DenseCloud, FusionParams, consistent_points, finest_points, foreground_edges,
+)
 from cereal3d.dense.planesweep import DepthMap, plane_homography
 from cereal3d.dense.ply import ply_vertex_count, write_cloud_ply
 from cereal3d.dense.region import RegionParams, tiller_region
@@ -102,7 +104,7 @@ def test_geometric_consistency_keeps_agreeing_depths_and_drops_view_dependent_on
     corrupted = maps[1].depth.copy()
     corrupted[100:140, 150:170] *= 0.9  # a patch 10 % too near, in one view only
     maps[1] = DepthMap(corrupted, maps[1].score, 10, maps[1].roi_px, 0.0)
-    params = FusionParams(min_consistent_views=2, max_relative_depth=0.005, max_reprojection_px=1.0, voxel_px=1.0)
+    params = FusionParams(**{**DENSE_CONFIG["cpu"]["fusion"], "min_consistent_views": 2})
     kept = consistent_points(1, views, maps, [0, 2], params)
     patch = views[1].backproject(np.array([[160.0, 120.0]]), np.array([corrupted[120, 160]]))[0]
     assert np.min(np.linalg.norm(kept.xyz - patch, axis=1)) > 5.0
@@ -162,3 +164,17 @@ def test_fused_ply_opens_in_open3d_with_colours_and_normals(tmp_path):
     np.testing.assert_allclose(np.asarray(read.points), cloud.xyz, atol=1e-6)
     np.testing.assert_allclose(np.asarray(read.colors) * 255, cloud.rgb, atol=0.5)
     np.testing.assert_allclose(np.asarray(read.normals), normals, atol=1e-6)
+
+
+def test_fusion_drops_the_near_side_of_depth_edges_and_prefers_close_up_points():
+    depth = np.full((20, 30), 1000.0, np.float32)
+    depth[:, 10:16] = 400.0  # a 6 px stem in front of the wall
+    edges = foreground_edges(depth, radius_px=1, jump=0.02)
+    assert edges[:, [10, 15]].all() and not edges[:, 11:15].any() and not edges[:, :10].any()
+    rng = np.random.default_rng(4)
+    stem = rng.uniform(0, 10, (200, 3))
+    wall = rng.uniform(0, 10, (100, 3)) + [50, 0, 0]
+    xyz = np.concatenate([stem, stem + 0.01, wall])
+    footprint = np.concatenate([np.full(200, 0.7), np.full(200, 1.7), np.full(100, 1.7)])
+    keep = finest_points(xyz, footprint, cell=20.0, max_ratio=1.5)
+    assert keep[:200].all() and not keep[200:400].any() and keep[400:].all()

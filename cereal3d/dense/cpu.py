@@ -104,7 +104,7 @@ def run_cpu_mvs(
                 for i in range(len(views))]
     parts = [consistent_points(i, views, depth_maps, partners[i], params.fusion)
              for i in range(len(views))]
-    cloud = merge_on_voxels(parts, params.fusion.voxel_px)
+    cloud = merge_on_voxels(parts, params.fusion)
     reports = []
     for view, dm, src, part in zip(views, depth_maps, sources, parts):
         x0, y0, x1, y1 = dm.roi_px

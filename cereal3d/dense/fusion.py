@@ -8,12 +8,17 @@ COLMAP's fusion and in ACMM's geometric filter). Errors that depend on the viewp
 foreground fattening along a stem's silhouette, mismatches on repeated texture -- fail it. Kept
 points are averaged with their consistent partners, then merged on a voxel grid whose cell is
 `voxel_px` pixels of the views' median footprint, so overlapping views do not stack duplicates.
+Before that, two guards for thin stems: the `edge_erosion_px` band on the near side of every depth
+jump is dropped (window matching fattens the nearer surface there, and nearby views fatten it
+alike, so consistency alone keeps it), and where several views see a place only the points of the
+finest views (pixel footprint within `max_footprint_ratio` of the finest) are kept.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from cereal3d.dense.planesweep import DepthMap
@@ -26,6 +31,10 @@ class FusionParams:
     max_relative_depth: float
     max_reprojection_px: float
     voxel_px: float
+    edge_erosion_px: int
+    edge_depth_jump: float
+    max_footprint_ratio: float
+    footprint_cell_px: float
 
 
 @dataclass(frozen=True)
@@ -74,6 +83,15 @@ def depth_normals(view: View, depth: np.ndarray) -> np.ndarray:
     return normals
 
 
+def foreground_edges(depth: np.ndarray, radius_px: int, jump: float) -> np.ndarray:
+    """Pixels within `radius_px` of a farther surface (relative depth jump > `jump`): the band
+    where a window-based match fattens the nearer surface, so it is dropped."""
+    if radius_px <= 0:
+        return np.zeros(depth.shape, bool)
+    farthest = cv2.dilate(depth, np.ones((2 * radius_px + 1, 2 * radius_px + 1), np.uint8))
+    return (depth > 0) & (farthest > depth * (1 + jump))
+
+
 def consistent_points(
     index: int, views: list[View], depth_maps: list[DepthMap], partners: list[int],
     p: FusionParams,
@@ -81,7 +99,7 @@ def consistent_points(
     """The points of view `index` that pass the geometric consistency check, averaged with the
     partners' points that agree with them."""
     view, depth = views[index], depth_maps[index].depth
-    rows, cols = np.nonzero(depth > 0)
+    rows, cols = np.nonzero((depth > 0) & ~foreground_edges(depth, p.edge_erosion_px, p.edge_depth_jump))
     uv = np.column_stack([cols, rows]).astype(np.float64)
     z = depth[rows, cols].astype(np.float64)
     xyz = view.backproject(uv, z)
@@ -114,15 +132,31 @@ def consistent_points(
     )
 
 
-def merge_on_voxels(parts: list[ViewPoints], voxel_px: float) -> DenseCloud:
-    """Average the points of all views per voxel (cell = voxel_px x median pixel footprint);
-    the output is sorted by voxel, so it does not depend on the order work was done in."""
-    xyz = np.concatenate([p.xyz for p in parts]) if parts else np.zeros((0, 3))
+def finest_points(xyz: np.ndarray, footprint: np.ndarray, cell: float, max_ratio: float) -> np.ndarray:
+    """Mask of the points whose pixel footprint is within `max_ratio` of the finest footprint in
+    their cell: where close-ups see a stem, the coarser (and fatter) points of distant views are
+    dropped; where only distant views see the wall, they stay."""
+    _, inverse = np.unique(np.floor(xyz / cell).astype(np.int64), axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    finest = np.full(inverse.max() + 1, np.inf)
+    np.minimum.at(finest, inverse, footprint)
+    return footprint <= max_ratio * finest[inverse]
+
+
+def merge_on_voxels(parts: list[ViewPoints], p: FusionParams) -> DenseCloud:
+    """Keep the finest points per region, then average the points of all views per voxel
+    (cell = voxel_px x median pixel footprint); the output is sorted by voxel, so it does not
+    depend on the order work was done in."""
+    xyz = np.concatenate([q.xyz for q in parts]) if parts else np.zeros((0, 3))
     if len(xyz) == 0:
         return DenseCloud(np.zeros((0, 3)), np.zeros((0, 3), np.uint8), np.zeros((0, 3)))
-    rgb = np.concatenate([p.rgb for p in parts]).astype(np.float64)
-    normals = np.concatenate([p.normals for p in parts])
-    cell = voxel_px * float(np.median(np.concatenate([p.footprint for p in parts])))
+    rgb = np.concatenate([q.rgb for q in parts]).astype(np.float64)
+    normals = np.concatenate([q.normals for q in parts])
+    footprint = np.concatenate([q.footprint for q in parts])
+    median = float(np.median(footprint))
+    keep = finest_points(xyz, footprint, p.footprint_cell_px * median, p.max_footprint_ratio)
+    xyz, rgb, normals = xyz[keep], rgb[keep], normals[keep]
+    cell = p.voxel_px * median
     keys = np.floor(xyz / cell).astype(np.int64)
     _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
     inverse = inverse.ravel()
