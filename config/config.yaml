@@ -210,6 +210,10 @@ dense:
       max_relative_depth: 0.005   # depth agreement, relative
       max_reprojection_px: 1.0    # forward-backward reprojection agreement
       voxel_px: 1.0               # merge cell, x the median pixel footprint
+      edge_erosion_px: 1          # drop this band on the near side of depth jumps (fattening)
+      edge_depth_jump: 0.02       # ... jumps larger than this, relative to depth
+      max_footprint_ratio: 1.5    # keep points of views whose pixel is at most this x the finest
+      footprint_cell_px: 4.0      # ... among the views seen in a cell of this many median pixels
 
 # ---------------------------------------------------------------- scale
 scale:

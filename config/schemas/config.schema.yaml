@@ -336,12 +336,17 @@ properties:
           fusion:
             type: object
             additionalProperties: false
-            required: [min_consistent_views, max_relative_depth, max_reprojection_px, voxel_px]
+            required: [min_consistent_views, max_relative_depth, max_reprojection_px, voxel_px,
+                       edge_erosion_px, edge_depth_jump, max_footprint_ratio, footprint_cell_px]
             properties:
               min_consistent_views: {type: integer, minimum: 0}
               max_relative_depth: {type: number, exclusiveMinimum: 0}
               max_reprojection_px: {type: number, exclusiveMinimum: 0}
               voxel_px: {type: number, exclusiveMinimum: 0}
+              edge_erosion_px: {type: integer, minimum: 0}
+              edge_depth_jump: {type: number, exclusiveMinimum: 0}
+              max_footprint_ratio: {type: number, minimum: 1}
+              footprint_cell_px: {type: number, exclusiveMinimum: 0}
 
   # ---------------------------------------------------------------- scale
   scale:
