@@ -112,7 +112,7 @@ def match_and_map(
     timings["mapping_s"] = time.perf_counter() - start
     with pycolmap.Database.open(database) as db:
         n_pairs = len(pairs) if pairs is not None else _n_exhaustive(db.num_images())
-        n_verified = db.num_verified_image_pairs()
+        n_verified = sum(n > 0 for n in db.read_two_view_geometry_num_inliers()[1])
     summary = summarise(sample, reconstruction, manifest, n_pairs, n_verified, timings, params)
     return SfmResult(reconstruction, summary)
 
@@ -133,7 +133,18 @@ def extract_features(
     )
     extraction.sift.max_num_features = params.max_num_features
     camera_ids: dict[str, list[int]] = defaultdict(list)
+    with pycolmap.Database.open(database):  # creates it: import_images needs an existing file
+        pass
     for group, names, reader in _camera_batches(manifest, params):
+        # Import first (one thread, in name order) so that image ids do not depend on which
+        # extraction thread finishes first; the extractor then fills in the existing images.
+        pycolmap.import_images(
+            database,
+            image_dir,
+            camera_mode=pycolmap.CameraMode.SINGLE,
+            image_names=names,
+            options=reader,
+        )
         pycolmap.extract_features(
             database,
             image_dir,
