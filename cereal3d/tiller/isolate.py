@@ -43,6 +43,7 @@ class Isolation:
     n_stray: int
     n_support: int
     flags: tuple[str, ...]
+    dropped_mm: np.ndarray  # the small pieces dropped as strays (a broken-off blade tip is one)
 
 
 def voxel_downsample(points: np.ndarray, colors: np.ndarray, voxel_mm: float) -> tuple[np.ndarray, np.ndarray]:
@@ -231,8 +232,9 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     tiller_idx = idx[in_tiller]
     n_support = int(len(idx) - in_tiller.sum()) + int(sum(sizes[c] for c in kept if c != main.component))
     n_stray = int(len(pts) - sizes[kept].sum())
+    dropped = pts[~np.isin(label, kept)]
     return Isolation(pts[tiller_idx], cols[tiller_idx], base_end, wall, n_input, n_wall, n_stray, n_support,
-                     tuple(flags))
+                     tuple(flags), dropped)
 
 
 def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: float | None = None,

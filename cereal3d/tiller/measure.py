@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cereal3d.landmarks import ANGLE_TRAITS, TRAITS, Landmarks, traits_from_landmarks
+from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, TRAITS, Landmarks, traits_from_landmarks
 from cereal3d.tiller.isolate import Isolation, bridge_gaps, isolate_tiller
 from cereal3d.tiller.organs import Organs, find_organs
 from cereal3d.tiller.params import TillerParams
@@ -21,7 +21,7 @@ from cereal3d.tiller.skeleton import Skeleton, knn_graph, level_set_skeleton
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
-    "flag_leaf_length_cm": ("flag_leaf",),
+    "flag_leaf_length_cm": ("flag_leaf", "flag_leaf_tip"),
     "panicle_length_cm": ("panicle", "panicle_tip"),
     "first_internode_length_cm": ("panicle", "nodes"),
     "stem_length_cm": ("stem", "panicle", "nodes"),
@@ -91,6 +91,14 @@ def traits_with_flags(landmarks: Landmarks, method: str, group_flags: dict[str, 
     return traits
 
 
+def _broken_off(landmarks: Landmarks, leaf: str, dropped: np.ndarray, params: TillerParams) -> bool:
+    """Whether dropped stray pieces lie just beyond the leaf's tip (a blade tip cut off by a hole)."""
+    tip, collar = landmarks[f"{leaf}_tip"], landmarks[f"{leaf}_collar"]
+    near = dropped[np.linalg.norm(dropped - tip, axis=1) <= params.fragment_gap_mm]
+    beyond = np.linalg.norm(near - collar, axis=1) > np.linalg.norm(tip - collar)
+    return int(beyond.sum()) >= params.bridge_min_points // 4
+
+
 def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams, what: str) -> AutoResult:
     """Isolate the tiller, skeletonise it, find its organs and measure; `what` names the sample.
 
@@ -105,6 +113,9 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for flag in iso.flags:
         for name in ISOLATION_FLAG_TRAITS.get(flag, ()):
             extra[name].append(flag)
+    for leaf in LEAVES:
+        if f"{leaf}_tip" in organs.landmarks and _broken_off(organs.landmarks, leaf, iso.dropped_mm, params):
+            organs.flags[f"{leaf}_tip"].append("leaf_broken")
     traits = traits_with_flags(organs.landmarks, "auto", organs.flags, extra)
     qc = {
         "n_points_input": iso.n_input,

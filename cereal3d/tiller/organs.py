@@ -333,7 +333,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     on_axis = np.zeros(len(skel.parent), bool)
     on_axis[axis] = True
     flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [],
-                                   **{leaf: [] for leaf in LEAVES}}
+                                   **{leaf: [] for leaf in LEAVES}, **{f"{leaf}_tip": [] for leaf in LEAVES}}
     node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
 
     side: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []  # axis index, kid, nodes, path, length
@@ -429,6 +429,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         landmarks[f"{name}_tip"] = _extreme_point(leaf_pts, leaf.collar_mm)
         if leaf.junction_s_mm > s_stem_end:
             flags[name].append("leaf_beyond_panicle_base")
+        if np.any(np.diff(skel.geodesic_mm[leaf.path]) > 2 * params.link_mm):  # the midrib jumps a hole
+            flags[f"{name}_tip"].append("leaf_broken")
     for name in LEAVES[len(leaves):]:
         flags[name].append("leaf_not_found")
     if panicle_index is None:  # leaves are numbered from the panicle
