@@ -44,6 +44,7 @@ class SfmParams:
     min_registered_fraction: float
     seed: int
     deterministic_mapping: bool  # map (bundle-adjust) on one thread: same model for any `threads`
+    final_ba_cauchy_scale_px: float  # 0 = no final robust bundle adjustment
 
     @classmethod
     def from_config(cls, cfg: dict[str, Any]) -> SfmParams:
@@ -110,6 +111,9 @@ def match_and_map(
     start = time.perf_counter()
     reconstruction = map_largest_model(database, image_dir, work_dir, camera_ids, params, threads)
     timings["mapping_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    refine_robustly(reconstruction, camera_ids, params, threads)
+    timings["refinement_s"] = time.perf_counter() - start
     with pycolmap.Database.open(database) as db:
         n_pairs = len(pairs) if pairs is not None else _n_exhaustive(db.num_images())
         n_verified = sum(n > 0 for n in db.read_two_view_geometry_num_inliers()[1])
@@ -336,6 +340,36 @@ def map_largest_model(
     if not models:
         return pycolmap.Reconstruction()
     return max(models.values(), key=lambda model: (model.num_reg_images(), model.num_points3D()))
+
+
+def refine_robustly(
+    reconstruction: pycolmap.Reconstruction,
+    camera_ids: dict[str, list[int]],
+    params: SfmParams,
+    threads: int,
+) -> None:
+    """A last global bundle adjustment with a Cauchy loss, in place.
+
+    The mapper's bundle adjustment weighs every observation kept (up to 4 px off) fully, so a tail
+    of slightly wrong matches (at silhouettes, on repeated texture) pulls on the poses; a robust
+    loss at the scale of SIFT's localisation noise lets the good observations decide.
+    """
+    if params.final_ba_cauchy_scale_px <= 0 or reconstruction.num_reg_images() < 2:
+        return
+    options = pycolmap.BundleAdjustmentOptions(print_summary=False)
+    options.ceres.loss_function_type = pycolmap.LossFunctionType.CAUCHY
+    options.ceres.loss_function_scale = params.final_ba_cauchy_scale_px
+    options.ceres.solver_options.num_threads = 1 if params.deterministic_mapping else threads
+    config = pycolmap.BundleAdjustmentConfig()
+    for image_id in reconstruction.reg_image_ids():
+        config.add_image(image_id)
+    if params.depth_camera_intrinsics == "fixed":
+        for camera_id in camera_ids.get(DEPTH, []):
+            if camera_id in reconstruction.cameras:
+                config.set_constant_cam_intrinsics(camera_id)
+    config.fix_gauge(pycolmap.BundleAdjustmentGauge.THREE_POINTS)
+    pycolmap.create_default_bundle_adjuster(options, config, reconstruction).solve()
+    reconstruction.update_point_3d_errors()
 
 
 def _n_exhaustive(n_images: int) -> int:

@@ -157,6 +157,7 @@ sfm:
   min_registered_fraction: 0.8    # fewer registered images than this fraction fails the sample
   seed: 0                         # RANSAC, mapper and retrieval-vocabulary seed
   deterministic_mapping: true     # map on one thread, so the model does not depend on `threads`
+  final_ba_cauchy_scale_px: 0.5   # last global bundle adjustment with this Cauchy loss scale (0 = none)
 
 # ---------------------------------------------------------------- dense
 dense:

@@ -233,7 +233,7 @@ properties:
     required: [pairing, sequential_overlap, retrieval_neighbors, retrieval_words,
                retrieval_descriptors_per_image, depth_pairs, max_image_size_px, max_num_features,
                phone_camera_model, depth_camera_intrinsics, min_registered_fraction, seed,
-               deterministic_mapping]
+               deterministic_mapping, final_ba_cauchy_scale_px]
     properties:
       pairing: {type: string, enum: [sequential_loop, exhaustive]}
       sequential_overlap: {type: integer, minimum: 1}
@@ -250,6 +250,7 @@ properties:
       min_registered_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       seed: {type: integer, minimum: 0}
       deterministic_mapping: {type: boolean}
+      final_ba_cauchy_scale_px: {type: number, minimum: 0}
 
   # ---------------------------------------------------------------- dense
   dense:
