@@ -34,6 +34,7 @@ class SweepParams:
     top_k_sources: int
     min_ncc: float
     min_texture_std: float
+    refine_steps: int
 
 
 @dataclass(frozen=True)
@@ -124,15 +125,111 @@ def box(image: np.ndarray, size: int) -> np.ndarray:
     return cv2.boxFilter(image, -1, (size, size), borderType=cv2.BORDER_REFLECT)
 
 
+@dataclass
+class ReferenceWindows:
+    """Window statistics of the reference ROI, computed once per view."""
+
+    gray: np.ndarray
+    mean: np.ndarray
+    inv_std: np.ndarray
+    textured: np.ndarray
+    var_floor: np.float32
+    size: int
+
+    @classmethod
+    def of(cls, gray: np.ndarray, p: SweepParams) -> ReferenceWindows:
+        size = 2 * p.window_radius_px + 1
+        mean = box(gray, size)
+        var = box(gray * gray, size) - mean * mean
+        floor = np.float32(p.min_texture_std**2)
+        return cls(gray, mean, 1.0 / np.sqrt(np.maximum(var, floor)), var >= floor, floor, size)
+
+    def ncc(self, warped: np.ndarray, covered: np.ndarray) -> np.ndarray:
+        """NCC of each reference window with the same window of a warped source (-1 where the
+        source does not cover it)."""
+        mean_s = box(warped, self.size)
+        var_s = box(warped * warped, self.size) - mean_s * mean_s
+        cov = box(warped * self.gray, self.size) - mean_s * self.mean
+        ncc = cov * self.inv_std / np.sqrt(np.maximum(var_s, self.var_floor))
+        ncc[~covered] = -1.0
+        return ncc
+
+
+def top_k_mean(nccs, k: int, shape: tuple[int, int]) -> np.ndarray:
+    """Per pixel, the mean of the k best of the NCC maps (the others may be occluded)."""
+    top = [np.full(shape, -1.0, np.float32) for _ in range(k)]
+    for ncc in nccs:
+        for j in range(k):  # keep the k best per pixel, in descending order
+            high = np.maximum(top[j], ncc)
+            ncc = np.minimum(top[j], ncc)
+            top[j] = high
+    return sum(top) / np.float32(k)
+
+
+class RunningBest:
+    """Winner-take-all over a sequence of hypotheses, keeping the neighbours' scores of the
+    winner for a parabolic sub-step fit, without storing the whole cost volume."""
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        self.best = np.full(shape, -np.inf, np.float32)
+        self.index = np.full(shape, -1, np.int32)
+        self.left = np.full(shape, -1.0, np.float32)
+        self.right = np.full(shape, -1.0, np.float32)
+        self.previous = np.full(shape, -1.0, np.float32)
+        self.count = 0
+
+    def update(self, score: np.ndarray) -> None:
+        i = self.count
+        self.right = np.where(self.index == i - 1, score, self.right)
+        better = score > self.best
+        self.left = np.where(better, self.previous, self.left)
+        self.index = np.where(better, i, self.index)
+        self.best = np.where(better, score, self.best)
+        self.previous = score
+        self.count += 1
+
+    def position(self) -> np.ndarray:
+        """Winning index plus the parabola's offset, in [-0.5, 0.5]."""
+        curvature = self.left - 2 * self.best + self.right
+        with np.errstate(divide="ignore", invalid="ignore"):
+            offset = np.where(curvature < 0, 0.5 * (self.left - self.right) / curvature, 0.0)
+        return self.index + np.clip(np.nan_to_num(offset), -0.5, 0.5)
+
+    def interior(self) -> np.ndarray:
+        return (self.index > 0) & (self.index < self.count - 1)
+
+
+def warp_by_depth(
+    ref: View, src: View, src_gray: np.ndarray, rays: np.ndarray, depth: np.ndarray, margin_px: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The source image resampled at the projections of the reference pixels at per-pixel
+    `depth` (rays: reference camera rays with unit z), and where it covers the window."""
+    R, t = relative_pose(ref, src)
+    cam = np.einsum("ij,hwj->hwi", R, rays * depth[..., None]) + t
+    z = np.maximum(cam[..., 2], 1e-12)
+    map_x = (src.K[0, 0] * cam[..., 0] / z + src.K[0, 2]).astype(np.float32)
+    map_y = (src.K[1, 1] * cam[..., 1] / z + src.K[1, 2]).astype(np.float32)
+    warped = cv2.remap(src_gray, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                       borderValue=0.0)
+    covered = (
+        (cam[..., 2] > 0) & (map_x >= margin_px) & (map_x <= src.width - 1 - margin_px)
+        & (map_y >= margin_px) & (map_y <= src.height - 1 - margin_px)
+    )
+    return warped, covered
+
+
 def sweep_depth_map(
     ref: View, sources: list[View], near: np.ndarray, far: np.ndarray, p: SweepParams
 ) -> DepthMap:
     """Depth map of `ref` from `sources` over the pixels whose rays cross the region, at depths
     between the nearest and farthest depth at which any ray is inside it (`near`/`far`: per-pixel
     entry and exit depths, NaN where a ray misses). A per-pixel range would be tighter but would
-    force a wrong depth on pixels whose ray leaves the region sideways before it meets a surface."""
+    force a wrong depth on pixels whose ray leaves the region sideways before it meets a surface.
+
+    Then `refine_steps` hypotheses on each side of every pixel's depth, down to a quarter plane
+    apart, are scored with the source sampled at per-pixel depths (so windows follow the coarse
+    surface rather than a fronto-parallel plane), and a parabola refines the best of them."""
     start = time.perf_counter()
-    size = 2 * p.window_radius_px + 1
     depth_full = np.zeros((ref.height, ref.width), np.float32)
     score_full = np.full((ref.height, ref.width), -1.0, np.float32)
     roi = roi_of(near, p.window_radius_px)
@@ -143,54 +240,42 @@ def sweep_depth_map(
     inv_depths = inverse_depth_planes(
         ref, sources, roi, float(np.nanmin(near)), float(np.nanmax(far)), p
     )
-
-    ref_gray = ref.gray()[y0:y1, x0:x1]
-    mean_r = box(ref_gray, size)
-    var_floor = np.float32(p.min_texture_std**2)
-    var_r = box(ref_gray * ref_gray, size) - mean_r * mean_r
-    textured = var_r >= var_floor
-    inv_std_r = 1.0 / np.sqrt(np.maximum(var_r, var_floor))
+    windows = ReferenceWindows.of(ref.gray()[y0:y1, x0:x1], p)
     src_grays = [s.gray() for s in sources]
     k = min(p.top_k_sources, len(sources))
 
-    best = np.full((h, w), -np.inf, np.float32)
-    best_index = np.full((h, w), -1, np.int32)
-    left = np.full((h, w), -1.0, np.float32)
-    right = np.full((h, w), -1.0, np.float32)
-    previous = np.full((h, w), -1.0, np.float32)
-    for i, inv_depth in enumerate(inv_depths):
-        top = [np.full((h, w), -1.0, np.float32) for _ in range(k)]
+    sweep = RunningBest((h, w))
+    for inv_depth in inv_depths:
+        nccs = []
         for src, src_gray in zip(sources, src_grays):
             H = plane_homography(ref, src, 1.0 / inv_depth, (x0, y0))
             warped = cv2.warpPerspective(
                 src_gray, H, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                 borderMode=cv2.BORDER_CONSTANT, borderValue=0.0,
             )
-            mean_s = box(warped, size)
-            var_s = box(warped * warped, size) - mean_s * mean_s
-            cov = box(warped * ref_gray, size) - mean_s * mean_r
-            ncc = cov * inv_std_r / np.sqrt(np.maximum(var_s, var_floor))
-            ncc[source_coverage(H, src, (w, h), p.window_radius_px) == 0] = -1.0
-            for j in range(k):  # keep the k best NCCs per pixel, in descending order
-                high = np.maximum(top[j], ncc)
-                ncc = np.minimum(top[j], ncc)
-                top[j] = high
-        score = sum(top) / np.float32(k)
-        right = np.where(best_index == i - 1, score, right)
-        better = score > best
-        left = np.where(better, previous, left)
-        best_index = np.where(better, i, best_index)
-        best = np.where(better, score, best)
-        previous = score
-
-    n = len(inv_depths)
-    valid = (best >= p.min_ncc) & (best_index > 0) & (best_index < n - 1) & textured
-    curvature = left - 2 * best + right
-    with np.errstate(divide="ignore", invalid="ignore"):
-        offset = np.where(curvature < 0, 0.5 * (left - right) / curvature, 0.0)
-    offset = np.clip(np.nan_to_num(offset), -0.5, 0.5)
+            nccs.append(windows.ncc(warped, source_coverage(H, src, (w, h), p.window_radius_px) > 0))
+        sweep.update(top_k_mean(nccs, k, (h, w)))
     step = inv_depths[1] - inv_depths[0]
-    inv = inv_depths[0] + (best_index + offset) * step
+    inv = inv_depths[0] + sweep.position() * step
+    valid = (sweep.best >= p.min_ncc) & sweep.interior() & windows.textured
+    best = sweep.best
+
+    if p.refine_steps > 0:
+        v, u = np.mgrid[y0:y1, x0:x1].astype(np.float64)
+        rays = np.stack([(u - ref.K[0, 2]) / ref.K[0, 0], (v - ref.K[1, 2]) / ref.K[1, 1],
+                         np.ones_like(u)], axis=-1)
+        refine = RunningBest((h, w))
+        offsets = np.linspace(-1.0, 1.0, 2 * p.refine_steps + 1) * step
+        centre = np.where(valid, inv, inv_depths[len(inv_depths) // 2])
+        for offset in offsets:
+            depth = 1.0 / np.maximum(centre + offset, 1e-12)
+            nccs = [windows.ncc(*warp_by_depth(ref, src, g, rays, depth, p.window_radius_px))
+                    for src, g in zip(sources, src_grays)]
+            refine.update(top_k_mean(nccs, k, (h, w)))
+        inv = centre + offsets[0] + refine.position() * (offsets[1] - offsets[0])
+        best = refine.best
+        valid &= best >= p.min_ncc
+
     depth_full[y0:y1, x0:x1] = np.where(valid, 1.0 / inv, 0.0)
     score_full[y0:y1, x0:x1] = np.where(valid, best, -1.0)
-    return DepthMap(depth_full, score_full, n, roi, time.perf_counter() - start)
+    return DepthMap(depth_full, score_full, len(inv_depths), roi, time.perf_counter() - start)
