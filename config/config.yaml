@@ -206,6 +206,7 @@ dense:
       top_k_sources: 3            # average of the best k source NCCs (robust to occlusion)
       min_ncc: 0.5                # pixels scoring less get no depth
       min_texture_std: 0.02       # ... as do windows with less grey-level spread (0-1 scale)
+      refine_steps: 4             # then this many quarter-plane steps each side, per pixel
     fusion:
       min_consistent_views: 2     # a depth must be confirmed by this many source views
       max_relative_depth: 0.005   # depth agreement, relative

@@ -326,7 +326,7 @@ properties:
             type: object
             additionalProperties: false
             required: [window_radius_px, plane_step_px, max_planes, top_k_sources, min_ncc,
-                       min_texture_std]
+                       min_texture_std, refine_steps]
             properties:
               window_radius_px: {type: integer, minimum: 1}
               plane_step_px: {type: number, exclusiveMinimum: 0}
@@ -334,6 +334,7 @@ properties:
               top_k_sources: {type: integer, minimum: 1}
               min_ncc: {type: number, minimum: -1, maximum: 1}
               min_texture_std: {type: number, minimum: 0}
+              refine_steps: {type: integer, minimum: 0}
           fusion:
             type: object
             additionalProperties: false
