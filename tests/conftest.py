@@ -1,8 +1,10 @@
-"""Shared fixtures. `small_capture` renders one small synthetic tiller capture per test session."""
+"""Shared fixtures: `small_capture` renders one small synthetic tiller capture per test session, and
+`small_sfm` runs it once through ingest and structure from motion with the default config."""
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -49,3 +51,41 @@ def small_capture(tmp_path_factory: pytest.TempPathFactory) -> Path:
         settings["seed"],
     )
     return out
+
+
+@dataclasses.dataclass(frozen=True)
+class SfmRun:
+    """A capture taken through ingest and SfM: its folders, the manifest and the SfM result."""
+
+    capture: Path
+    staging: Path
+    work_dir: Path
+    manifest: dict
+    result: Any  # cereal3d.sfm.SfmResult
+
+
+SFM_THREADS = 2
+
+
+def ingest_and_map(capture: Path, out: Path, ingest: Any, sfm: Any) -> SfmRun:
+    """Stage `capture` for COLMAP and map it (cereal3d.ingest, cereal3d.sfm), as the rules do."""
+    from cereal3d.ingest import check_usable, stage_capture
+    from cereal3d.sfm import run_sfm
+
+    staging = out / "images"
+    manifest = stage_capture(capture.name, capture / "images", capture / "depth", staging, ingest)
+    check_usable(manifest, ingest)
+    result = run_sfm(capture.name, staging, manifest, out / "work", sfm, SFM_THREADS)
+    return SfmRun(capture, staging, out / "work", manifest, result)
+
+
+@pytest.fixture(scope="session")
+def small_sfm(small_capture: Path, tmp_path_factory: pytest.TempPathFactory) -> SfmRun:
+    """The shared small capture through ingest and SfM with config/config.yaml, once per session."""
+    from cereal3d.ingest import IngestParams
+    from cereal3d.sfm import SfmParams
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    return ingest_and_map(small_capture, tmp_path_factory.mktemp("sfm"),
+                          IngestParams.from_config(config["ingest"]),
+                          SfmParams.from_config(config["sfm"]))

@@ -13,12 +13,10 @@ import yaml
 from scipy.stats import norm
 
 from cereal3d.errors import InputError
-from cereal3d.ingest import IngestParams, check_usable, stage_capture
 from cereal3d.scale import KdeSettings, estimate_scale, pool_frames
 from cereal3d.scale_model import scale_point_cloud, scale_sparse_model
 from cereal3d.scale_outputs import measure_scale, plot_scale, scale_summary
 from cereal3d.scale_samples import SampleSettings, collect_depth_points
-from cereal3d.sfm import SfmParams, run_sfm
 from cereal3d.validate_scale import scale_error
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -329,23 +327,9 @@ def test_actual_size_models_are_the_sfm_models_times_mm_per_sfm_unit(tmp_path):
 
 
 # ---------------------------------------------------------------- end to end on a simulated capture
-@pytest.fixture(scope="module")
-def small_capture_sfm(small_capture, tmp_path_factory):
-    """The shared small capture through ingest and SfM (the real chain; about 1-3 min)."""
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    out = tmp_path_factory.mktemp("scale_chain")
-    ingest = IngestParams.from_config(config["ingest"])
-    manifest = stage_capture(
-        "T01", small_capture / "images", small_capture / "depth", out / "images", ingest
-    )
-    check_usable(manifest, ingest)
-    sfm = SfmParams.from_config(config["sfm"])
-    return run_sfm("T01", out / "images", manifest, out / "work", sfm, 2).reconstruction, manifest
-
-
 @pytest.mark.slow
-def test_scale_within_0p5_percent_on_simulated_capture(small_capture_sfm, small_capture):
-    reconstruction, manifest = small_capture_sfm
+def test_scale_within_0p5_percent_on_simulated_capture(small_sfm, small_capture):
+    reconstruction, manifest = small_sfm.result.reconstruction, small_sfm.manifest
     result = measure_scale(reconstruction, manifest["depth_frames"], SCALE_CONFIG, "T01")
     summary = scale_summary(result)
     error = scale_error(summary, reconstruction, small_capture / "truth" / "cameras.json")

@@ -16,39 +16,14 @@ from PIL import Image
 
 from cereal3d.errors import InputError
 from cereal3d.io import read_json
-from cereal3d.ingest import IngestParams, atomic_directory, check_usable, stage_capture
-from cereal3d.sfm import SfmParams, SfmResult, check_registration, choose_pairs, run_sfm
+from cereal3d.ingest import IngestParams, atomic_directory
+from cereal3d.sfm import SfmParams, check_registration, choose_pairs
 from cereal3d.validate_sfm import camera_centre_error, model_camera_centres, read_true_cameras
+from conftest import ingest_and_map
 
 CONFIG = yaml.safe_load(Path(__file__).parents[1].joinpath("config/config.yaml").read_text())
 INGEST = IngestParams.from_config(CONFIG["ingest"])
 SFM = SfmParams.from_config(CONFIG["sfm"])  # the defaults the demo runs with
-THREADS = 2
-
-
-@dataclasses.dataclass(frozen=True)
-class SfmRun:
-    capture: Path
-    staging: Path
-    work_dir: Path
-    manifest: dict
-    result: SfmResult
-
-
-def ingest_and_map(capture: Path, out: Path, ingest: IngestParams, sfm: SfmParams) -> SfmRun:
-    staging = out / "images"
-    manifest = stage_capture(
-        capture.name, capture / "images", capture / "depth", staging, ingest
-    )
-    check_usable(manifest, ingest)
-    result = run_sfm(capture.name, staging, manifest, out / "work", sfm, THREADS)
-    return SfmRun(capture, staging, out / "work", manifest, result)
-
-
-@pytest.fixture(scope="module")
-def small_sfm(small_capture, tmp_path_factory) -> SfmRun:
-    """Ingest and SfM of the shared small capture with the default config, once per module."""
-    return ingest_and_map(small_capture, tmp_path_factory.mktemp("sfm"), INGEST, SFM)
 
 
 @pytest.mark.slow
