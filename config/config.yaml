@@ -206,15 +206,15 @@ dense:
       top_k_sources: 3            # average of the best k source NCCs (robust to occlusion)
       min_ncc: 0.5                # pixels scoring less get no depth
       min_texture_std: 0.02       # ... as do windows with less grey-level spread (0-1 scale)
-      refine_steps: 4             # then this many quarter-plane steps each side, per pixel
+      refine_steps: 0             # > 0: this many quarter-plane steps each side, per pixel
     fusion:
       min_consistent_views: 2     # a depth must be confirmed by this many source views
       max_relative_depth: 0.005   # depth agreement, relative
       max_reprojection_px: 1.0    # forward-backward reprojection agreement
       voxel_px: 1.0               # merge cell, x the median pixel footprint
-      edge_erosion_px: 1          # drop this band on the near side of depth jumps (fattening)
+      edge_erosion_px: 0          # drop this band on the near side of depth jumps (0 = keep)
       edge_depth_jump: 0.02       # ... jumps larger than this, relative to depth
-      max_footprint_ratio: 1.5    # keep points of views whose pixel is at most this x the finest
+      max_footprint_ratio: 100.0  # keep points of views whose pixel is at most this x the finest
       footprint_cell_px: 4.0      # ... among the views seen in a cell of this many median pixels
 
 # ---------------------------------------------------------------- scale
