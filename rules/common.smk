@@ -92,3 +92,31 @@ def get_images(wildcards) -> str:
 
 def get_depth(wildcards) -> str:
     return get_sample(wildcards)["depth"]
+
+
+def dense_uses_gpu() -> bool:
+    """Whether dense reconstruction runs COLMAP PatchMatch, so needs a GPU (decided where Snakemake loads;
+    `auto` counts only when this machine has a CUDA build and a visible device; on clusters whose
+    login nodes have no GPU, set dense.backend to colmap to ask for one)."""
+    backend = config["dense"]["backend"]
+    if backend != "auto":
+        return backend == "colmap"
+    try:
+        from cereal3d.dense.colmap_backend import choose_backend, detect_cuda
+    except ImportError:
+        return False
+    return choose_backend("auto", detect_cuda()) == "colmap"
+
+
+def get_gwas_phenotype_sources(wildcards) -> dict[str, str]:
+    """The measured tiller table and/or the external phenotype table, as config switches them."""
+    sources = {"fam": f"{config['gwas']['genotypes']}.fam"}
+    if config["gwas"]["phenotypes"]["measured"]:
+        sources["measured"] = "results/tables/tiller_traits.tsv"
+    if config["gwas"]["phenotypes"]["external"]:
+        sources["external"] = config["gwas"]["phenotypes"]["external"]
+    return sources
+
+
+def get_known_genes(wildcards) -> list[str]:
+    return [config["gwas"]["known_genes"]] if config["gwas"]["known_genes"] else []

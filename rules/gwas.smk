@@ -10,20 +10,6 @@ wildcard_constraints:
     trait="|".join(map(re.escape, GWAS_TRAITS)),
 
 
-def get_gwas_phenotype_sources(wildcards) -> dict[str, str]:
-    """The measured tiller table and/or the external phenotype table, as config switches them."""
-    sources = {"fam": f"{GWAS['genotypes']}.fam"}
-    if GWAS["phenotypes"]["measured"]:
-        sources["measured"] = "results/tables/tiller_traits.tsv"
-    if GWAS["phenotypes"]["external"]:
-        sources["external"] = GWAS["phenotypes"]["external"]
-    return sources
-
-
-def get_known_genes(wildcards) -> list[str]:
-    return [GWAS["known_genes"]] if GWAS["known_genes"] else []
-
-
 rule gwas_phenotypes:
     input:
         unpack(get_gwas_phenotype_sources),
