@@ -34,14 +34,21 @@ COLUMNS: tuple[str, ...] = (
 def sample_qc(sample: str, landrace: str, results: Path, logs: Path) -> dict[str, Any]:
     """One row: the stages a sample completed, and the key figures each of them recorded."""
     row: dict[str, Any] = {"sample": sample, "landrace": landrace}
-    done = {stage: read_json(path) for stage, path in _stage_paths(sample, results).items()
-            if path.exists()}
+    done = {stage: data for stage, path in _stage_paths(sample, results).items()
+            if (data := _read_summary(path)) is not None}
     stages = list(STAGE_FILES)
     reached = [stage for stage in stages if stage in done]
     row["last_stage"] = reached[-1] if reached else ""
     missing = [stage for stage in stages if stage not in done]
     row["failed_stage"] = missing[0] if missing else ""
     row["log"] = str(logs / missing[0] / f"{sample}.log") if missing else ""
+    row.update(_stage_figures(done))
+    return row
+
+
+def _stage_figures(done: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The key QC figures of each completed stage."""
+    row: dict[str, Any] = {}
     if "ingest" in done:
         groups = done["ingest"]["groups"].values()
         row["images_accepted"] = sum(g["accepted"] for g in groups)
@@ -69,6 +76,16 @@ def qc_table(samples: Iterable[tuple[str, str]], results: str | Path, logs: str 
     """The QC table for (sample, landrace) pairs, one row each, in the order given."""
     rows = [sample_qc(sample, landrace, Path(results), Path(logs)) for sample, landrace in samples]
     return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def _read_summary(path: Path) -> dict[str, Any] | None:
+    """A stage's JSON summary, or None where it is missing or unreadable (the QC table is written
+    after failed runs too, so it must never fail on a half-finished stage)."""
+    try:
+        data = read_json(path)
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
 
 
 def _stage_paths(sample: str, results: Path) -> dict[str, Path]:

@@ -43,3 +43,13 @@ def test_qc_lists_every_trait_flag_with_its_trait(tmp_path: Path) -> None:
     assert row["traits_measured"] == 1
     assert row["trait_flags"] == "flag_leaf_angle_deg:organ_not_found"
     assert row["mm_per_sfm_unit"] == 2.5
+
+
+def test_qc_treats_an_empty_or_truncated_summary_as_not_done(tmp_path: Path) -> None:
+    results = tmp_path / "results"
+    _write_stages(results, "A", {"ingest"})
+    (results / "sfm/A").mkdir(parents=True)
+    (results / "sfm/A/sfm.json").write_text('{"registered": 3')  # a job killed mid-write
+    row = qc_table([("A", "L001")], results, tmp_path / "logs").iloc[0]
+    assert row["last_stage"] == "ingest"
+    assert row["failed_stage"] == "sfm"

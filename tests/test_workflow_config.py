@@ -136,7 +136,7 @@ def test_config_edit_reruns_only_the_rules_that_use_it(tmp_path: Path) -> None:
     # Mark the whole demo as done: stand-in outputs, then --touch records each job's params.
     create_placeholder_outputs(workdir, dry_run(workdir, "--forceall"))
     touched = snakemake(workdir, "--touch", "--forceall", "--cores", "1")
-    assert touched.returncode == 0, touched.message
+    assert touched.returncode == 0, touched.stderr[-3000:]
     assert dry_run(workdir).jobs == (), "the touched demo is not up to date"
 
     # A population parameter: the population reruns, and everything built from it after it.
