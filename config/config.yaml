@@ -199,6 +199,8 @@ dense:
       min_floor_fraction: 0.3       # ... holding at least this share of the foreground points
       depth_percentile: 1.0         # per view, sweep the depths of its sparse points in the region
       depth_margin: 0.25            # ... between these percentiles, widened by this fraction
+      wall_far_factor: 2.5          # rays meeting the wall outside the box sweep on to it, up to
+                                    # this x the farthest sparse depth (no phantom wall in front)
     sweep:
       window_radius_px: 2         # NCC window (2 = 5x5 px); small, so thin stems are not fattened
       plane_step_px: 1.0          # largest image motion between consecutive depth planes

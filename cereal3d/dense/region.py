@@ -38,6 +38,7 @@ class RegionParams:
     min_floor_fraction: float  # ... when they hold at least this share of the foreground points
     depth_percentile: float  # per view: depth range from these percentiles of its sparse points
     depth_margin: float  # ... widened by this fraction
+    wall_far_factor: float  # rays reaching the wall outside the box: sweep on to it, up to this x
 
 
 @dataclass(frozen=True)
@@ -55,15 +56,28 @@ class Region:
         coords = (points - self.origin) @ self.axes.T
         return np.all((coords >= self.lo) & (coords <= self.hi), axis=1)
 
-    def ray_depths(self, view: View) -> tuple[np.ndarray, np.ndarray]:
-        """Per pixel of `view`, the camera depths where its ray enters and leaves the box (NaN
-        where it misses), by the slab method."""
+    def plane_depths(self, view: View, z: float) -> np.ndarray:
+        """Per pixel of `view`, the camera depth where its ray meets the plane at box coordinate
+        `z` (the wall side of the box at `lo[2]`); NaN where the ray never meets it."""
+        direction = self._ray_directions(view)[..., 2]
+        start = (self.axes @ (view.center - self.origin))[2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            depth = (z - start) / direction
+        return np.where(depth > 0, depth, np.nan).astype(np.float32)
+
+    def _ray_directions(self, view: View) -> np.ndarray:
+        """Per pixel, the ray's direction in box coordinates per unit of camera depth."""
         v, u = np.mgrid[0 : view.height, 0 : view.width].astype(np.float64)
         rays_cam = np.stack(
             [(u - view.K[0, 2]) / view.K[0, 0], (v - view.K[1, 2]) / view.K[1, 1], np.ones_like(u)],
             axis=-1,
         )
-        direction = rays_cam @ view.R @ self.axes.T  # box coordinates per unit camera depth
+        return rays_cam @ view.R @ self.axes.T
+
+    def ray_depths(self, view: View) -> tuple[np.ndarray, np.ndarray]:
+        """Per pixel of `view`, the camera depths where its ray enters and leaves the box (NaN
+        where it misses), by the slab method."""
+        direction = self._ray_directions(view)
         start = self.axes @ (view.center - self.origin)
         with np.errstate(divide="ignore", invalid="ignore"):
             t0 = (self.lo - start) / direction
@@ -84,7 +98,11 @@ def view_depth_limits(
     range of the region's sparse points that this view sees (percentiles, widened by a margin).
 
     The box alone is not enough: close-up views sit inside it, and a sweep from the camera centre
-    would spend its planes on empty space."""
+    would spend its planes on empty space. Conversely, a ray that leaves the box sideways still
+    meets the wall beyond it; were the wall outside the swept range, its texture would be matched
+    at a wrong depth inside the box (a phantom sheet in front of the wall, consistent across
+    neighbouring views). So the range reaches on to the wall for those rays, up to
+    `wall_far_factor` x the farthest sparse depth."""
     near, far = region.ray_depths(view)
     seen = np.array([xyz_by_id[i] for i in sorted(view.point3D_ids) if i in xyz_by_id]).reshape(-1, 3)
     seen = seen[region.contains(seen)]
@@ -97,6 +115,9 @@ def view_depth_limits(
     low, high = np.percentile(depth, [p.depth_percentile, 100 - p.depth_percentile])
     near = np.maximum(near, np.float32(low * (1 - p.depth_margin)))
     far = np.minimum(far, np.float32(high * (1 + p.depth_margin)))
+    if region.wall_found:
+        wall = region.plane_depths(view, float(region.lo[2]))
+        far = np.fmax(far, np.minimum(wall, np.float32(high * p.wall_far_factor)))
     empty = ~(far > near)
     near[empty] = np.nan
     far[empty] = np.nan
