@@ -14,9 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import shutil
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,6 +25,7 @@ import pillow_heif
 from PIL import Image, ImageOps, UnidentifiedImageError
 
 from cereal3d.errors import InputError
+from cereal3d.io import atomic_directory
 from cereal3d.video import VideoParams, candidate_frames, sharpness, thumbnail, thumbnail_difference
 
 pillow_heif.register_heif_opener()
@@ -159,27 +158,6 @@ def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
         "see the reasons per file in the ingest log; add sharper photos or fix the depth folder "
         "(<frame>.depth.png, uint16 mm, aligned to <frame>.color.jpg), or lower ingest.min_images",
     )
-
-
-def atomic_directory(build: Callable[[Path], Any], staging: Path) -> Any:
-    """Create a sibling folder, fill it with `build(tmp)`, rename it onto `staging` if that succeeds.
-
-    Returns what `build` returns; a failed build leaves neither folder behind.
-    """
-    tmp = staging.parent / f".{staging.name}.partial"
-    for path in (tmp, staging):
-        if path.is_symlink() or path.is_file():
-            path.unlink()
-        elif path.exists():
-            shutil.rmtree(path)
-    try:
-        tmp.mkdir(parents=True)
-        result = build(tmp)
-        tmp.rename(staging)
-        return result
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
 
 
 # ---------------------------------------------------------------------------- phone images

@@ -10,8 +10,9 @@ import contextlib
 import json
 import logging
 import os
+import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,27 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def atomic_directory(build: Callable[[Path], Any], staging: Path) -> Any:
+    """Create a sibling folder, fill it with `build(tmp)`, rename it onto `staging` if that succeeds.
+
+    Returns what `build` returns; a failed build leaves neither folder behind.
+    """
+    tmp = staging.parent / f".{staging.name}.partial"
+    for path in (tmp, staging):
+        if path.is_symlink() or path.is_file():
+            path.unlink()
+        elif path.exists():
+            shutil.rmtree(path)
+    try:
+        tmp.mkdir(parents=True)
+        result = build(tmp)
+        tmp.rename(staging)
+        return result
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
 
 
 def _umask() -> int:

@@ -1,7 +1,7 @@
 """Named tiller landmarks, the paper's trait definitions on them, and CloudCompare picked points.
 
 The tiller paper measured every trait from points picked by hand in CloudCompare. This module is
-the single definition of those traits from landmarks; the simulator uses it for the truth, the
+the single definition of those traits from landmarks; the simulator uses it for its reference values, the
 landmarks mode for user picks, and the automatic mode for the landmarks it finds.
 
 Landmark names (lengths in the model's units, mm for actual-size models):

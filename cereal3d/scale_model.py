@@ -13,7 +13,7 @@ import open3d as o3d
 import pycolmap
 
 from cereal3d.errors import InputError
-from cereal3d.ingest import atomic_directory
+from cereal3d.io import atomic_directory
 from cereal3d.io import atomic_path
 
 

@@ -3,7 +3,7 @@
 import shutil
 from pathlib import Path
 
-from cereal3d.ingest import atomic_directory
+from cereal3d.io import atomic_directory
 from cereal3d.io import read_json, script_logger, write_json
 from cereal3d.sfm import SfmParams, check_registration, run_sfm
 

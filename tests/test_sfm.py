@@ -16,7 +16,8 @@ from PIL import Image
 
 from cereal3d.errors import InputError
 from cereal3d.io import read_json
-from cereal3d.ingest import IngestParams, atomic_directory
+from cereal3d.ingest import IngestParams
+from cereal3d.io import atomic_directory
 from cereal3d.sfm import SfmParams, check_registration, choose_pairs
 from cereal3d.validate_sfm import camera_centre_error, model_camera_centres, read_true_cameras
 from conftest import ingest_and_map
