@@ -176,7 +176,8 @@ dense:
       max_depth_error: 0.01
       max_normal_error: 10.0
   cpu:                            # the project's own multi-view NCC plane sweep (no GPU needed)
-    max_image_size_px: 1600       # images are shrunk to this long side (0 = full size)
+    max_image_size_px: 800        # images are shrunk to this long side (0 = full size); the demo's
+                                  # 20-minute budget on 2 cores; 1600 resolves 4 mm stems better
     neighbours:                   # source views per reference view, by shared sparse points
       n_source_views: 6
       min_shared_points: 15
@@ -204,7 +205,7 @@ dense:
     sweep:
       window_radius_px: 2         # NCC window (2 = 5x5 px); small, so thin stems are not fattened
       plane_step_px: 1.0          # largest image motion between consecutive depth planes
-      max_planes: 128
+      max_planes: 96
       top_k_sources: 3            # average of the best k source NCCs (robust to occlusion)
       min_ncc: 0.5                # pixels scoring less get no depth
       min_texture_std: 0.02       # ... as do windows with less grey-level spread (0-1 scale)
@@ -249,7 +250,7 @@ tiller:
   landmark_traits: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
                     flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, tiller_length_cm]
   skeleton_step_mm: 1.0         # point spacing along the skeleton in skeleton.ply
-  on_error: fail                # fail: a sample with no (or two) tillers stops its job; flag: empty traits, flagged
+  on_error: flag                # fail: a sample with no (or two) tillers stops its job; flag: empty traits, flagged
   auto:
     voxel_mm: 1.0               # the model is thinned to this voxel first
     wall_distance_mm: 4.0       # RANSAC inlier distance of the wall plane
