@@ -1,6 +1,6 @@
 """A whole synthetic tiller capture: the rig, the phone path, the RGB-D frames, video and truth.
 
-`write_capture` renders a capture in the layout of docs/dev/helpers.md ("Demo capture layout"):
+`write_capture` renders a capture in the capture layout that README.md ("Tiller captures") describes:
 images/IMG_0001.jpg ... (phone, 4:3, EXIF focal length), depth/frame_000.color.jpg + .depth.png +
 calibration.json (Azure-Kinect-like), optional video.mp4, and truth/ (truth.json, cameras.json,
 tiller_mesh.ply, landmarks.json, landmarks.pp). The tiller is drawn from a landrace's true trait
