@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from cereal3d.io import read_json  # noqa: E402
 from cereal3d.landmarks import TRAITS, traits_from_landmarks  # noqa: E402
 from cereal3d.tiller import TillerParams, measure_auto  # noqa: E402
-from cereal3d.tiller.synthetic import simulated_scene_cloud  # noqa: E402
+from cereal3d.simulate.tiller_clouds import simulated_scene_cloud  # noqa: E402
 from cereal3d.validate import agreement_table  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,7 +11,7 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.synthetic import LeafSpec, SceneSpec, TillerSpec, make_scene
+from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 
 from cereal3d.errors import InputError
 from cereal3d.tiller.isolate import isolate_tiller
-from cereal3d.tiller.synthetic import SceneSpec, make_scene
+from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
 from test_tiller_geometry import tiller_params
 
 

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from cereal3d.landmarks import TRAITS, traits_from_landmarks, write_picked_points
-from cereal3d.tiller.synthetic import SceneSpec, make_scene
+from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
 from helpers_workflow import copy_workflow, snakemake, write_yaml
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
