@@ -200,6 +200,8 @@ dense:
       min_floor_fraction: 0.3       # ... holding at least this share of the foreground points
       depth_percentile: 1.0         # per view, sweep the depths of its sparse points in the region
       depth_margin: 0.25            # ... between these percentiles, widened by this fraction
+      foreground_depth_percentile: 10.0 # ... and from this percentile of the depths of the foreground
+                                    # points in the image, seen by the view or not (few on a stem)
       wall_far_factor: 2.5          # rays meeting the wall outside the box sweep on to it, up to
                                     # this x the farthest sparse depth (no phantom wall in front)
     sweep:

@@ -38,6 +38,7 @@ class RegionParams:
     min_floor_fraction: float  # ... when they hold at least this share of the foreground points
     depth_percentile: float  # per view: depth range from these percentiles of its sparse points
     depth_margin: float  # ... widened by this fraction
+    foreground_depth_percentile: float  # ... and no nearer than this percentile of the foreground
     wall_far_factor: float  # rays reaching the wall outside the box: sweep on to it, up to this x
 
 
@@ -50,7 +51,11 @@ class Region:
     lo: np.ndarray
     hi: np.ndarray
     wall_found: bool
-    n_foreground_points: int
+    foreground: np.ndarray  # the sparse points the box was drawn around (N x 3)
+
+    @property
+    def n_foreground_points(self) -> int:
+        return len(self.foreground)
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         coords = (points - self.origin) @ self.axes.T
@@ -95,24 +100,26 @@ def view_depth_limits(
     view: View, region: Region, xyz_by_id: dict[int, np.ndarray], p: RegionParams
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per-pixel entry and exit depths of `view`'s rays in the region, further limited to the depth
-    range of the region's sparse points that this view sees (percentiles, widened by a margin).
+    range of the sparse points in it (percentiles, widened by a margin).
 
     The box alone is not enough: close-up views sit inside it, and a sweep from the camera centre
-    would spend its planes on empty space. Conversely, a ray that leaves the box sideways still
+    would spend its planes on empty space. The near limit comes from the points this view observed
+    and from the region's foreground points that fall in its image, observed or not: a thin,
+    feature-poor stem yields few sparse points, and a view that matched none of them must still
+    sweep the depths where the tiller is. Conversely, a ray that leaves the box sideways still
     meets the wall beyond it; were the wall outside the swept range, its texture would be matched
     at a wrong depth inside the box (a phantom sheet in front of the wall, consistent across
     neighbouring views). So the range reaches on to the wall for those rays, up to
     `wall_far_factor` x the farthest sparse depth."""
     near, far = region.ray_depths(view)
     seen = np.array([xyz_by_id[i] for i in sorted(view.point3D_ids) if i in xyz_by_id]).reshape(-1, 3)
-    seen = seen[region.contains(seen)]
-    if len(seen) == 0:
-        return near, far
-    depth = view.to_camera(seen)[:, 2]
-    depth = depth[depth > 0]
+    depth = _depths_in_image(view, seen[region.contains(seen)])
     if len(depth) == 0:
         return near, far
     low, high = np.percentile(depth, [p.depth_percentile, 100 - p.depth_percentile])
+    foreground = _depths_in_image(view, region.foreground)
+    if len(foreground):
+        low = min(low, float(np.percentile(foreground, p.foreground_depth_percentile)))
     near = np.maximum(near, np.float32(low * (1 - p.depth_margin)))
     far = np.minimum(far, np.float32(high * (1 + p.depth_margin)))
     if region.wall_found:
@@ -122,6 +129,13 @@ def view_depth_limits(
     near[empty] = np.nan
     far[empty] = np.nan
     return near, far
+
+
+def _depths_in_image(view: View, points: np.ndarray) -> np.ndarray:
+    """Camera depths of the points that project into the view's image, in front of it."""
+    uv, depth = view.project(points.reshape(-1, 3))
+    inside = (depth > 0) & np.all((uv >= -0.5) & (uv <= [view.width - 0.5, view.height - 0.5]), axis=1)
+    return depth[inside]
 
 
 def fit_dominant_plane(
@@ -217,7 +231,7 @@ def tiller_region(points: np.ndarray, views: list[View], p: RegionParams) -> Reg
             lo, hi = lo - margin, hi + margin
             lo[2] = -p.behind_wall * hi[2]
             hi[2] *= 1 + p.front_margin
-            return Region(offset * normal, axes, lo, hi, True, int(front.sum()))
+            return Region(offset * normal, axes, lo, hi, True, points[front])
     lo, hi = np.percentile(points, [q, 100 - q], axis=0)
     margin = p.lateral_margin * (hi - lo)
-    return Region(np.zeros(3), np.eye(3), lo - margin, hi + margin, False, len(points))
+    return Region(np.zeros(3), np.eye(3), lo - margin, hi + margin, False, points)

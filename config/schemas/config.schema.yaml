@@ -305,7 +305,8 @@ properties:
                        foreground_min_distance, min_foreground_points, min_view_fraction,
                        foreground_percentile,
                        lateral_margin, front_margin, behind_wall, max_floor_planes,
-                       min_floor_fraction, depth_percentile, depth_margin, wall_far_factor]
+                       min_floor_fraction, depth_percentile, depth_margin, foreground_depth_percentile,
+                       wall_far_factor]
             properties:
               enabled: {type: boolean}
               ransac_iterations: {type: integer, minimum: 1}
@@ -322,6 +323,7 @@ properties:
               min_floor_fraction: {type: number, minimum: 0, maximum: 1}
               depth_percentile: {type: number, minimum: 0, maximum: 49}
               depth_margin: {type: number, minimum: 0, maximum: 0.99}
+              foreground_depth_percentile: {type: number, minimum: 0, maximum: 100}
               wall_far_factor: {type: number, minimum: 1}
           sweep:
             type: object
