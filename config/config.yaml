@@ -264,6 +264,7 @@ tiller:
     extra_planes: 2             # further large planes (floor, table) removed with what lies beyond them
     plane_min_extent_mm: 200.0  # ... when at least this wide both ways
     plane_min_fill: 0.5         # ... and its points cover this share of its extent (not a flat tiller)
+    plane_fill_cell_mm: 25.0    # ... counted on a grid of this cell (a real wall is reconstructed in patches)
     knn: 10                     # neighbours in the geodesic graph
     link_mm: 4.0                # longest graph edge
     min_component_points: 200   # smaller pieces are stray points

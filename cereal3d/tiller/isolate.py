@@ -14,13 +14,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import open3d as o3d
-from scipy.sparse import coo_matrix
+from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from cereal3d.errors import InputError
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.skeleton import Skeleton, components, knn_graph, level_set_skeleton
+
+
+_FILL_TRIM_PERCENT = 2.0  # the plane's extent is taken between these percentiles of its points
 
 
 @dataclass(frozen=True)
@@ -64,7 +67,7 @@ def fit_wall(points: np.ndarray, params: TillerParams) -> WallPlane | None:
     centre = inlier_pts.mean(axis=0)
     extents = np.sqrt(12.0 * np.clip(np.linalg.eigvalsh(np.cov((inlier_pts - centre).T)), 0, None))
     if (extents[1] < params.plane_min_extent_mm
-            or _plane_fill(inlier_pts - centre, params.plane_min_extent_mm / 20) < params.plane_min_fill):
+            or _plane_fill(inlier_pts - centre, params.plane_fill_cell_mm) < params.plane_min_fill):
         return None  # a strip or a sparse plane through the plant, not a wall
     normal = np.linalg.svd(inlier_pts - centre, full_matrices=False)[2][-1]
     signed = (points - centre) @ normal
@@ -112,20 +115,24 @@ def node_mean(skeleton: Skeleton, values: np.ndarray) -> np.ndarray:
 
 
 def neutral_nodes(skeleton: Skeleton, colors: np.ndarray | None, params: TillerParams) -> np.ndarray | None:
-    """Nodes whose mean colour is grey or black (a metal pole, a clamp), or None without colour."""
+    """Nodes most of whose points are grey or black (a metal pole, a clamp), or None without colour.
+
+    A majority of points rather than the mean colour: window matching fattens a stem's silhouette
+    with points that carry the background's colour, and a grey wall behind would pull a green
+    stem's mean colour to grey."""
     if colors is None:
         return None
-    mean = node_mean(skeleton, colors)
-    return (mean.max(axis=1) - mean.min(axis=1)) < params.support_max_chroma
+    grey = (colors.max(axis=1) - colors.min(axis=1)) < params.support_max_chroma
+    return node_mean(skeleton, grey.astype(float)) > 0.5
 
 
 def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray, neutral: np.ndarray | None) -> np.ndarray:
-    """Nodes that are thin (stem, sheath, blade, rachis): a level-set cross-section that is narrow,
-    or wide but flat (a blade), most of their points outside bulky neighbourhoods, and not of a
-    neutral colour."""
+    """Nodes that are thin (stem, sheath, blade, rachis): a level-set cross-section whose second
+    width is narrow (a blade is wide but flat), most of their points outside bulky neighbourhoods,
+    and not of a neutral colour. The first width is not tested: on a multi-view stereo cloud a
+    stem's slices are widened by stray points, and the bulkiness test already tells a pole."""
     w = skeleton.widths_mm
-    wide_round = (w[:, 0] >= params.thick_mm) & (w[:, 0] < params.blade_flatness * w[:, 1])
-    thin = (w[:, 1] <= params.thick_mm) & ~wide_round & (node_mean(skeleton, bulky) < 0.5)
+    thin = (w[:, 1] <= params.thick_mm) & (node_mean(skeleton, bulky) < 0.5)
     return thin if neutral is None else thin & ~neutral
 
 
@@ -178,12 +185,10 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
             break
         pts, cols = pts[keep], cols[keep]
     n_wall = int(n_input - len(pts))
-    graph = bridge_gaps(pts, knn_graph(pts, params.knn, params.link_mm), params)
-    n_big = int(np.sum(np.bincount(components(graph)) >= params.min_component_points))
-    graph = bridge_gaps(pts, graph, params, params.fragment_gap_mm, params.min_component_points)
-    label = components(graph)
-    if int(np.sum(np.bincount(label) >= params.min_component_points)) < n_big:
+    graph, fragmented = tiller_graph(pts, params)
+    if fragmented:
         flags.append("tiller_fragmented")
+    label = components(graph)
     sizes = np.bincount(label)
     kept = np.flatnonzero(sizes >= params.min_component_points)
     if len(kept) == 0:
@@ -235,6 +240,18 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     dropped = pts[~np.isin(label, kept)]
     return Isolation(pts[tiller_idx], cols[tiller_idx], base_end, wall, n_input, n_wall, n_stray, n_support,
                      tuple(flags), dropped)
+
+
+def tiller_graph(points: np.ndarray, params: TillerParams) -> tuple[csr_matrix, bool]:
+    """The neighbour graph the tiller is followed on, and whether large pieces had to be joined.
+
+    Small holes (`bridge_mm`) are bridged between any pieces; larger ones (`fragment_gap_mm`) only
+    between large pieces, which is then a broken tiller (flag tiller_fragmented). Isolation and the
+    skeleton use the same graph, so the skeleton reaches every piece isolation kept."""
+    graph = bridge_gaps(points, knn_graph(points, params.knn, params.link_mm), params)
+    n_big = int(np.sum(np.bincount(components(graph)) >= params.min_component_points))
+    graph = bridge_gaps(points, graph, params, params.fragment_gap_mm, params.min_component_points)
+    return graph, int(np.sum(np.bincount(components(graph)) >= params.min_component_points)) < n_big
 
 
 def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: float | None = None,
@@ -292,7 +309,7 @@ def _drop_large_plane(points: np.ndarray, params: TillerParams) -> np.ndarray | 
     extents = np.sqrt(12.0 * np.clip(np.linalg.eigvalsh(np.cov((on_plane - centre).T)), 0, None))
     if len(inliers) < params.min_component_points or extents[1] < params.plane_min_extent_mm:
         return None
-    if _plane_fill(on_plane - centre, params.plane_min_extent_mm / 20) < params.plane_min_fill:
+    if _plane_fill(on_plane - centre, params.plane_fill_cell_mm) < params.plane_min_fill:
         return None  # a sparse plane through thin organs (the leaves of a flat tiller), not a surface
     signed = points @ np.array([a, b, c]) + d
     far_side = np.sign(np.median(signed[np.abs(signed) > params.front_min_mm])) * -1 if np.any(
@@ -304,10 +321,18 @@ def _drop_large_plane(points: np.ndarray, params: TillerParams) -> np.ndarray | 
 
 
 def _plane_fill(offsets: np.ndarray, cell_mm: float) -> float:
-    """Share of the plane's bounding rectangle (in its own axes) that its points cover, on a grid."""
+    """Share of the plane's extent (in its own axes) that its points cover, on a grid.
+
+    A real wall is reconstructed in patches (only its textured markers match), so the cells are
+    coarse, and the extent is taken between the 2nd and 98th percentiles so that a few stray
+    inliers far out do not inflate it; a plane through the thin organs of a flat tiller covers
+    little of its extent either way.
+    """
     axes = np.linalg.svd(offsets, full_matrices=False)[2][:2]
     uv = offsets @ axes.T
-    cells = np.floor((uv - uv.min(axis=0)) / cell_mm).astype(np.int64)
+    lo, hi = np.percentile(uv, [_FILL_TRIM_PERCENT, 100 - _FILL_TRIM_PERCENT], axis=0)
+    uv = uv[np.all((uv >= lo) & (uv <= hi), axis=1)]
+    cells = np.floor((uv - lo) / cell_mm).astype(np.int64)
     shape = cells.max(axis=0) + 1
     return len(np.unique(cells[:, 0] * shape[1] + cells[:, 1])) / float(shape[0] * shape[1])
 

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, TRAITS, Landmarks, traits_from_landmarks
-from cereal3d.tiller.isolate import Isolation, bridge_gaps, isolate_tiller
+from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
 from cereal3d.tiller.organs import Organs, find_organs
 from cereal3d.tiller.params import TillerParams
-from cereal3d.tiller.skeleton import Skeleton, knn_graph, level_set_skeleton
+from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
@@ -68,7 +68,7 @@ class AutoResult:
 
 def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerParams) -> Skeleton:
     """Level-set skeleton rooted at the points nearest the stem base."""
-    graph = bridge_gaps(points, knn_graph(points, params.knn, params.link_mm), params)
+    graph, _ = tiller_graph(points, params)
     d = np.linalg.norm(points - base_mm, axis=1)
     sources = np.flatnonzero(d <= d.min() + params.link_mm)
     return level_set_skeleton(points, graph, sources, params.slice_mm)

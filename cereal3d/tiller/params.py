@@ -21,6 +21,7 @@ class TillerParams:
     extra_planes: int
     plane_min_extent_mm: float
     plane_min_fill: float
+    plane_fill_cell_mm: float
     knn: int
     link_mm: float
     min_component_points: int
