@@ -284,6 +284,7 @@ tiller:
     axis_wide_ratio: 1.6        # axis slices this much wider than typical are interpolated over
     axis_round_ratio: 1.5       # ... as are slices this much flatter than round
     min_leaf_mm: 60.0           # a side branch at least this long and flat is a leaf
+    long_leaf_mm: 150.0         # ... as is any side branch this long (MVS may keep only a strip of a blade)
     blade_flatness: 2.5         # 1st / 2nd width of a blade slice
     blade_min_width_mm: 8.0     # ... and its 1st width at least this (a spikelet is flat but narrow)
     collar_fit_mm: 30.0         # first stretch of a branch fitted to place its collar

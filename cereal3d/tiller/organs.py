@@ -99,6 +99,28 @@ def _flatness(skel: Skeleton, nodes: list[int] | np.ndarray) -> float:
     return float(np.median(w[:, 0] / np.maximum(w[:, 1], 1e-3)))
 
 
+def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerParams) -> bool:
+    """A side branch is a leaf when it is long and flat and wide (a blade), or when it is longer
+    than `long_leaf_mm` whatever its section: multi-view stereo often keeps only a strip of a
+    smooth blade, and no spikelet or panicle branch is that long."""
+    if length_mm < params.min_leaf_mm or len(path) < 4:
+        return False
+    if length_mm >= params.long_leaf_mm:
+        return True
+    return bool(_flatness(skel, path) >= params.blade_flatness
+                and np.median(skel.widths_mm[path, 0]) >= params.blade_min_width_mm)
+
+
+def _one_leaf_per_collar(leaves: list[Leaf], params: TillerParams) -> list[Leaf]:
+    """The leaves from the panicle down, keeping the longest of those whose collars are closer
+    than `node_min_internode_mm` (one collar holds one blade; the rest split off it)."""
+    kept: list[Leaf] = []
+    for leaf in sorted(leaves, key=lambda leaf: -leaf.length_mm):
+        if all(abs(leaf.junction_s_mm - k.junction_s_mm) >= params.node_min_internode_mm for k in kept):
+            kept.append(leaf)
+    return sorted(kept, key=lambda leaf: -leaf.junction_s_mm)
+
+
 def _descendants(node: int, children: list[list[int]]) -> np.ndarray:
     out, stack = [], [node]
     while stack:
@@ -349,15 +371,14 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     leaves: list[Leaf] = []
     others = []
     for i, kid, nodes, path, length in side:
-        if (length >= params.min_leaf_mm and len(path) >= 4 and _flatness(skel, path) >= params.blade_flatness
-                and np.median(skel.widths_mm[path, 0]) >= params.blade_min_width_mm):
+        if _is_leaf(skel, path, length, params):
             fit = level_centroids(skel, nodes, skel.level[kid], params.collar_fit_mm / params.slice_mm)
             _, s_collar, _, direction = branch_origin(axis_line, fit)
             s_collar = min(s_collar, axis_s[i])
             leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
         else:
             others.append((i, kid, nodes, path, length))
-    leaves.sort(key=lambda leaf: -leaf.junction_s_mm)
+    leaves = _one_leaf_per_collar(leaves, params)
 
     landmarks: Landmarks = {}
     # ---- stem base: extend the axis to the cloud's end, plus what the clamp hides

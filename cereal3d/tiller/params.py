@@ -42,6 +42,7 @@ class TillerParams:
     axis_wide_ratio: float
     axis_round_ratio: float
     min_leaf_mm: float
+    long_leaf_mm: float
     blade_flatness: float
     blade_min_width_mm: float
     collar_fit_mm: float
