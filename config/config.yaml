@@ -273,10 +273,12 @@ tiller:
     fragment_gap_mm: 40.0       # large pieces this close are one broken tiller (flag tiller_fragmented)
     slice_mm: 3.0               # level-set slice thickness of the skeleton
     thick_mm: 11.0              # a slice wider than this (2nd width) is not stem, sheath or blade
+    thin_gap_mm: 35.0           # runs of non-thin slices this short (across) inside a thin structure are closed
     thick_radius_mm: 15.0       # neighbourhood radius of the bulkiness test
     thick_depth_mm: 7.0         # bulky: 3rd width at least this ...
     bulky_width_mm: 20.0        # ... and 2nd width at least this (pole, clamp)
     support_max_chroma: 0.08    # grey/black parts (max - min of RGB in [0, 1] below this) are support
+    support_max_colour_share: 0.1 # ... a part is support when fewer of its points than this are clearly coloured
     min_tiller_mm: 250.0        # a tiller's thin skeleton is at least this long
     second_tiller_fraction: 0.5 # another separate structure this long (x the tiller) is a second tiller
     end_radius_mm: 40.0         # thick parts this close to an end of the stem are the clamp

@@ -115,15 +115,17 @@ def node_mean(skeleton: Skeleton, values: np.ndarray) -> np.ndarray:
 
 
 def neutral_nodes(skeleton: Skeleton, colors: np.ndarray | None, params: TillerParams) -> np.ndarray | None:
-    """Nodes most of whose points are grey or black (a metal pole, a clamp), or None without colour.
+    """Nodes with almost no clearly coloured point (a metal pole, a clamp), or None without colour.
 
-    A majority of points rather than the mean colour: window matching fattens a stem's silhouette
-    with points that carry the background's colour, and a grey wall behind would pull a green
-    stem's mean colour to grey."""
+    Clearly coloured is a chroma of at least twice `support_max_chroma`, and a node is support
+    when fewer than `support_max_colour_share` of its points are: window matching fattens a stem's
+    silhouette with points that carry the background's colour, so a green stem in front of a grey
+    wall can have half its points grey, yet many are plainly green; a metal support, even with
+    sensor noise in its colours, has hardly any."""
     if colors is None:
         return None
-    grey = (colors.max(axis=1) - colors.min(axis=1)) < params.support_max_chroma
-    return node_mean(skeleton, grey.astype(float)) > 0.5
+    colourful = (colors.max(axis=1) - colors.min(axis=1)) >= 2 * params.support_max_chroma
+    return node_mean(skeleton, colourful.astype(float)) < params.support_max_colour_share
 
 
 def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray, neutral: np.ndarray | None) -> np.ndarray:
@@ -134,6 +136,25 @@ def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray, neut
     w = skeleton.widths_mm
     thin = (w[:, 1] <= params.thick_mm) & (node_mean(skeleton, bulky) < 0.5)
     return thin if neutral is None else thin & ~neutral
+
+
+def close_thin_gaps(skeleton: Skeleton, node_graph, thin: np.ndarray, params: TillerParams) -> np.ndarray:
+    """`thin` with every run of other nodes that spans at most `thin_gap_mm` made thin too.
+
+    On a multi-view stereo cloud single slices of a stem fail the thin test (a few stray or
+    wall-coloured points are enough), which would cut the tiller into short pieces; a clamp, a
+    pole or a bushy panicle is larger than such a run and stays."""
+    other = np.flatnonzero(~thin)
+    if len(other) == 0:
+        return thin
+    _, label = connected_components(node_graph[other][:, other], directed=False)
+    closed = thin.copy()
+    for lab in np.unique(label):
+        nodes = other[label == lab]
+        pos = skeleton.positions[nodes]
+        if np.linalg.norm(pos.max(axis=0) - pos.min(axis=0)) <= params.thin_gap_mm:
+            closed[nodes] = True
+    return closed
 
 
 def _node_graph(skeleton: Skeleton, graph) -> coo_matrix:
@@ -207,9 +228,9 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
         root = _extremity(pts[idx], sub)
         skel = level_set_skeleton(pts[idx], sub, np.array([root]), params.slice_mm)
         neutral = neutral_nodes(skel, cols[idx] if use_colour else None, params)
-        thin = thin_nodes(skel, params, bulky[idx], neutral)
-        skeletons[comp] = (idx, skel, sub, thin, neutral)
         node_graph = _node_graph(skel, sub)
+        thin = close_thin_gaps(skel, node_graph, thin_nodes(skel, params, bulky[idx], neutral), params)
+        skeletons[comp] = (idx, skel, sub, thin, neutral)
         thin_idx = np.flatnonzero(thin)
         _, thin_label = connected_components(node_graph[thin_idx][:, thin_idx], directed=False)
         for lab in np.unique(thin_label):

@@ -73,8 +73,8 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
             flat = (_flatness(skel, ahead) >= params.blade_flatness
                     and np.median(skel.widths_mm[ahead, 0]) >= params.blade_min_width_mm)
-            tiny = size[kid] < 0.02 * size[path[-1]]
-            score = cos - 0.6 * flat - 1.0 * tiny if len(path) > 1 else size[kid]
+            stub = size[kid] < 0.1 * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
+            score = cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid]
             if score > best_score:
                 best, best_score = kid, score
         path.append(best)

@@ -30,10 +30,12 @@ class TillerParams:
     fragment_gap_mm: float
     slice_mm: float
     thick_mm: float
+    thin_gap_mm: float
     thick_radius_mm: float
     thick_depth_mm: float
     bulky_width_mm: float
     support_max_chroma: float
+    support_max_colour_share: float
     min_tiller_mm: float
     second_tiller_fraction: float
     end_radius_mm: float
