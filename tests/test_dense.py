@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from cereal3d.dense.fusion import (
 )
 from cereal3d.dense.planesweep import DepthMap, plane_homography
 from cereal3d.dense.ply import ply_vertex_count, write_cloud_ply
-from cereal3d.dense.region import RegionParams, tiller_region
+from cereal3d.dense.region import RegionParams, tiller_region, view_depth_limits
 from cereal3d.dense.views import View, load_views
 from cereal3d.validate_dense import dense_accuracy, render_cylinder_scene
 
@@ -87,6 +88,27 @@ def test_region_box_holds_the_tiller_and_the_wall_behind_it_but_not_the_floor_or
     assert region.contains(behind).all()
     assert not region.contains(far_wall).any()
     assert region.contains(floor).mean() < 0.05
+
+
+def test_a_view_that_matched_no_stem_point_still_sweeps_the_depths_of_the_stem():
+    """A thin stem gives few sparse points; a view that matched none of them (only wall points)
+    must still sweep where the stem is, or its stem pixels get depths between stem and wall."""
+    rng = np.random.default_rng(3)
+    wall = np.column_stack([rng.uniform(-800, 800, 3000), np.zeros(3000), rng.uniform(0, 1200, 3000)])
+    stem = np.column_stack([rng.normal(0, 2, 60), 250 + rng.normal(0, 2, 60), rng.uniform(300, 1000, 60)])
+    points = np.concatenate([wall, stem])
+    xyz_by_id = dict(enumerate(points))
+    centres = np.column_stack([np.linspace(-400, 400, 10), np.full(10, 900.0), np.full(10, 650.0)])
+    views = [pinhole_view(f"v{i}", c, np.array([0.0, 250, 650]), f=150.0) for i, c in enumerate(centres)]
+    params = RegionParams(**DENSE_CONFIG["cpu"]["region"])
+    region = tiller_region(points, views, params)
+    view = dataclasses.replace(views[4], point3D_ids=frozenset(range(len(wall))))  # wall points only
+    near, far = view_depth_limits(view, region, xyz_by_id, params)
+    uv, depth = view.project(stem)
+    inside = np.all((uv >= 0) & (uv <= [view.width - 1, view.height - 1]), axis=1)
+    u, v = np.round(uv[inside]).astype(int).T
+    assert inside.sum() > 30
+    assert np.all((near[v, u] <= depth[inside]) & (depth[inside] <= far[v, u]))
 
 
 def test_geometric_consistency_keeps_agreeing_depths_and_drops_view_dependent_ones():

@@ -11,6 +11,7 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
+from cereal3d.tiller.organs import project_on_polyline
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,3 +85,10 @@ def test_a_cloud_cut_above_the_panicle_flags_what_it_cannot_measure():
         assert result.traits[name].value is None and "panicle_not_found" in result.traits[name].flags
     assert all(result.traits[name].value is None or result.traits[name].flags
                for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg"))
+
+
+def test_projection_on_an_axis_of_a_single_node_gives_distances_not_a_crash():
+    """A badly broken cloud can leave a main axis of one skeleton node."""
+    s, r = project_on_polyline(np.array([[0.0, 0.0, 0.0]]), np.array([[3.0, 4.0, 0.0], [0.0, 0.0, 2.0]]))
+    np.testing.assert_allclose(s, [0.0, 0.0])
+    np.testing.assert_allclose(r, [5.0, 2.0])

@@ -50,3 +50,27 @@ def test_a_scene_without_a_tiller_is_a_clear_error(upright_scene):
 def test_an_almost_empty_model_is_a_clear_error():
     with pytest.raises(InputError, match="only 5 points"):
         isolate_tiller(np.zeros((5, 3)), np.zeros((5, 3)), tiller_params(), "sample X")
+
+
+def test_a_wall_reconstructed_only_in_patches_is_still_the_wall(upright_scene):
+    """Multi-view stereo reconstructs a marker wall where its markers match: here densely, but in
+    a random quarter of its 10 mm cells only, with a few stray points far out on the same plane
+    (its edges, seen at grazing angles). It is still the wall, and what lies on it is not taken
+    for tillers."""
+    scene = upright_scene
+    wall = scene.organ == "wall"
+    lo, hi = scene.points_mm[wall].min(axis=0), scene.points_mm[wall].max(axis=0)
+    rng = np.random.default_rng(8)
+    shape = np.ceil((hi - lo)[:2] / 10.0).astype(int)
+    matched = np.argwhere(rng.random(shape) < 0.25)  # the cells where the markers match
+    cell = matched[rng.integers(0, len(matched), 60000)]
+    patches = np.column_stack([lo[:2] + 10.0 * (cell + rng.random(cell.shape)), rng.normal(0, 0.3, len(cell))])
+    far_out = np.column_stack([rng.uniform(lo[:2] - 1000.0, hi[:2] + 1000.0, (1200, 2)), rng.normal(0, 0.3, 1200)])
+    patches = np.concatenate([patches, far_out])
+    points = np.concatenate([scene.points_mm[~wall], patches])
+    colors = np.concatenate([scene.colors[~wall], np.full((len(patches), 3), 200.0)]) / 255.0
+    iso = isolate_tiller(points, colors, tiller_params(), "patchy wall")
+    assert iso.wall is not None
+    assert abs(abs(iso.wall.normal[2]) - 1.0) < 0.01  # the simulated wall is the plane z = 0
+    _, nearest = cKDTree(scene.points_mm).query(iso.points_mm)
+    assert np.isin(scene.organ[nearest], ["stem", "node", "sheath", "blade", "panicle"]).mean() > 0.99

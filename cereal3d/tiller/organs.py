@@ -152,7 +152,10 @@ def arc_length(polyline: np.ndarray) -> np.ndarray:
 
 
 def project_on_polyline(polyline: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Arc length of each point's closest point on the polyline, and its distance to it."""
+    """Arc length of each point's closest point on the polyline, and its distance to it (a
+    polyline of one point, an axis of one skeleton node, gives arc length 0)."""
+    if len(polyline) < 2:
+        return np.zeros(len(points)), np.linalg.norm(points - polyline[0], axis=1)
     s0 = arc_length(polyline)
     a, b = polyline[:-1], polyline[1:]
     ab = b - a

@@ -1,0 +1,68 @@
+"""The full chain on the small synthetic capture: photos -> SfM -> CPU dense -> scale -> traits.
+
+The shared `small_sfm` run (ingest and SfM with config/config.yaml) goes on through the CPU dense
+backend, the depth-frame scale and the automatic tiller measurement, each with the default config,
+as the workflow's rules run them; only the checks read the truth. What this chain does not yet
+reach (a median point-to-mesh distance of 1 mm, the traits' tolerances) is measured and reported
+in the issues' notes, not asserted here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from scipy.spatial import cKDTree
+
+from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
+from cereal3d.dense.views import load_views
+from cereal3d.io import read_json
+from cereal3d.scale_outputs import measure_scale, scale_summary
+from cereal3d.tiller import TillerParams, measure_sample
+from cereal3d.validate_dense import (
+    DenseAccuracy, capture_dense_accuracy, sample_polyline, stem_centreline_mm, to_truth_frame,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+@dataclasses.dataclass(frozen=True)
+class ChainRun:
+    accuracy: DenseAccuracy
+    tiller_mm: np.ndarray  # the isolated tiller's points, in the truth frame
+    stem_axis_mm: np.ndarray  # the true stem axis, sampled every mm
+
+
+@pytest.fixture(scope="module")
+def chain(small_sfm, small_capture: Path) -> ChainRun:
+    reconstruction = small_sfm.result.reconstruction
+    params = CpuParams.from_config(CONFIG["dense"]["cpu"])
+    views = load_views(reconstruction, small_sfm.staging, params.max_image_size_px)
+    cloud = run_cpu_mvs(reconstruction, views, params, threads=2).cloud
+    mm_per_unit = scale_summary(measure_scale(reconstruction, small_sfm.manifest["depth_frames"],
+                                              CONFIG["scale"], "T01"))["mm_per_sfm_unit"]
+    result = measure_sample(cloud.xyz * mm_per_unit, cloud.rgb / 255.0, None, set(),
+                            TillerParams.from_config(CONFIG["tiller"]["auto"]), "sample T01")
+    truth = small_capture / "truth"
+    return ChainRun(
+        accuracy=capture_dense_accuracy(cloud.xyz, reconstruction, truth),
+        tiller_mm=to_truth_frame(result.auto.points_mm / mm_per_unit, reconstruction, truth),
+        stem_axis_mm=sample_polyline(stem_centreline_mm(read_json(truth / "landmarks.json")), 1.0),
+    )
+
+
+@pytest.mark.slow
+def test_chain_dense_cloud_covers_the_whole_stem_within_2mm(chain):
+    """Issue 4's coverage target, on the stem's surface (cereal3d.validate_dense says why)."""
+    assert chain.accuracy.surface_fraction_within >= 0.95, chain.accuracy
+
+
+@pytest.mark.slow
+def test_chain_isolates_the_tiller_as_one_structure_holding_the_whole_stem(chain):
+    """Issue 6: the wall, the clamp and pole and the strays go, the tiller stays whole."""
+    gap, _ = cKDTree(chain.tiller_mm).query(chain.stem_axis_mm)
+    assert np.mean(gap <= 5.0) >= 0.95
