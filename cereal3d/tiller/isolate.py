@@ -129,12 +129,13 @@ def neutral_nodes(skeleton: Skeleton, colors: np.ndarray | None, params: TillerP
 
 
 def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray, neutral: np.ndarray | None) -> np.ndarray:
-    """Nodes that are thin (stem, sheath, blade, rachis): a level-set cross-section whose second
-    width is narrow (a blade is wide but flat), most of their points outside bulky neighbourhoods,
-    and not of a neutral colour. The first width is not tested: on a multi-view stereo cloud a
-    stem's slices are widened by stray points, and the bulkiness test already tells a pole."""
+    """Nodes that are thin (stem, sheath, blade, rachis): a level-set cross-section that is narrow,
+    or wide but flat (a blade), most of their points outside bulky neighbourhoods, and not of a
+    neutral colour. Single slices of a stem on a multi-view stereo cloud fail it (stray points
+    widen them); `close_thin_gaps` mends those."""
     w = skeleton.widths_mm
-    thin = (w[:, 1] <= params.thick_mm) & (node_mean(skeleton, bulky) < 0.5)
+    wide_round = (w[:, 0] >= params.thick_mm) & (w[:, 0] < params.blade_flatness * w[:, 1])
+    thin = (w[:, 1] <= params.thick_mm) & ~wide_round & (node_mean(skeleton, bulky) < 0.5)
     return thin if neutral is None else thin & ~neutral
 
 
