@@ -219,7 +219,7 @@ dense:
       voxel_px: 1.0               # merge cell, x the median pixel footprint
       edge_erosion_px: 0          # drop this band on the near side of depth jumps (0 = keep)
       edge_depth_jump: 0.02       # ... jumps larger than this, relative to depth
-      max_footprint_ratio: 2.5    # keep points of views whose pixel is at most this x the finest
+      max_footprint_ratio: 2.0    # keep points of views whose pixel is at most this x the finest
       footprint_cell_px: 16.0     # ... among the views seen in a cell of this many median pixels
                                   # (wider than the halo a distant view's window leaves round a stem)
 
