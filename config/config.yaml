@@ -221,6 +221,7 @@ dense:
       edge_depth_jump: 0.02       # ... jumps larger than this, relative to depth
       max_footprint_ratio: 2.0    # keep points of views whose pixel is at most this x the finest
       footprint_cell_px: 16.0     # ... among the views seen in a cell of this many median pixels
+      footprint_min_points: 60    # ... where a view counts as seeing the cell with this many points there
                                   # (wider than the halo a distant view's window leaves round a stem)
 
 # ---------------------------------------------------------------- scale
@@ -281,6 +282,7 @@ tiller:
     support_max_colour_share: 0.1 # ... a part is support when fewer of its points than this are clearly coloured
     min_tiller_mm: 250.0        # a tiller's thin skeleton is at least this long
     second_tiller_fraction: 0.5 # another separate structure this long (x the tiller) is a second tiller
+    grey_stretch_fraction: 0.2  # a grey part with this many points beyond it (x the tiller's side) is part of it
     end_radius_mm: 40.0         # thick parts this close to an end of the stem are the clamp
     seed: 1                     # RANSAC seed
     axis_wide_ratio: 1.6        # axis slices this much wider than typical are interpolated over
@@ -301,6 +303,8 @@ tiller:
     node_min_internode_mm: 30.0 # nodes closer than this are one node
     max_sheath_mm: 300.0        # node_1 farther below the flag collar than this is flagged
     clamp_grip_mm: 12.0         # stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at the base
+    base_search_mm: 150.0       # the stem's straight run is sought this far along the axis from its root ...
+    base_line_tol_mm: 7.0       # ... and followed back to the clamp while within this of its line
 
 # ---------------------------------------------------------------- validation
 validation:

@@ -198,5 +198,16 @@ def test_fusion_drops_the_near_side_of_depth_edges_and_prefers_close_up_points()
     wall = rng.uniform(0, 10, (100, 3)) + [50, 0, 0]
     xyz = np.concatenate([stem, stem + 0.01, wall])
     footprint = np.concatenate([np.full(200, 0.7), np.full(200, 1.7), np.full(100, 1.7)])
-    keep = finest_points(xyz, footprint, cell=20.0, max_ratio=1.5)
+    view = np.repeat([0, 1, 2], [200, 200, 100])
+    keep = finest_points(xyz, footprint, view, cell=20.0, max_ratio=1.5, min_points=10)
     assert keep[:200].all() and not keep[200:400].any() and keep[400:].all()
+
+
+def test_a_close_up_that_caught_a_few_points_does_not_drop_the_distant_views_stem():
+    rng = np.random.default_rng(5)
+    stem = rng.uniform(0, 10, (200, 3))
+    xyz = np.concatenate([stem, stem[:3] + 0.01])  # distant views' stem, three close-up points
+    footprint = np.concatenate([np.full(200, 1.7), np.full(3, 0.7)])
+    view = np.repeat([0, 1], [200, 3])
+    assert finest_points(xyz, footprint, view, cell=20.0, max_ratio=1.5, min_points=10).all()
+    assert not finest_points(xyz, footprint, view, cell=20.0, max_ratio=1.5, min_points=3)[:200].any()

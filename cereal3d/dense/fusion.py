@@ -11,7 +11,9 @@ points are averaged with their consistent partners, then merged on a voxel grid 
 Before that, two guards for thin stems: the `edge_erosion_px` band on the near side of every depth
 jump is dropped (window matching fattens the nearer surface there, and nearby views fatten it
 alike, so consistency alone keeps it), and where several views see a place only the points of the
-finest views (pixel footprint within `max_footprint_ratio` of the finest) are kept.
+finest views (pixel footprint within `max_footprint_ratio` of the finest) are kept; a view counts
+as seeing a place only with `footprint_min_points` points there, so a close-up that caught a few
+points of a stem does not erase the distant views that reconstructed it.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ class FusionParams:
     edge_depth_jump: float
     max_footprint_ratio: float
     footprint_cell_px: float
+    footprint_min_points: int
 
 
 @dataclass(frozen=True)
@@ -132,14 +135,23 @@ def consistent_points(
     )
 
 
-def finest_points(xyz: np.ndarray, footprint: np.ndarray, cell: float, max_ratio: float) -> np.ndarray:
+def finest_points(xyz: np.ndarray, footprint: np.ndarray, view: np.ndarray, cell: float, max_ratio: float,
+                  min_points: int) -> np.ndarray:
     """Mask of the points whose pixel footprint is within `max_ratio` of the finest footprint in
     their cell: where close-ups see a stem, the coarser (and fatter) points of distant views are
-    dropped; where only distant views see the wall, they stay."""
+    dropped; where only distant views see the wall, they stay.
+
+    Only a view (`view`: its index, per point) with at least `min_points` points in a cell sets
+    that cell's finest footprint: a close-up that caught a stray few points of a stem, which
+    distant views reconstructed well, would otherwise drop the stem there.
+    """
     _, inverse = np.unique(np.floor(xyz / cell).astype(np.int64), axis=0, return_inverse=True)
     inverse = inverse.ravel()
+    _, in_group, group_count = np.unique(inverse * (int(view.max()) + 1) + view, return_inverse=True,
+                                         return_counts=True)
+    sees = group_count[in_group.ravel()] >= min_points
     finest = np.full(inverse.max() + 1, np.inf)
-    np.minimum.at(finest, inverse, footprint)
+    np.minimum.at(finest, inverse[sees], footprint[sees])
     return footprint <= max_ratio * finest[inverse]
 
 
@@ -153,8 +165,10 @@ def merge_on_voxels(parts: list[ViewPoints], p: FusionParams) -> DenseCloud:
     rgb = np.concatenate([q.rgb for q in parts]).astype(np.float64)
     normals = np.concatenate([q.normals for q in parts])
     footprint = np.concatenate([q.footprint for q in parts])
+    view = np.concatenate([np.full(len(q.xyz), i) for i, q in enumerate(parts)])
     median = float(np.median(footprint))
-    keep = finest_points(xyz, footprint, p.footprint_cell_px * median, p.max_footprint_ratio)
+    keep = finest_points(xyz, footprint, view, p.footprint_cell_px * median, p.max_footprint_ratio,
+                         p.footprint_min_points)
     xyz, rgb, normals = xyz[keep], rgb[keep], normals[keep]
     cell = p.voxel_px * median
     keys = np.floor(xyz / cell).astype(np.int64)

@@ -342,7 +342,8 @@ properties:
             type: object
             additionalProperties: false
             required: [min_consistent_views, max_relative_depth, max_reprojection_px, voxel_px,
-                       edge_erosion_px, edge_depth_jump, max_footprint_ratio, footprint_cell_px]
+                       edge_erosion_px, edge_depth_jump, max_footprint_ratio, footprint_cell_px,
+                       footprint_min_points]
             properties:
               min_consistent_views: {type: integer, minimum: 0}
               max_relative_depth: {type: number, exclusiveMinimum: 0}
@@ -352,6 +353,7 @@ properties:
               edge_depth_jump: {type: number, exclusiveMinimum: 0}
               max_footprint_ratio: {type: number, minimum: 1}
               footprint_cell_px: {type: number, exclusiveMinimum: 0}
+              footprint_min_points: {type: integer, minimum: 1}
 
   # ---------------------------------------------------------------- scale
   scale:
@@ -409,7 +411,7 @@ properties:
       auto:
         type: object
         additionalProperties: false
-        required: [blade_min_width_mm, panicle_tip_min_ratio, fragment_gap_mm, support_max_chroma, support_max_colour_share, extra_planes, plane_min_extent_mm, plane_min_fill, plane_fill_cell_mm, voxel_mm, wall_distance_mm, front_min_mm, front_max_mm, link_mm, bridge_mm, slice_mm, thick_mm, thin_gap_mm, thick_radius_mm, thick_depth_mm, bulky_width_mm, min_tiller_mm, end_radius_mm, min_leaf_mm, long_leaf_mm, collar_fit_mm, angle_arm_mm, panicle_width_mm, node_band_mm, node_window_mm, node_min_internode_mm, max_sheath_mm, wall_iterations, knn, min_component_points, bridge_min_points, min_panicle_branches, axis_wide_ratio, axis_round_ratio, blade_flatness, wall_min_fraction, second_tiller_fraction, node_darkness, node_swelling, seed, clamp_grip_mm]
+        required: [blade_min_width_mm, panicle_tip_min_ratio, fragment_gap_mm, support_max_chroma, support_max_colour_share, extra_planes, plane_min_extent_mm, plane_min_fill, plane_fill_cell_mm, voxel_mm, wall_distance_mm, front_min_mm, front_max_mm, link_mm, bridge_mm, slice_mm, thick_mm, thin_gap_mm, thick_radius_mm, thick_depth_mm, bulky_width_mm, min_tiller_mm, end_radius_mm, min_leaf_mm, long_leaf_mm, collar_fit_mm, angle_arm_mm, panicle_width_mm, node_band_mm, node_window_mm, node_min_internode_mm, max_sheath_mm, wall_iterations, knn, min_component_points, bridge_min_points, min_panicle_branches, axis_wide_ratio, axis_round_ratio, blade_flatness, wall_min_fraction, second_tiller_fraction, grey_stretch_fraction, node_darkness, node_swelling, seed, clamp_grip_mm, base_search_mm, base_line_tol_mm]
         properties:
           voxel_mm: {type: number, exclusiveMinimum: 0}
           extra_planes: {type: integer, minimum: 0}
@@ -453,10 +455,13 @@ properties:
           blade_flatness: {type: number, minimum: 1}
           wall_min_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
           second_tiller_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+          grey_stretch_fraction: {type: number, exclusiveMinimum: 0}
           node_darkness: {type: number, exclusiveMinimum: 0, maximum: 1}
           node_swelling: {type: number, exclusiveMinimum: 0, maximum: 1}
           seed: {type: integer, minimum: 0}
           clamp_grip_mm: {type: number, minimum: 0}
+          base_search_mm: {type: number, minimum: 0}
+          base_line_tol_mm: {type: number, exclusiveMinimum: 0}
 
   # ---------------------------------------------------------------- validation
   validation:
