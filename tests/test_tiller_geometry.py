@@ -11,7 +11,7 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import project_on_polyline
+from cereal3d.tiller.organs import project_on_polyline, stem_start
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -92,3 +92,23 @@ def test_projection_on_an_axis_of_a_single_node_gives_distances_not_a_crash():
     s, r = project_on_polyline(np.array([[0.0, 0.0, 0.0]]), np.array([[3.0, 4.0, 0.0], [0.0, 0.0, 2.0]]))
     np.testing.assert_allclose(s, [0.0, 0.0])
     np.testing.assert_allclose(r, [5.0, 2.0])
+
+
+def _bent_line(n_mm: int, bend_deg_per_100mm: float) -> np.ndarray:
+    """A stem hanging down from (0, 0, 0), bending gently in x, one point a millimetre."""
+    s = np.arange(n_mm, dtype=float)
+    angle = np.radians(bend_deg_per_100mm) * s / 100.0
+    return np.stack([np.cumsum(np.sin(angle)), np.zeros_like(s), -np.cumsum(np.cos(angle))], axis=1)
+
+
+def test_the_stem_starts_where_the_axis_comes_off_the_clamp():
+    """An axis that runs 40 mm along the clamp's edge and 25 mm across its bottom before the stem
+    hangs down, gently bent: the stem starts at the bottom corner, not at the root."""
+    stem = _bent_line(400, 4.0)
+    edge = np.stack([np.full(40, -12.0), np.zeros(40), np.linspace(40.0, 1.0, 40)], axis=1)
+    bottom = np.stack([np.linspace(-12.0, -1.0, 12), np.zeros(12), np.zeros(12)], axis=1)
+    axis = np.concatenate([edge, bottom, stem])
+    params = tiller_params()
+    start = stem_start(axis, params)
+    assert np.linalg.norm(axis[start]) <= params.base_line_tol_mm
+    assert stem_start(stem, tiller_params()) == 0  # a stem rooted at the clamp is left whole

@@ -74,3 +74,29 @@ def test_a_wall_reconstructed_only_in_patches_is_still_the_wall(upright_scene):
     assert abs(abs(iso.wall.normal[2]) - 1.0) < 0.01  # the simulated wall is the plane z = 0
     _, nearest = cKDTree(scene.points_mm).query(iso.points_mm)
     assert np.isin(scene.organ[nearest], ["stem", "node", "sheath", "blade", "panicle"]).mean() > 0.99
+
+
+def _greyed_peduncle(scene, length_mm: float) -> np.ndarray:
+    """The scene's colours with `length_mm` of the stem below the panicle base turned wall-grey (a
+    shaded stretch, or one that took the wall's colour in matching)."""
+    base, node = scene.landmarks["panicle_base"], scene.landmarks["node_1"]
+    direction = (node - base) / np.linalg.norm(node - base)
+    t = (scene.points_mm - base) @ direction
+    off = np.linalg.norm(scene.points_mm - base - t[:, None] * direction, axis=1)
+    stretch = (t > 20.0) & (t < 20.0 + length_mm) & (off < 6.0)
+    colors = scene.colors / 255.0
+    colors[stretch] = [0.5, 0.5, 0.5]
+    return colors
+
+
+def test_a_grey_stretch_of_the_stem_is_not_taken_for_the_support(upright_scene):
+    """A clamp holds the tiller at its end; a grey stretch with the panicle and half the stem
+    beyond it is part of the tiller, and the panicle stays (without the rule it is cut off)."""
+    scene = upright_scene
+    colors = _greyed_peduncle(scene, 70.0)
+    tip = scene.landmarks["panicle_tip"]
+    iso = isolate_tiller(scene.points_mm, colors, tiller_params(), "grey stretch")
+    assert cKDTree(iso.points_mm).query(tip)[0] < 15.0
+    assert np.linalg.norm(iso.base_mm - scene.landmarks["stem_base"]) < 10.0
+    cut = isolate_tiller(scene.points_mm, colors, tiller_params(grey_stretch_fraction=1e9), "rule off")
+    assert cKDTree(cut.points_mm).query(tip)[0] > 50.0

@@ -369,6 +369,34 @@ def _thin_length_beyond(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thic
     return _tree_length(skel, reach[thin[reach]])
 
 
+def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey: list[np.ndarray],
+                           thin: np.ndarray, params: TillerParams) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The tiller's thin nodes grown through grey parts that are stretches of the tiller itself,
+    and the grey parts left (the support).
+
+    A clamp holds the tiller at its end, so little lies beyond it but the grey frame (and the
+    frame's bar fattened with the markers' colours). A shaded or wall-coloured stretch of the stem
+    has a good part of the plant beyond it, the panicle at least: a grey part with, beyond it (not
+    through the tiller's side or another grey part), at least `grey_stretch_fraction` x the points
+    on the tiller's side is taken in with what lies beyond, and the others are tried again.
+    """
+    grey = list(grey)
+    while grey:
+        side = _grow_without(node_graph, tiller, np.concatenate(grey))
+        on_side = skel.n_points[side].sum()
+        for k, part in enumerate(grey):
+            blocked = np.concatenate([side, *(g for j, g in enumerate(grey) if j != k)])
+            beyond = _grow_without(node_graph, part, blocked)
+            beyond = beyond[~np.isin(beyond, blocked) & ~np.isin(beyond, part)]
+            if skel.n_points[beyond].sum() >= params.grey_stretch_fraction * on_side:
+                tiller = np.union1d(tiller, beyond[thin[beyond]])
+                del grey[k]
+                break
+        else:
+            break
+    return tiller, grey
+
+
 def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndarray:
     """Nodes connected to `seeds` once the `blocked` nodes are taken out."""
     m = node_graph.shape[0]
@@ -390,14 +418,21 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
     (the leaves and the panicle hang towards the other end).
     """
     flags: list[str] = []
+    thick_idx = np.flatnonzero(~thin)
+    _, thick_label = connected_components(node_graph[thick_idx][:, thick_idx], directed=False)
+    grey = []
+    if neutral is not None:
+        for lab in np.unique(thick_label):
+            nodes = thick_idx[thick_label == lab]
+            if neutral[nodes].mean() >= 0.5 and skel.n_points[nodes].sum() >= params.min_component_points:
+                grey.append(nodes)
+    thin_nodes, grey = _absorb_grey_stretches(skel, node_graph, thin_nodes, grey, thin, params)
     pos = skel.positions[thin_nodes]
     weight = skel.n_points[thin_nodes].astype(float)
     centre = np.average(pos, axis=0, weights=weight)
     axis = np.linalg.svd((pos - centre) * np.sqrt(weight)[:, None], full_matrices=False)[2][0]
     t = (pos - centre) @ axis
     ends = [thin_nodes[np.argmin(t)], thin_nodes[np.argmax(t)]]
-    thick_idx = np.flatnonzero(~thin)
-    _, thick_label = connected_components(node_graph[thick_idx][:, thick_idx], directed=False)
     touching = node_graph[thin_nodes][:, thick_idx]
     touch_thin, touch_thick = touching.nonzero()
     near_end = []
@@ -406,12 +441,6 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
         near_end.append(np.unique(thick_label[touch_thick[d <= params.end_radius_mm]]))
     mean_t = float(np.average(t, weights=weight))
     mass_vote = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the base is the sparse end
-    grey = []
-    if neutral is not None:
-        for lab in np.unique(thick_label):
-            nodes = thick_idx[thick_label == lab]
-            if neutral[nodes].mean() >= 0.5 and skel.n_points[nodes].sum() >= params.min_component_points:
-                grey.append(nodes)
     if grey:
         support = np.concatenate(grey)
         # the stem base is the thin node next to the clamp

@@ -81,6 +81,34 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
     return path
 
 
+def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
+    """Index on the axis where the stem comes out of the clamp.
+
+    The skeleton is rooted at the end of the thin structure nearest the clamp, and the clamp's
+    edges and the frame's bar, reconstructed as thin lines, often carry the axis some centimetres
+    round the clamp first. The stem hangs nearly straight out of it: from `base_search_mm` along
+    the axis, it is followed back towards the root while each next point stays within
+    `base_line_tol_mm` of the line through `collar_fit_mm` of stem a little below it (half that
+    farther on, so the last points taken do not steer it round the corner): a gently bent stem is
+    followed, and the turn onto the clamp is not.
+    """
+    s = arc_length(axis_line)
+    start = int(np.searchsorted(s, params.base_search_mm))
+    if start >= len(axis_line) - 2:
+        return 0
+    while start > 0:
+        ahead = s[start:] - s[start]
+        below = axis_line[start:][(ahead >= params.collar_fit_mm / 2) & (ahead <= 1.5 * params.collar_fit_mm)]
+        if len(below) < 3:
+            break
+        centre = below.mean(axis=0)
+        direction = np.linalg.svd(below - centre, full_matrices=False)[2][0]
+        if np.linalg.norm(np.cross(axis_line[start - 1] - centre, direction)) > params.base_line_tol_mm:
+            break
+        start -= 1
+    return start
+
+
 def _straight_path(skel: Skeleton, start: int, children: list[list[int]], direction: np.ndarray, n: int) -> list[int]:
     """`n` nodes from `start`, always into the child that best keeps `direction` (a branch leaves
     at an angle; the axis goes on)."""
@@ -354,6 +382,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     far = farthest_descendant(skel, children)
     axis = main_axis(skel, children, params)
     axis_line = smooth_axis(skel, axis, params)
+    start = stem_start(axis_line, params)
+    axis, axis_line = axis[start:], axis_line[start:]
     axis_s = arc_length(axis_line)
     on_axis = np.zeros(len(skel.parent), bool)
     on_axis[axis] = True
@@ -387,7 +417,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     # ---- stem base: extend the axis to the cloud's end, plus what the clamp hides
     base_dir = point_along(axis_line, axis_line[0], params.collar_fit_mm) - axis_line[0]
     base_dir /= max(np.linalg.norm(base_dir), 1e-9)
-    near_base = points[np.linalg.norm(points - axis_line[0], axis=1) <= params.collar_fit_mm / 2]
+    off_line = np.linalg.norm(np.cross(points - axis_line[0], base_dir), axis=1)
+    near_base = points[(np.linalg.norm(points - axis_line[0], axis=1) <= params.collar_fit_mm / 2)
+                       & (off_line <= params.base_line_tol_mm)]
     overshoot = min(0.0, float(np.percentile((near_base - axis_line[0]) @ base_dir, 1))) if len(near_base) else 0.0
     landmarks["stem_base"] = axis_line[0] + (overshoot - params.clamp_grip_mm) * base_dir
 

@@ -38,6 +38,7 @@ class TillerParams:
     support_max_colour_share: float
     min_tiller_mm: float
     second_tiller_fraction: float
+    grey_stretch_fraction: float
     end_radius_mm: float
     seed: int
     # organs
@@ -59,6 +60,8 @@ class TillerParams:
     node_swelling: float
     max_sheath_mm: float
     clamp_grip_mm: float
+    base_search_mm: float
+    base_line_tol_mm: float
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> TillerParams:
