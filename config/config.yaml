@@ -77,6 +77,7 @@ demo:
       tiller_wall_distance_mm: [100, 300]  # drawn per capture
       panicle_floor_clearance_mm: 250
       leaf_plane_jitter_deg: 20   # leaves spread roughly parallel to the wall, within this
+      min_wall_clearance_mm: 30   # no organ nearer the wall than this (the tiller is hung farther out)
     render:
       supersampling: 3            # edge pixels average 3 x 3 rays (anti-aliasing)
       depth_edge_fraction: 0.02

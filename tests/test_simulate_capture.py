@@ -16,7 +16,7 @@ from PIL import Image
 
 from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.simulate.camera import PinholeCamera, focal_px_from_35mm
-from cereal3d.simulate.capture import CaptureConfig, write_capture
+from cereal3d.simulate.capture import CaptureConfig, build_capture_scene, write_capture
 from cereal3d.simulate.depth import depth_edge_band
 from cereal3d.simulate.tiller import build_tiller, draw_tiller_params
 
@@ -200,6 +200,19 @@ def test_depth_frame_is_invalid_at_depth_edges_and_on_thin_structures(small_capt
 
 
 # ---------------------------------------------------------------- determinism
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_a_tiller_hung_too_near_the_wall_is_moved_out_not_pushed_through_it(seed):
+    """Drawn 5 mm from the wall, leaves and the curved panicle would pass through it (demo
+    capture D03 once had its panicle tip 68 mm behind the wall): the rig hangs it farther out."""
+    cfg = CaptureConfig.from_config(small_capture_config()["capture"])
+    cfg = dataclasses.replace(cfg, rig=dataclasses.replace(cfg.rig, tiller_wall_distance_mm=(5.0, 6.0)))
+    traits = small_capture_config()["traits"]
+    scene = build_capture_scene(traits, cfg, np.random.default_rng(seed))
+    nearest = min(float(s.vertices[:, 1].min()) for s in scene.tiller.surfaces)
+    assert nearest == pytest.approx(cfg.rig.min_wall_clearance_mm)
+    assert scene.tiller.landmarks["stem_base"][1] == pytest.approx(scene.wall_distance_mm) and scene.wall_distance_mm > 6.0
 
 
 def _tiny_config() -> CaptureConfig:

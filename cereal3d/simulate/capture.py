@@ -84,6 +84,7 @@ class RigConfig:
     tiller_wall_distance_mm: tuple[float, float]
     panicle_floor_clearance_mm: float
     leaf_plane_jitter_deg: float
+    min_wall_clearance_mm: float
 
 
 @dataclass(frozen=True)
@@ -176,6 +177,13 @@ def build_capture_scene(
     stem_base = np.array([0.0, wall_distance, rig.panicle_floor_clearance_mm + length])
     azimuth = float(rng.uniform(-rig.leaf_plane_jitter_deg, rig.leaf_plane_jitter_deg))
     tiller = transformed(upright, *hanging_pose(stem_base, azimuth))
+    # A tiller hangs free of the wall (the plane y = 0): where a leaf or a curved panicle would
+    # reach into it, the tiller is hung farther out instead.
+    reach = min(float(surface.vertices[:, 1].min()) for surface in tiller.surfaces)
+    if reach < rig.min_wall_clearance_mm:
+        stem_base[1] += rig.min_wall_clearance_mm - reach
+        wall_distance = float(stem_base[1])
+        tiller = transformed(upright, *hanging_pose(stem_base, azimuth))
     jaw = stem_base - np.array([0.0, 0.0, 12.0])
     wall_height = stem_base[2] + 3 * rig.marker_mm
     wall = marker_wall(

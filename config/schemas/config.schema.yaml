@@ -115,7 +115,8 @@ properties:
             type: object
             additionalProperties: false
             required: [wall_width_mm, marker_mm, marker_pitch_mm, texels_per_marker, tiller_wall_distance_mm,
-                       panicle_floor_clearance_mm, leaf_plane_jitter_deg]
+                       panicle_floor_clearance_mm, leaf_plane_jitter_deg,
+                       min_wall_clearance_mm]
             properties:
               wall_width_mm: {type: number, minimum: 500}
               marker_mm: {type: number, exclusiveMinimum: 0}
@@ -124,6 +125,7 @@ properties:
               tiller_wall_distance_mm: &range_positive {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
               panicle_floor_clearance_mm: {type: number, minimum: 0}
               leaf_plane_jitter_deg: {type: number, minimum: 0, maximum: 90}
+              min_wall_clearance_mm: {type: number, minimum: 0}
           render:
             type: object
             additionalProperties: false
