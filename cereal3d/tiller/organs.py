@@ -55,7 +55,8 @@ def luminance(colors: np.ndarray) -> np.ndarray:
 
 
 def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -> list[int]:
-    """Nodes from the root along the stem and on through the panicle: straightest round child."""
+    """Nodes from the root along the stem and on through the panicle: straightest round child
+    (flatness is not held against a child that carries most of the fork's points)."""
     size = subtree_sizes(skel, children)
     root = int(np.argmin(np.where(skel.parent < 0, skel.geodesic_mm, np.inf) - skel.n_points * 1e-9))
     path = [root]
@@ -71,7 +72,10 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             ahead = _straight_path(skel, kid, children, back, look)
             forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
             cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
-            flat = (_flatness(skel, ahead) >= params.blade_flatness
+            # a branch carrying most of the fork's points is the stem going on, even where a sheath
+            # or a blade not yet split off makes it look flat; a blade carries only itself
+            carries_most = size[kid] >= 0.5 * sum(size[k] for k in kids)
+            flat = (not carries_most and _flatness(skel, ahead) >= params.blade_flatness
                     and np.median(skel.widths_mm[ahead, 0]) >= params.blade_min_width_mm)
             stub = size[kid] < 0.1 * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
             score = cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid]
