@@ -443,10 +443,13 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
     mass_vote = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the base is the sparse end
     if grey:
         support = np.concatenate(grey)
-        # the stem base is the thin node next to the clamp
+        # the stem base is the thin node next to the clamp: the grey part nearest an end of the
+        # thin structure (a grey blob beside a leaf is not where the tiller hangs from)
+        end_gap = [float(cKDTree(skel.positions[part]).query(skel.positions[ends])[0].min()) for part in grey]
+        clamp = grey[int(np.argmin(end_gap))]
         tiller = _grow_without(node_graph, thin_nodes, support)
         tiller = tiller[thin[tiller]]
-        gap = cKDTree(skel.positions[support]).query(skel.positions[tiller])[0]
+        gap = cKDTree(skel.positions[clamp]).query(skel.positions[tiller])[0]
         nearest = tiller[int(np.argmin(gap))]
         if gap.min() > params.end_radius_mm:
             flags.append("clamp_not_found")

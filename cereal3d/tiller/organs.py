@@ -143,6 +143,43 @@ def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerP
                 and np.median(skel.widths_mm[path, 0]) >= params.blade_min_width_mm)
 
 
+def _panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
+    """Arc length along the axis where the panicle starts: the first of `min_panicle_branches`
+    side branches within `collar_fit_mm` (inf when there is none). A long branch beyond it is a
+    panicle branch or the rachis's end, not a leaf; a flag leaf that hangs against the panicle
+    and is reached through it was joined to its collar's part before this."""
+    branch_s = sorted(branch_s)
+    for j, s0 in enumerate(branch_s):
+        if sum(1 for s in branch_s[j:] if s - s0 <= params.collar_fit_mm) >= params.min_panicle_branches:
+            return s0
+    return np.inf
+
+
+def _join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams) -> list[Leaf]:
+    """Leaves with a blade that the skeleton split in two made whole again.
+
+    A blade that hangs against the panicle (a flag leaf at a small angle) is reached by the
+    geodesics through the panicle where it touches it, so its lower part becomes a side branch of
+    its own, farther along the axis. It starts where the upper part, from the collar, ends: a
+    branch whose path passes within `collar_fit_mm` / 2 of another leaf's tip is that leaf's
+    continuation, and the two are one leaf from the upper part's collar.
+    """
+    leaves = sorted(leaves, key=lambda leaf: leaf.junction_s_mm)
+    joined: list[Leaf] = []
+    for leaf in leaves:
+        for k, upper in enumerate(joined):
+            tip = skel.positions[upper.path[-1]]
+            gap = np.linalg.norm(skel.positions[leaf.path] - tip, axis=1)
+            if leaf.junction_s_mm > upper.junction_s_mm and gap.min() <= params.collar_fit_mm / 2:
+                rest = skel.geodesic_mm[leaf.path[-1]] - skel.geodesic_mm[leaf.path[int(np.argmin(gap))]]
+                joined[k] = Leaf(np.union1d(upper.nodes, leaf.nodes), np.concatenate([upper.path, leaf.path]),
+                                 upper.junction_s_mm, upper.collar_mm, upper.direction, upper.length_mm + rest)
+                break
+        else:
+            joined.append(leaf)
+    return joined
+
+
 def _one_leaf_per_collar(leaves: list[Leaf], params: TillerParams) -> list[Leaf]:
     """The leaves from the panicle down, keeping the longest of those whose collars are closer
     than `node_min_internode_mm` (one collar holds one blade; the rest split off it)."""
@@ -415,6 +452,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
         else:
             others.append((i, kid, nodes, path, length))
+    s_panicle = _panicle_start_s([axis_s[i] for i, _, _, _, length in others if length >= params.collar_fit_mm], params)
+    leaves = [leaf for leaf in _join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
     leaves = _one_leaf_per_collar(leaves, params)
 
     landmarks: Landmarks = {}
