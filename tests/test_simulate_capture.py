@@ -212,7 +212,8 @@ def test_a_tiller_hung_too_near_the_wall_is_moved_out_not_pushed_through_it(seed
     scene = build_capture_scene(traits, cfg, np.random.default_rng(seed))
     nearest = min(float(s.vertices[:, 1].min()) for s in scene.tiller.surfaces)
     assert nearest == pytest.approx(cfg.rig.min_wall_clearance_mm)
-    assert scene.tiller.landmarks["stem_base"][1] == pytest.approx(scene.wall_distance_mm) and scene.wall_distance_mm > 6.0
+    assert scene.wall_distance_mm > 6.0
+    assert scene.tiller.landmarks["stem_base"][1] == pytest.approx(scene.wall_distance_mm)
 
 
 def _tiny_config() -> CaptureConfig:

@@ -11,7 +11,8 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import project_on_polyline, stem_start
+from cereal3d.tiller.organs import Leaf, join_split_blades, panicle_start_s, project_on_polyline, stem_start
+from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -112,3 +113,32 @@ def test_the_stem_starts_where_the_axis_comes_off_the_clamp():
     start = stem_start(axis, params)
     assert np.linalg.norm(axis[start]) <= params.base_line_tol_mm
     assert stem_start(stem, tiller_params()) == 0  # a stem rooted at the clamp is left whole
+
+
+def test_the_panicle_starts_at_the_first_close_pair_of_branches():
+    params = tiller_params()  # min_panicle_branches 2 within collar_fit_mm 30
+    assert panicle_start_s([400.0, 700.0, 1000.0, 1020.0, 1040.0], params) == 1000.0
+    assert panicle_start_s([400.0, 700.0], params) == np.inf
+
+
+def _chain_skeleton(points: np.ndarray) -> Skeleton:
+    """A skeleton of one node per point, each the parent of the next (geodesic = arc length)."""
+    n = len(points)
+    geodesic = np.r_[0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    return Skeleton(points, np.r_[-1, np.arange(n - 1)], np.arange(n), geodesic, np.ones(n, int),
+                    np.ones((n, 3)), np.arange(n), geodesic)
+
+
+def test_a_blade_split_where_it_touches_the_panicle_is_one_leaf_from_its_collar():
+    """The upper part runs from the collar to where the blade meets the panicle; the lower part
+    was reached through the panicle and joins the axis farther on. A leaf elsewhere stays apart."""
+    blade = np.stack([np.zeros(40), np.zeros(40), -5.0 * np.arange(40)], axis=1)  # 195 mm, 5 mm steps
+    skel = _chain_skeleton(blade)
+    upper = Leaf(np.arange(0, 20), np.arange(0, 20), 100.0, blade[0], np.array([0, 0, -1.0]), 95.0)
+    lower = Leaf(np.arange(19, 40), np.arange(19, 40), 160.0, blade[19], np.array([0, 0, -1.0]), 100.0)
+    other = Leaf(np.array([5]), np.array([5, 6]), 300.0, blade[5] + 500, np.array([1.0, 0, 0]), 80.0)
+    joined = join_split_blades([lower, other, upper], skel, tiller_params())
+    assert len(joined) == 2
+    whole = min(joined, key=lambda leaf: leaf.junction_s_mm)
+    assert whole.junction_s_mm == 100.0 and whole.path[-1] == 39
+    assert whole.length_mm == pytest.approx(195.0)

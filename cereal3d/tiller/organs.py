@@ -143,7 +143,7 @@ def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerP
                 and np.median(skel.widths_mm[path, 0]) >= params.blade_min_width_mm)
 
 
-def _panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
+def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
     """Arc length along the axis where the panicle starts: the first of `min_panicle_branches`
     side branches within `collar_fit_mm` (inf when there is none). A long branch beyond it is a
     panicle branch or the rachis's end, not a leaf; a flag leaf that hangs against the panicle
@@ -155,7 +155,7 @@ def _panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
     return np.inf
 
 
-def _join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams) -> list[Leaf]:
+def join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams) -> list[Leaf]:
     """Leaves with a blade that the skeleton split in two made whole again.
 
     A blade that hangs against the panicle (a flag leaf at a small angle) is reached by the
@@ -172,8 +172,9 @@ def _join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams)
             gap = np.linalg.norm(skel.positions[leaf.path] - tip, axis=1)
             if leaf.junction_s_mm > upper.junction_s_mm and gap.min() <= params.collar_fit_mm / 2:
                 rest = skel.geodesic_mm[leaf.path[-1]] - skel.geodesic_mm[leaf.path[int(np.argmin(gap))]]
-                joined[k] = Leaf(np.union1d(upper.nodes, leaf.nodes), np.concatenate([upper.path, leaf.path]),
-                                 upper.junction_s_mm, upper.collar_mm, upper.direction, upper.length_mm + rest)
+                joined[k] = Leaf(np.union1d(upper.nodes, leaf.nodes),
+                                 np.concatenate([upper.path, leaf.path]), upper.junction_s_mm,
+                                 upper.collar_mm, upper.direction, upper.length_mm + rest)
                 break
         else:
             joined.append(leaf)
@@ -452,8 +453,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
         else:
             others.append((i, kid, nodes, path, length))
-    s_panicle = _panicle_start_s([axis_s[i] for i, _, _, _, length in others if length >= params.collar_fit_mm], params)
-    leaves = [leaf for leaf in _join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
+    long_others = [axis_s[i] for i, _, _, _, length in others if length >= params.collar_fit_mm]
+    s_panicle = panicle_start_s(long_others, params)
+    leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
     leaves = _one_leaf_per_collar(leaves, params)
 
     landmarks: Landmarks = {}
