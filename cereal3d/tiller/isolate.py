@@ -376,11 +376,13 @@ def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey:
 
     A clamp holds the tiller at its end, so little lies beyond it but the grey frame (and the
     frame's bar fattened with the markers' colours). A shaded or wall-coloured stretch of the stem
-    has a good part of the plant beyond it, the panicle at least: a grey part with, beyond it (not
-    through the tiller's side or another grey part), at least `grey_stretch_fraction` x the points
-    on the tiller's side is taken in with what lies beyond, and the others are tried again.
+    is short and has a good part of the plant beyond it, the panicle at least: a grey part with,
+    beyond it (not through the tiller's side or another grey part), more points than it has
+    itself and at least `grey_stretch_fraction` x the points on the tiller's side is taken in with
+    what lies beyond. The smallest parts are tried first, and the others again against the
+    larger tiller, so the frame is judged against the whole plant.
     """
-    grey = list(grey)
+    grey = sorted(grey, key=lambda part: skel.n_points[part].sum())
     while grey:
         side = _grow_without(node_graph, tiller, np.concatenate(grey))
         on_side = skel.n_points[side].sum()
@@ -388,13 +390,30 @@ def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey:
             blocked = np.concatenate([side, *(g for j, g in enumerate(grey) if j != k)])
             beyond = _grow_without(node_graph, part, blocked)
             beyond = beyond[~np.isin(beyond, blocked) & ~np.isin(beyond, part)]
-            if skel.n_points[beyond].sum() >= params.grey_stretch_fraction * on_side:
+            n_beyond = skel.n_points[beyond].sum()
+            if n_beyond > skel.n_points[part].sum() and n_beyond >= params.grey_stretch_fraction * on_side:
                 tiller = np.union1d(tiller, beyond[thin[beyond]])
                 del grey[k]
                 break
         else:
             break
-    return tiller, grey
+    side = _grow_without(node_graph, tiller, np.concatenate(grey)) if grey else tiller
+    limit = params.grey_stretch_fraction * skel.n_points[side].sum()
+    return tiller, [part for part in grey if not _bridges(skel, node_graph, part, side, limit, params)]
+
+
+def _bridges(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarray, max_points: float,
+             params: TillerParams) -> bool:
+    """Whether a grey part is a stretch inside the tiller: no larger than `max_points` and
+    touching the tiller at places at least `thin_gap_mm` apart (its two ends), where the tiller
+    also goes round it (a flag leaf against the panicle). A clamp touches it at the stem's end."""
+    if skel.n_points[part].sum() >= max_points:
+        return False
+    touching = side[np.asarray(node_graph[part][:, side].sum(axis=0)).ravel() > 0]
+    if len(touching) < 2:
+        return False
+    pos = skel.positions[touching]
+    return bool(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0)) >= params.thin_gap_mm)
 
 
 def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndarray:
