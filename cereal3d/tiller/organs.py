@@ -453,7 +453,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
         else:
             others.append((i, kid, nodes, path, length))
-    long_others = [axis_s[i] for i, _, _, _, length in others if length >= params.collar_fit_mm]
+    # the panicle hangs at the axis's far end and is shorter than the stem: it starts past halfway
+    long_others = [axis_s[i] for i, _, _, _, length in others
+                   if length >= params.collar_fit_mm and axis_s[i] >= axis_s[-1] / 2]
     s_panicle = panicle_start_s(long_others, params)
     leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
     leaves = _one_leaf_per_collar(leaves, params)
