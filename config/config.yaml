@@ -296,6 +296,7 @@ tiller:
     angle_arm_mm: 25.0          # blade and stem points this far from the collar define the leaf angle
     panicle_width_mm: 10.0      # the axis this wide beyond the last leaf is the panicle
     min_panicle_branches: 2     # branches within collar_fit_mm that mark the panicle base
+    min_panicle_branch_mm: 30.0 # ... each at least this long (shorter side branches are spurs of the stem)
     panicle_tip_min_ratio: 0.9  # the axis end is the tip unless shorter than this x the farthest point
     node_band_mm: 4.0           # width of a node band
     node_window_mm: 20.0        # stem on each side a node is compared with

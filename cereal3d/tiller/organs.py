@@ -145,7 +145,8 @@ def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerP
 
 def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
     """Arc length along the axis where the panicle starts: the first of `min_panicle_branches`
-    side branches within `collar_fit_mm` (inf when there is none). A long branch beyond it is a
+    side branches (of at least `min_panicle_branch_mm`) within `collar_fit_mm` (inf when there is
+    none). A long branch beyond it is a
     panicle branch or the rachis's end, not a leaf; a flag leaf that hangs against the panicle
     and is reached through it was joined to its collar's part before this."""
     branch_s = sorted(branch_s)
@@ -455,7 +456,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             others.append((i, kid, nodes, path, length))
     # the panicle hangs at the axis's far end and is shorter than the stem: it starts past halfway
     long_others = [axis_s[i] for i, _, _, _, length in others
-                   if length >= params.collar_fit_mm and axis_s[i] >= axis_s[-1] / 2]
+                   if length >= params.min_panicle_branch_mm and axis_s[i] >= axis_s[-1] / 2]
     s_panicle = panicle_start_s(long_others, params)
     leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
     leaves = _one_leaf_per_collar(leaves, params)
@@ -474,7 +475,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
     start_index = int(np.searchsorted(axis_s, s_last_leaf + params.collar_fit_mm / 2))
     candidates = sorted(((i, kid, path, nodes) for i, kid, nodes, path, length in others
-                         if i >= start_index and len(nodes) >= 2), key=lambda c: (c[0], c[1]))
+                         if i >= start_index and length >= params.min_panicle_branch_mm),
+                        key=lambda c: (c[0], c[1]))
     panicle_index, first_path, first_nodes = None, None, None
     for j, (i, kid, path, nodes) in enumerate(candidates):
         window = [c for c in candidates[j:] if axis_s[c[0]] - axis_s[i] <= params.collar_fit_mm]

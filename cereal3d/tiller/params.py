@@ -52,6 +52,7 @@ class TillerParams:
     angle_arm_mm: float
     panicle_width_mm: float
     min_panicle_branches: int
+    min_panicle_branch_mm: float
     panicle_tip_min_ratio: float
     node_window_mm: float
     node_min_internode_mm: float
