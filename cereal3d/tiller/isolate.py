@@ -395,11 +395,10 @@ def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey:
                 tiller = np.union1d(tiller, beyond[thin[beyond]])
                 del grey[k]
                 break
-        else:
-            break
-    side = _grow_without(node_graph, tiller, np.concatenate(grey)) if grey else tiller
-    limit = params.grey_stretch_fraction * skel.n_points[side].sum()
-    return tiller, [part for part in grey if not _bridges(skel, node_graph, part, side, limit, params)]
+        else:  # no part left to take in: those the tiller goes round are not support either
+            limit = params.grey_stretch_fraction * on_side
+            return tiller, [part for part in grey if not _bridges(skel, node_graph, part, side, limit, params)]
+    return tiller, []
 
 
 def _bridges(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarray, max_points: float,

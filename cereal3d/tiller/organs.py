@@ -145,10 +145,12 @@ def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerP
 
 def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
     """Arc length along the axis where the panicle starts: the first of `min_panicle_branches`
-    side branches (of at least `min_panicle_branch_mm`) within `collar_fit_mm` (inf when there is
-    none). A long branch beyond it is a
-    panicle branch or the rachis's end, not a leaf; a flag leaf that hangs against the panicle
-    and is reached through it was joined to its collar's part before this."""
+    side branches (`branch_s`, their arc lengths) within `collar_fit_mm`; inf when there is none.
+
+    Used twice: a long branch beyond the start is a panicle branch or the rachis's end, not a
+    leaf (a flag leaf that hangs against the panicle and is reached through it was joined to its
+    collar's part before this); and beyond the last leaf the start is the panicle's first
+    branching."""
     branch_s = sorted(branch_s)
     for j, s0 in enumerate(branch_s):
         if sum(1 for s in branch_s[j:] if s - s0 <= params.collar_fit_mm) >= params.min_panicle_branches:
@@ -465,10 +467,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     # ---- stem base: extend the axis to the cloud's end, plus what the clamp hides
     base_dir = point_along(axis_line, axis_line[0], params.collar_fit_mm) - axis_line[0]
     base_dir /= max(np.linalg.norm(base_dir), 1e-9)
-    off_line = np.linalg.norm(np.cross(points - axis_line[0], base_dir), axis=1)
-    near_base = points[(np.linalg.norm(points - axis_line[0], axis=1) <= params.collar_fit_mm / 2)
-                       & (off_line <= params.base_line_tol_mm)]
-    overshoot = min(0.0, float(np.percentile((near_base - axis_line[0]) @ base_dir, 1))) if len(near_base) else 0.0
+    rel = points - axis_line[0]
+    near_base = rel[(np.linalg.norm(rel, axis=1) <= params.collar_fit_mm / 2)
+                    & (np.linalg.norm(np.cross(rel, base_dir), axis=1) <= params.base_line_tol_mm)]
+    overshoot = min(0.0, float(np.percentile(near_base @ base_dir, 1))) if len(near_base) else 0.0
     landmarks["stem_base"] = axis_line[0] + (overshoot - params.clamp_grip_mm) * base_dir
 
     # ---- panicle base: the first non-leaf branching beyond the last leaf's collar
@@ -477,12 +479,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     candidates = sorted(((i, kid, path, nodes) for i, kid, nodes, path, length in others
                          if i >= start_index and length >= params.min_panicle_branch_mm),
                         key=lambda c: (c[0], c[1]))
+    s_first = panicle_start_s([axis_s[c[0]] for c in candidates], params)
     panicle_index, first_path, first_nodes = None, None, None
-    for j, (i, kid, path, nodes) in enumerate(candidates):
-        window = [c for c in candidates[j:] if axis_s[c[0]] - axis_s[i] <= params.collar_fit_mm]
-        if len(window) >= params.min_panicle_branches:
-            panicle_index, first_path, first_nodes = i, path, nodes
-            break
+    if np.isfinite(s_first):
+        panicle_index, _, first_path, first_nodes = next(c for c in candidates if axis_s[c[0]] == s_first)
     wide = np.flatnonzero(skel.widths_mm[axis, 0] > params.panicle_width_mm)
     wide = wide[wide >= start_index]
     if panicle_index is None and len(wide):
