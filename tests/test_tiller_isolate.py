@@ -100,3 +100,28 @@ def test_a_grey_stretch_of_the_stem_is_not_taken_for_the_support(upright_scene):
     assert np.linalg.norm(iso.base_mm - scene.landmarks["stem_base"]) < 10.0
     cut = isolate_tiller(scene.points_mm, colors, tiller_params(grey_stretch_fraction=1e9), "rule off")
     assert cKDTree(cut.points_mm).query(tip)[0] > 50.0
+
+
+def _blob(rng: np.random.Generator, centre: np.ndarray, n: int = 600) -> np.ndarray:
+    return centre + rng.normal(0.0, 3.0, (n, 3))
+
+
+def test_only_a_broken_tiller_is_flagged_fragmented(upright_scene):
+    """tiller_fragmented marks a tiller whose pieces had to be joined over a hole wider than
+    bridge_mm; two blobs of the rig joined elsewhere in the scene do not cast doubt on it."""
+    scene = upright_scene
+    rng = np.random.default_rng(3)
+    to_the_side = scene.points_mm[scene.organ == "stem"].mean(axis=0) + [300.0, 0.0, 0.0]
+    blobs = np.concatenate([_blob(rng, to_the_side), _blob(rng, to_the_side + [0.0, 30.0, 0.0])])
+    points = np.concatenate([scene.points_mm, blobs])
+    colors = np.concatenate([scene.colors, np.full((len(blobs), 3), 90.0)]) / 255.0
+    whole = isolate_tiller(points, colors, tiller_params(), "blobs aside")
+    assert "tiller_fragmented" not in whole.flags
+
+    base, node = scene.landmarks["stem_base"], scene.landmarks["node_1"]
+    direction = (node - base) / np.linalg.norm(node - base)
+    t = (scene.points_mm - base) @ direction
+    hole = (t > 300.0) & (t < 320.0)  # a 20 mm hole across the stem (and whatever is there)
+    broken = isolate_tiller(scene.points_mm[~hole], scene.colors[~hole] / 255.0, tiller_params(), "broken")
+    assert "tiller_fragmented" in broken.flags
+    assert cKDTree(broken.points_mm).query(scene.landmarks["panicle_tip"])[0] < 15.0

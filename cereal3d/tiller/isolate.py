@@ -207,9 +207,7 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
             break
         pts, cols = pts[keep], cols[keep]
     n_wall = int(n_input - len(pts))
-    graph, fragmented = tiller_graph(pts, params)
-    if fragmented:
-        flags.append("tiller_fragmented")
+    graph, pieces = tiller_graph(pts, params)
     label = components(graph)
     sizes = np.bincount(label)
     kept = np.flatnonzero(sizes >= params.min_component_points)
@@ -257,6 +255,8 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     keep_nodes = _grow_without(node_graph, main.nodes, support_nodes)
     in_tiller = np.isin(skel.point_node, keep_nodes)
     tiller_idx = idx[in_tiller]
+    if _spans_pieces(pieces[tiller_idx], params.min_component_points):
+        flags.append("tiller_fragmented")
     n_support = int(len(idx) - in_tiller.sum()) + int(sum(sizes[c] for c in kept if c != main.component))
     n_stray = int(len(pts) - sizes[kept].sum())
     dropped = pts[~np.isin(label, kept)]
@@ -264,16 +264,22 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
                      tuple(flags), dropped)
 
 
-def tiller_graph(points: np.ndarray, params: TillerParams) -> tuple[csr_matrix, bool]:
-    """The neighbour graph the tiller is followed on, and whether large pieces had to be joined.
+def tiller_graph(points: np.ndarray, params: TillerParams) -> tuple[csr_matrix, np.ndarray]:
+    """The neighbour graph the tiller is followed on, and each point's piece before large holes
+    were bridged.
 
     Small holes (`bridge_mm`) are bridged between any pieces; larger ones (`fragment_gap_mm`) only
-    between large pieces, which is then a broken tiller (flag tiller_fragmented). Isolation and the
+    between large pieces. A tiller made of several such pieces is broken (flag tiller_fragmented);
+    pieces of the wall or the frame joined elsewhere in the scene are not. Isolation and the
     skeleton use the same graph, so the skeleton reaches every piece isolation kept."""
     graph = bridge_gaps(points, knn_graph(points, params.knn, params.link_mm), params)
-    n_big = int(np.sum(np.bincount(components(graph)) >= params.min_component_points))
-    graph = bridge_gaps(points, graph, params, params.fragment_gap_mm, params.min_component_points)
-    return graph, int(np.sum(np.bincount(components(graph)) >= params.min_component_points)) < n_big
+    pieces = components(graph)
+    return bridge_gaps(points, graph, params, params.fragment_gap_mm, params.min_component_points), pieces
+
+
+def _spans_pieces(pieces: np.ndarray, min_points: int) -> bool:
+    """Whether more than one piece holds at least `min_points` of these points."""
+    return int(np.sum(np.bincount(pieces) >= min_points)) > 1
 
 
 def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: float | None = None,
