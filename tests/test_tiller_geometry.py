@@ -11,7 +11,8 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import Leaf, join_split_blades, panicle_start_s, project_on_polyline, stem_start
+from cereal3d.tiller.organs import (Leaf, join_split_blades, panicle_start_s, project_on_polyline, stem_start,
+                                    tip_under_leaf)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
@@ -59,10 +60,22 @@ def test_straight_flag_leaf_length_is_its_blade_length(bent_tiller):
     assert bent_tiller.traits["flag_leaf_length_cm"].value == pytest.approx(30.0, rel=0.03)
 
 
-def test_a_clean_hand_built_tiller_has_no_stem_node_or_leaf_flags(bent_tiller):
-    """(Its long apical branches reach past the rachis apex, so the panicle tip may be flagged.)"""
-    flags = {f for t in bent_tiller.traits.values() for f in t.flags}
-    assert flags <= {"panicle_tip_uncertain"}
+def test_a_clean_hand_built_tiller_has_no_flags(bent_tiller):
+    """Its long apical branches reach past the rachis apex, so the panicle's far end is its tip:
+    that is the panicle's ordinary shape, not a doubt."""
+    assert {f for t in bent_tiller.traits.values() for f in t.flags} == set()
+
+
+def test_a_leaf_hanging_on_past_the_panicle_tip_makes_the_tip_uncertain():
+    """The panicle runs from z = 0 to z = 200 mm; a blade alongside it 15 mm away that goes on to
+    z = 300 may hide the panicle's end, one 60 mm away or ending before the tip does not."""
+    params = tiller_params()
+    base, tip = np.zeros(3), np.array([0.0, 0.0, 200.0])
+    z = np.linspace(100.0, 300.0, 200)[:, None]
+    alongside = np.hstack([np.full_like(z, 15.0), np.zeros_like(z), z])
+    assert tip_under_leaf(alongside, base, tip, params)
+    assert not tip_under_leaf(alongside + [45.0, 0.0, 0.0], base, tip, params)
+    assert not tip_under_leaf(alongside[alongside[:, 2] < 195.0], base, tip, params)
 
 
 def test_result_does_not_depend_on_the_rigid_frame():

@@ -295,10 +295,9 @@ def level_centroids(skel: Skeleton, nodes: np.ndarray, first_level: int, n_level
 
 
 def _panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, axis_line: np.ndarray, params: TillerParams
-                 ) -> tuple[np.ndarray, list[str]]:
+                 ) -> np.ndarray:
     """The rachis apex: the main axis's end, extended to the cloud along its last direction. When
-    the axis stops well short of the panicle's far end (it followed a branch), the far end instead,
-    flagged."""
+    the axis stops well short of the panicle's far end (it followed a branch), the far end instead."""
     end = axis_line[-1]
     back = point_along(axis_line[::-1], end, params.collar_fit_mm)
     direction = (end - back) / max(np.linalg.norm(end - back), 1e-9)
@@ -307,8 +306,20 @@ def _panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, axis_line: np.ndarra
     axis_tip = end + reach * direction
     far_tip = _extreme_point(panicle_pts, base)
     if np.linalg.norm(axis_tip - base) >= params.panicle_tip_min_ratio * np.linalg.norm(far_tip - base):
-        return axis_tip, []
-    return far_tip, ["panicle_tip_uncertain"]
+        return axis_tip
+    return far_tip
+
+
+def tip_under_leaf(leaf_pts: np.ndarray, base: np.ndarray, tip: np.ndarray, params: TillerParams) -> bool:
+    """Whether a leaf hangs on past the panicle's tip, alongside it: the panicle's end may then lie
+    on or under the blade and have been taken for it, so the tip found may fall short."""
+    length = np.linalg.norm(tip - base)
+    u = (tip - base) / max(length, 1e-9)
+    rel = leaf_pts - base
+    along = rel @ u
+    across = np.linalg.norm(rel - np.outer(along, u), axis=1)
+    beyond = (along > length + params.link_mm) & (across <= params.panicle_cover_mm)
+    return int(beyond.sum()) >= params.panicle_cover_min_points
 
 
 def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.ndarray:
@@ -506,8 +517,6 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             flags["panicle"].append("panicle_base_ambiguous")
         else:
             s_pb = float(np.clip(neck, s_last_leaf, s_pb + params.node_band_mm))
-        if len(wide) and first_path is not None and abs(axis_s[wide[0]] - s_pb) > params.collar_fit_mm:
-            flags["panicle"].append("panicle_base_ambiguous")
         landmarks["panicle_base"] = point_at_s(axis_line, s_pb)
         leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
         # everything beyond the flag leaf's collar that is not a leaf or the peduncle
@@ -516,8 +525,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
         panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
-        landmarks["panicle_tip"], tip_flag = _panicle_tip(panicle_pts, landmarks["panicle_base"], axis_line, params)
-        flags["panicle_tip"].extend(tip_flag)
+        landmarks["panicle_tip"] = _panicle_tip(panicle_pts, landmarks["panicle_base"], axis_line, params)
+        leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
+        if tip_under_leaf(leaf_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
+            flags["panicle_tip"].append("panicle_tip_uncertain")
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
 
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
