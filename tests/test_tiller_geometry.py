@@ -11,8 +11,8 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import (Leaf, join_split_blades, panicle_start_s, project_on_polyline, stem_start,
-                                    tip_under_leaf)
+from cereal3d.tiller.organs import (Leaf, join_split_blades, panicle_start_s, project_on_polyline, radius_step,
+                                    stem_start, tip_under_leaf)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
@@ -155,3 +155,16 @@ def test_a_blade_split_where_it_touches_the_panicle_is_one_leaf_from_its_collar(
     whole = min(joined, key=lambda leaf: leaf.junction_s_mm)
     assert whole.junction_s_mm == 100.0 and whole.path[-1] == 39
     assert whole.length_mm == pytest.approx(195.0)
+
+
+def test_the_sheath_starts_where_the_stem_widens_a_little_not_where_a_leaf_lies_against_it():
+    """Radius along the stem: 2 mm, then from s = 100 mm the sheath (2.5 mm); at s = 150 mm a blade
+    lying against the stem doubles the apparent radius. The sheath starts at 100."""
+    rng = np.random.default_rng(0)
+    s = np.sort(rng.uniform(0.0, 250.0, 5000))
+    radius = np.where(s < 100.0, 2.0, 2.5) + np.where((s > 150.0) & (s < 175.0), 2.5, 0.0)
+    radius = radius + rng.normal(0.0, 0.05, len(s))
+    params = tiller_params()
+    assert radius_step(s, radius, 20.0, 230.0, params, widening=True) == pytest.approx(100.0, abs=2.0)
+    uncapped = radius_step(s, radius, 20.0, 230.0, replace(params, sheath_max_widening=np.inf), widening=True)
+    assert uncapped == pytest.approx(150.0, abs=2.0)

@@ -390,7 +390,7 @@ def _nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np
     upper = np.inf
     for collar in collars:
         lo = collar - params.max_sheath_mm
-        start = _radius_step(s, radius, max(lo, 0.0), collar - params.node_band_mm, params, widening=True)
+        start = radius_step(s, radius, max(lo, 0.0), collar - params.node_band_mm, params, widening=True)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
         if start is None:
             if not below:
@@ -405,12 +405,16 @@ def _nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np
     return nodes + remaining
 
 
-def _radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams,
+def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams,
                  widening: bool = False) -> float | None:
     """Where the axis narrows (or, with `widening`, widens going towards the panicle) most sharply
-    within [s_lo, s_hi], or None when no step of at least `node_swelling` (relative) stands out."""
+    within [s_lo, s_hi], or None when no step of at least `node_swelling` (relative) stands out.
+
+    A sheath wraps the stem, so where it starts the stem widens by `sheath_max_widening` at most: a
+    larger widening is a leaf lying against the stem or the edge of a hole, not a sheath's start."""
     w = params.node_window_mm / 2
     best, best_drop = None, params.node_swelling
+    most = params.sheath_max_widening if widening else np.inf
     for c in np.arange(s_lo, s_hi + 0.25, 0.5):
         before = radius[(s >= c - w) & (s < c)]
         after = radius[(s >= c) & (s < c + w)]
@@ -418,7 +422,7 @@ def _radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, pa
             continue
         r0, r1 = np.median(before), np.median(after)
         drop = (r1 - r0) / max(r0, 1e-6) if widening else (r0 - r1) / max(r0, 1e-6)
-        if drop > best_drop:
+        if best_drop < drop <= most:
             best, best_drop = float(c), drop
     return best
 
@@ -511,7 +515,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         # the neck: where the peduncle narrows to the rachis, before the first branch
         near = np.isin(skel.point_node, axis)
         s_near, r_near = project_on_polyline(axis_line, points[near])
-        neck = _radius_step(s_near, r_near, max(s_last_leaf + params.collar_fit_mm, s_pb - params.collar_fit_mm),
+        neck = radius_step(s_near, r_near, max(s_last_leaf + params.collar_fit_mm, s_pb - params.collar_fit_mm),
                             s_pb + params.node_band_mm, params)
         if neck is None:
             flags["panicle"].append("panicle_base_ambiguous")

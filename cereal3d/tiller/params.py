@@ -61,6 +61,7 @@ class TillerParams:
     node_band_mm: float
     node_darkness: float
     node_swelling: float
+    sheath_max_widening: float
     max_sheath_mm: float
     clamp_grip_mm: float
     base_search_mm: float
