@@ -288,6 +288,7 @@ tiller:
     seed: 1                     # RANSAC seed
     axis_wide_ratio: 1.6        # axis slices this much wider than typical are interpolated over
     axis_round_ratio: 1.5       # ... as are slices this much flatter than round
+    axis_tie_cos: 0.05          # at a fork, branches this close in straightness (cosine): the one carrying more points is the stem
     min_leaf_mm: 60.0           # a side branch at least this long and flat is a leaf
     long_leaf_mm: 150.0         # ... as is any side branch this long (MVS may keep only a strip of a blade)
     blade_flatness: 2.5         # 1st / 2nd width of a blade slice

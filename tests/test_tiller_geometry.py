@@ -11,8 +11,8 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import (Leaf, join_split_blades, panicle_start_s, project_on_polyline, radius_step,
-                                    stem_start, tip_under_leaf)
+from cereal3d.tiller.organs import (Leaf, join_split_blades, main_axis, panicle_start_s, project_on_polyline,
+                                    radius_step, stem_start, tip_under_leaf)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
@@ -140,6 +140,45 @@ def _chain_skeleton(points: np.ndarray) -> Skeleton:
     geodesic = np.r_[0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     return Skeleton(points, np.r_[-1, np.arange(n - 1)], np.arange(n), geodesic, np.ones(n, int),
                     np.ones((n, 3)), np.arange(n), geodesic)
+
+
+def _fork_skeleton(arms: list[tuple[float, int]]) -> Skeleton:
+    """A stem hanging 150 mm down from the origin that forks into arms of 150 mm, each leaving at
+    (angle in degrees, points per node), nodes every 3 mm."""
+    step = np.array([0.0, 0.0, -3.0])
+    positions, parent, weight = [np.zeros(3)], [-1], [5]
+    for _ in range(50):
+        positions.append(positions[-1] + step)
+        parent.append(len(positions) - 2)
+        weight.append(5)
+    fork = len(positions) - 1
+    for angle, n_points in arms:
+        a = np.radians(angle)
+        arm_step = 3.0 * np.array([np.sin(a), 0.0, -np.cos(a)])
+        for k in range(50):
+            positions.append(positions[fork if k == 0 else -1] + arm_step)
+            parent.append(fork if k == 0 else len(positions) - 2)
+            weight.append(n_points)
+    positions = np.array(positions)
+    parent = np.array(parent)
+    level = np.zeros(len(parent), int)
+    for i in range(1, len(parent)):
+        level[i] = level[parent[i]] + 1
+    geodesic = 3.0 * level
+    n = len(parent)
+    return Skeleton(positions, parent, level, geodesic, np.array(weight), np.ones((n, 3)), np.arange(n), geodesic)
+
+
+def test_of_two_branches_about_as_straight_the_axis_follows_the_one_carrying_more():
+    """Past the flag leaf's collar a blade at a small angle and the stem (carrying the panicle)
+    leave about as straight as each other: the stem is the one with more points."""
+    skel = _fork_skeleton([(8.0, 1), (11.0, 6)])  # a light blade, a heavy stem going on
+    heavy_arm_end = len(skel.parent) - 1
+    assert main_axis(skel, skel.children(), tiller_params())[-1] == heavy_arm_end
+    straightest = main_axis(skel, skel.children(), tiller_params(axis_tie_cos=0.0))
+    assert straightest[-1] == 50 + 50  # the light arm's end: straightness alone picks the blade
+    far_apart = _fork_skeleton([(5.0, 1), (40.0, 6)])  # a clear bend is not a tie
+    assert main_axis(far_apart, far_apart.children(), tiller_params())[-1] == 100
 
 
 def test_a_blade_split_where_it_touches_the_panicle_is_one_leaf_from_its_collar():

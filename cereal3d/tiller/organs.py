@@ -56,7 +56,8 @@ def luminance(colors: np.ndarray) -> np.ndarray:
 
 def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -> list[int]:
     """Nodes from the root along the stem and on through the panicle: straightest round child
-    (flatness is not held against a child that carries most of the fork's points)."""
+    (flatness is not held against a child that carries most of the fork's points), and of children
+    about as straight, the one carrying most points."""
     size = subtree_sizes(skel, children)
     root = int(np.argmin(np.where(skel.parent < 0, skel.geodesic_mm, np.inf) - skel.n_points * 1e-9))
     path = [root]
@@ -67,7 +68,7 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             path.append(kids[0])
             continue
         back = skel.positions[path[-1]] - skel.positions[path[max(0, len(path) - 1 - look)]]
-        best, best_score = kids[0], -np.inf
+        scores = []
         for kid in kids:
             ahead = _straight_path(skel, kid, children, back, look)
             forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
@@ -78,9 +79,11 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             flat = (not carries_most and _flatness(skel, ahead) >= params.blade_flatness
                     and np.median(skel.widths_mm[ahead, 0]) >= params.blade_min_width_mm)
             stub = size[kid] < 0.1 * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
-            score = cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid]
-            if score > best_score:
-                best, best_score = kid, score
+            scores.append(cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid])
+        top = max(scores)
+        # as straight as each other: past a collar the stem carries the panicle, a blade only itself
+        tied = [k for k, sc in zip(kids, scores) if sc >= top - params.axis_tie_cos]
+        best = max(tied, key=lambda k: size[k])
         path.append(best)
     return path
 

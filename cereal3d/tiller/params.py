@@ -44,6 +44,7 @@ class TillerParams:
     # organs
     axis_wide_ratio: float
     axis_round_ratio: float
+    axis_tie_cos: float
     min_leaf_mm: float
     long_leaf_mm: float
     blade_flatness: float
