@@ -67,15 +67,19 @@ def test_a_clean_hand_built_tiller_has_no_flags(bent_tiller):
 
 
 def test_a_leaf_hanging_on_past_the_panicle_tip_makes_the_tip_uncertain():
-    """The panicle runs from z = 0 to z = 200 mm; a blade alongside it 15 mm away that goes on to
-    z = 300 may hide the panicle's end, one 60 mm away or ending before the tip does not."""
+    """The panicle runs from z = 0 to z = 200 mm, 40 mm across; a blade alongside it 15 mm from its
+    line that goes on to z = 300 may hide the panicle's end, one 60 mm away or ending before the
+    tip does not."""
     params = tiller_params()
     base, tip = np.zeros(3), np.array([0.0, 0.0, 200.0])
+    rng = np.random.default_rng(1)
+    r, phi = rng.uniform(0.0, 20.0, 2000), rng.uniform(0.0, 2 * np.pi, 2000)
+    panicle = np.column_stack([r * np.cos(phi), r * np.sin(phi), rng.uniform(0.0, 200.0, 2000)])
     z = np.linspace(100.0, 300.0, 200)[:, None]
     alongside = np.hstack([np.full_like(z, 15.0), np.zeros_like(z), z])
-    assert tip_under_leaf(alongside, base, tip, params)
-    assert not tip_under_leaf(alongside + [45.0, 0.0, 0.0], base, tip, params)
-    assert not tip_under_leaf(alongside[alongside[:, 2] < 195.0], base, tip, params)
+    assert tip_under_leaf(alongside, panicle, base, tip, params)
+    assert not tip_under_leaf(alongside + [45.0, 0.0, 0.0], panicle, base, tip, params)
+    assert not tip_under_leaf(alongside[alongside[:, 2] < 195.0], panicle, base, tip, params)
 
 
 def test_result_does_not_depend_on_the_rigid_frame():

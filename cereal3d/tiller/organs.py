@@ -313,15 +313,23 @@ def _panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, axis_line: np.ndarra
     return far_tip
 
 
-def tip_under_leaf(leaf_pts: np.ndarray, base: np.ndarray, tip: np.ndarray, params: TillerParams) -> bool:
-    """Whether a leaf hangs on past the panicle's tip, alongside it: the panicle's end may then lie
-    on or under the blade and have been taken for it, so the tip found may fall short."""
+def tip_under_leaf(leaf_pts: np.ndarray, panicle_pts: np.ndarray, base: np.ndarray, tip: np.ndarray,
+                   params: TillerParams) -> bool:
+    """Whether a leaf hangs on past the panicle's tip, within the panicle's breadth: the panicle's
+    end may then lie on or under the blade and have been taken for it, so the tip found may fall
+    short. The breadth is the `panicle_cover_percentile` of the panicle's points' distances from
+    the base-tip line."""
     length = np.linalg.norm(tip - base)
     u = (tip - base) / max(length, 1e-9)
-    rel = leaf_pts - base
-    along = rel @ u
-    across = np.linalg.norm(rel - np.outer(along, u), axis=1)
-    beyond = (along > length + params.link_mm) & (across <= params.panicle_cover_mm)
+
+    def along_across(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rel = points - base
+        along = rel @ u
+        return along, np.linalg.norm(rel - np.outer(along, u), axis=1)
+
+    breadth = float(np.percentile(along_across(panicle_pts)[1], params.panicle_cover_percentile))
+    along, across = along_across(leaf_pts)
+    beyond = (along > length + params.link_mm) & (across <= breadth)
     return int(beyond.sum()) >= params.panicle_cover_min_points
 
 
@@ -534,7 +542,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
         landmarks["panicle_tip"] = _panicle_tip(panicle_pts, landmarks["panicle_base"], axis_line, params)
         leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
-        if tip_under_leaf(leaf_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
+        if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
 

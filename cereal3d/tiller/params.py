@@ -55,7 +55,7 @@ class TillerParams:
     min_panicle_branches: int
     min_panicle_branch_mm: float
     panicle_tip_min_ratio: float
-    panicle_cover_mm: float
+    panicle_cover_percentile: float
     panicle_cover_min_points: int
     node_window_mm: float
     node_min_internode_mm: float
