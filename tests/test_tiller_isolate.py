@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
 from cereal3d.errors import InputError
-from cereal3d.tiller.isolate import isolate_tiller
+from cereal3d.tiller.isolate import bridges_tiller, isolate_tiller
+from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
 from test_tiller_geometry import tiller_params
 
@@ -125,3 +127,37 @@ def test_only_a_broken_tiller_is_flagged_fragmented(upright_scene):
     broken = isolate_tiller(scene.points_mm[~hole], scene.colors[~hole] / 255.0, tiller_params(), "broken")
     assert "tiller_fragmented" in broken.flags
     assert cKDTree(broken.points_mm).query(scene.landmarks["panicle_tip"])[0] < 15.0
+
+
+def _node_graph_of(n: int, edges: list[tuple[int, int]]) -> csr_matrix:
+    rows, cols = np.array(edges).T
+    return csr_matrix((np.ones(2 * len(edges)), (np.r_[rows, cols], np.r_[cols, rows])), shape=(n, n))
+
+
+def _chain(first: int, last: int) -> list[tuple[int, int]]:
+    return [(i, i + 1) for i in range(first, last)]
+
+
+def _node_skeleton(positions: np.ndarray) -> Skeleton:
+    n = len(positions)
+    return Skeleton(positions, np.full(n, -1), np.zeros(n, int), np.zeros(n), np.ones(n, int),
+                    np.ones((n, 3)), np.arange(n), np.zeros(n))
+
+
+def test_a_grey_stretch_of_the_stem_bridges_the_tiller_but_a_clamp_with_its_arm_does_not():
+    """Stem nodes every 4 mm down from z = 0. A shaded stretch (nodes 10-19) touches the stem at
+    both its ends, 44 mm apart: it is part of the tiller. A clamp whose jaws grip the stem's top
+    36 mm and whose arm reaches 300 mm sideways to the frame touches the stem as far apart, but
+    is the support."""
+    params = tiller_params()
+    stem = np.stack([np.zeros(30), np.zeros(30), -4.0 * np.arange(30)], axis=1)
+    skel = _node_skeleton(stem)
+    side = np.r_[0:10, 20:30]
+    assert bridges_tiller(skel, _node_graph_of(30, _chain(0, 29)), np.arange(10, 20), side, 1e9, params)
+
+    jaws = np.array([[5.0, 0.0, 0.0], [5.0, 0.0, -36.0]])  # nodes 30 and 31
+    arm = np.stack([-10.0 * np.arange(1, 31), np.zeros(30), np.full(30, 5.0)], axis=1)  # 32-61
+    graph = _node_graph_of(62, _chain(0, 29) + [(0, 30), (9, 31), (30, 31), (30, 32)] + _chain(32, 61))
+    skel = _node_skeleton(np.concatenate([stem, jaws, arm]))
+    assert not bridges_tiller(skel, graph, np.arange(30, 62), np.arange(30), 1e9, params)
+    assert bridges_tiller(skel, graph, np.arange(30, 32), np.arange(30), 1e9, params)  # the jaws alone

@@ -403,22 +403,28 @@ def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey:
                 break
         else:  # no part left to take in: those the tiller goes round are not support either
             limit = params.grey_stretch_fraction * on_side
-            return tiller, [part for part in grey if not _bridges(skel, node_graph, part, side, limit, params)]
+            return tiller, [part for part in grey if not bridges_tiller(skel, node_graph, part, side, limit, params)]
     return tiller, []
 
 
-def _bridges(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarray, max_points: float,
+def bridges_tiller(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarray, max_points: float,
              params: TillerParams) -> bool:
-    """Whether a grey part is a stretch inside the tiller: no larger than `max_points` and
-    touching the tiller at places at least `thin_gap_mm` apart (its two ends), where the tiller
-    also goes round it (a flag leaf against the panicle). A clamp touches it at the stem's end."""
+    """Whether a grey part is a stretch inside the tiller: no larger than `max_points`, touching
+    the tiller at places at least `thin_gap_mm` apart (its two ends), where the tiller also goes
+    round it (a flag leaf against the panicle), and reaching no farther than between those places.
+    A clamp touches it at the stem's end, all round the stem, and its arm reaches away."""
     if skel.n_points[part].sum() >= max_points:
         return False
     touching = side[np.asarray(node_graph[part][:, side].sum(axis=0)).ravel() > 0]
     if len(touching) < 2:
         return False
-    pos = skel.positions[touching]
-    return bool(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0)) >= params.thin_gap_mm)
+    between = _extent(skel.positions[touching])
+    return bool(between >= params.thin_gap_mm and _extent(skel.positions[part]) <= between + params.thin_gap_mm)
+
+
+def _extent(points: np.ndarray) -> float:
+    """Diagonal of the points' bounding box."""
+    return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
 
 
 def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndarray:
