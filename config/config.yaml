@@ -177,8 +177,8 @@ dense:
       max_depth_error: 0.01
       max_normal_error: 10.0
   cpu:                            # the project's own multi-view NCC plane sweep (no GPU needed)
-    max_image_size_px: 800        # images are shrunk to this long side (0 = full size); the demo's
-                                  # 20-minute budget on 2 cores; 1600 resolves 4 mm stems better
+    max_image_size_px: 1200       # images are shrunk to this long side (0 = full size): the demo's
+                                  # 1200 px photos at full size; 800 takes ~2/3 of the time (median error 1.1 mm, not 0.9)
     neighbours:                   # source views per reference view, by shared sparse points
       n_source_views: 6
       min_shared_points: 15
