@@ -307,6 +307,8 @@ tiller:
     node_darkness: 0.12         # a node is this much darker than the stem either side ...
     node_swelling: 0.2          # ... or this much wider
     sheath_max_widening: 0.6    # where a sheath starts the stem widens by at most this (relative)
+    sheath_colour_contrast: 1.75 # a node is where the stem's colour changes to its sheath's when the two
+                                # differ by this many spreads of the points' chromaticity (else: widening)
     node_min_internode_mm: 30.0 # nodes closer than this are one node
     max_sheath_mm: 300.0        # node_1 farther below the flag collar than this is flagged
     clamp_grip_mm: 12.0         # stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at the base

@@ -2,9 +2,10 @@
 
 The shared `small_sfm` run (ingest and SfM with config/config.yaml) goes on through the CPU dense
 backend, the depth-frame scale and the automatic tiller measurement, each with the default config,
-as the workflow's rules run them; only the checks read the truth. What this chain does not yet
-reach (a median point-to-mesh distance of 1 mm, the traits' tolerances) is measured and reported
-in the issues' notes, not asserted here.
+as the workflow's rules run them; only the checks read the truth. The traits this chain measures
+within issue 6's must-tolerances are asserted; those it does not yet reach on this small capture
+(stem, panicle and first internode lengths, the third leaf's angle) are measured and reported in
+the issues' notes, not asserted here.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from scipy.spatial import cKDTree
 from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
 from cereal3d.dense.views import load_views
 from cereal3d.io import read_json
+from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.scale_outputs import measure_scale, scale_summary
 from cereal3d.tiller import TillerParams, measure_sample
 from cereal3d.validate_dense import (
@@ -35,6 +37,8 @@ class ChainRun:
     accuracy: DenseAccuracy
     tiller_mm: np.ndarray  # the isolated tiller's points, in the truth frame
     stem_axis_mm: np.ndarray  # the true stem axis, sampled every mm
+    traits: dict[str, float | None]  # measured
+    true_traits: dict[str, float]
 
 
 @pytest.fixture(scope="module")
@@ -48,10 +52,13 @@ def chain(small_sfm, small_capture: Path) -> ChainRun:
     result = measure_sample(cloud.xyz * mm_per_unit, cloud.rgb / 255.0, None, set(),
                             TillerParams.from_config(CONFIG["tiller"]["auto"]), "sample T01")
     truth = small_capture / "truth"
+    landmarks = read_json(truth / "landmarks.json")
     return ChainRun(
         accuracy=capture_dense_accuracy(cloud.xyz, reconstruction, truth),
         tiller_mm=to_truth_frame(result.auto.points_mm / mm_per_unit, reconstruction, truth),
-        stem_axis_mm=sample_polyline(stem_centreline_mm(read_json(truth / "landmarks.json")), 1.0),
+        stem_axis_mm=sample_polyline(stem_centreline_mm(landmarks), 1.0),
+        traits={name: trait.value for name, trait in result.traits.items()},
+        true_traits=traits_from_landmarks({k: np.asarray(v) for k, v in landmarks.items()}),
     )
 
 
@@ -66,3 +73,15 @@ def test_chain_isolates_the_tiller_as_one_structure_holding_the_whole_stem(chain
     """Issue 6: the wall, the clamp and pole and the strays go, the tiller stays whole."""
     gap, _ = cKDTree(chain.tiller_mm).query(chain.stem_axis_mm)
     assert np.mean(gap <= 5.0) >= 0.95
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("trait, tolerance", [("tiller_length_cm", 0.024), ("flag_leaf_length_cm", 0.03)])
+def test_chain_measures_tiller_and_flag_leaf_length_within_issue_6s_tolerance(chain, trait, tolerance):
+    assert chain.traits[trait] == pytest.approx(chain.true_traits[trait], rel=tolerance)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("trait", ["flag_leaf_angle_deg", "second_leaf_angle_deg"])
+def test_chain_measures_the_upper_leaf_angles_within_5_degrees(chain, trait):
+    assert chain.traits[trait] == pytest.approx(chain.true_traits[trait], abs=5.0)

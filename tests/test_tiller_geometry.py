@@ -11,8 +11,9 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import (Leaf, join_split_blades, main_axis, panicle_start_s, project_on_polyline,
-                                    radius_step, stem_start, tip_under_leaf)
+from cereal3d.tiller.organs import (Leaf, chromaticity, colour_change_s, join_split_blades, main_axis,
+                                    panicle_start_s, project_on_polyline, radius_step, stem_start,
+                                    tip_under_leaf)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
@@ -211,3 +212,19 @@ def test_the_sheath_starts_where_the_stem_widens_a_little_not_where_a_leaf_lies_
     assert radius_step(s, radius, 20.0, 230.0, params, widening=True) == pytest.approx(100.0, abs=2.0)
     uncapped = radius_step(s, radius, 20.0, 230.0, replace(params, sheath_max_widening=np.inf), widening=True)
     assert uncapped == pytest.approx(150.0, abs=2.0)
+
+
+def test_the_sheath_starts_where_the_stem_changes_colour_not_where_it_is_shaded():
+    """A pale culm (0.60, 0.62, 0.40) below s = 100 mm, a green sheath (0.35, 0.55, 0.25) above,
+    under shading that halves the brightness from s = 150 on: the node is at 100. The shading
+    alone, or a sheath of the culm's colour, is no colour change."""
+    rng = np.random.default_rng(2)
+    s = np.sort(rng.uniform(0.0, 250.0, 4000))
+    culm, sheath = np.array([0.60, 0.62, 0.40]), np.array([0.35, 0.55, 0.25])
+    shade = np.where(s < 150.0, 1.0, 0.5)[:, None]
+    colors = np.where((s < 100.0)[:, None], culm, sheath) * shade
+    colors = np.clip(colors + rng.normal(0.0, 0.02, colors.shape), 0.0, 1.0)
+    params = tiller_params()
+    assert colour_change_s(s, chromaticity(colors), 0.0, 250.0, params) == pytest.approx(100.0, abs=3.0)
+    shaded_culm = np.clip(culm * shade + rng.normal(0.0, 0.02, colors.shape), 0.0, 1.0)
+    assert colour_change_s(s, chromaticity(shaded_culm), 0.0, 250.0, params) is None

@@ -32,6 +32,11 @@ ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
 }
 
 
+#: Step of the searches along the stem for a step in radius or colour (mm), and the fewest points
+#: each side of a candidate place for it to count.
+SEARCH_STEP_MM = 0.5
+MIN_SIDE_POINTS = 10
+
 @dataclass(frozen=True)
 class Leaf:
     nodes: np.ndarray  # skeleton nodes of the leaf's subtree
@@ -52,6 +57,12 @@ class Organs:
 
 def luminance(colors: np.ndarray) -> np.ndarray:
     return colors @ np.array([0.299, 0.587, 0.114])
+
+
+def chromaticity(colors: np.ndarray) -> np.ndarray:
+    """Red and green shares of r + g + b: a surface's colour without the brightness that shading
+    and the side a camera saw it from change."""
+    return colors[:, :2] / np.maximum(colors.sum(axis=1, keepdims=True), 1e-6)
 
 
 def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -> list[int]:
@@ -393,27 +404,67 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
 
 
 def _nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
-                            params: TillerParams, flags: list[str]) -> list[float]:
+                            chroma: np.ndarray, params: TillerParams, flags: list[str]) -> list[float]:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
-    leaf down) the node is the candidate band nearest the place where the stem widens into the
-    sheath; the widening itself when no band is near. Bands inside a sheath are not nodes."""
+    leaf down), and above the next collar down, the node is where the stem's colour changes to the
+    sheath's when it clearly does; otherwise the candidate band nearest the place where the stem
+    widens into the sheath, or the widening itself when no band is near. Bands inside a sheath
+    are not nodes."""
     nodes, remaining = [], sorted(candidates, reverse=True)
     upper = np.inf
-    for collar in collars:
-        lo = collar - params.max_sheath_mm
-        start = radius_step(s, radius, max(lo, 0.0), collar - params.node_band_mm, params, widening=True)
+    for k, collar in enumerate(collars):
+        lo = max(collar - params.max_sheath_mm, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
+        node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
-        if start is None:
-            if not below:
-                break
-            flags.append("sheath_start_not_found")
-            start = below[0]
-        near = [c for c in below if abs(c - start) <= params.node_window_mm]
-        node = min(near, key=lambda c: abs(c - start)) if near else start
+        if node is None:
+            node = _node_at_widening(below, s, radius, lo, collar, params, flags)
+        if node is None:
+            break
         nodes.append(node)
         remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
         upper = node
     return nodes + remaining
+
+
+def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
+                      params: TillerParams, flags: list[str]) -> float | None:
+    """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
+    within [lo, collar]; the widening itself when no band is near; the highest band, flagged,
+    when the stem does not widen; None when there is neither."""
+    start = radius_step(s, radius, lo, collar - params.node_band_mm, params, widening=True)
+    if start is None:
+        if not below:
+            return None
+        flags.append("sheath_start_not_found")
+        start = below[0]
+    near = [c for c in below if abs(c - start) <= params.node_window_mm]
+    return min(near, key=lambda c: abs(c - start)) if near else start
+
+
+def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
+                    ) -> float | None:
+    """Where along [s_lo, s_hi] the stem changes from one colour to another: the split of its
+    points into a lower and an upper stretch, each at least `node_window_mm` long, that fits one
+    colour to each best (least absolute deviations, each chromaticity channel in units of its
+    spread). None when the two colours differ by less than `sheath_colour_contrast` spreads in
+    every channel: no clear change (shading alone changes brightness, not chromaticity)."""
+    inside = (s >= s_lo) & (s <= s_hi)
+    order = np.argsort(s[inside], kind="stable")
+    along, colour = s[inside][order], chroma[inside][order]
+    if len(along) < 2 * MIN_SIDE_POINTS:
+        return None
+    centre = np.median(colour, axis=0)
+    colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
+    best, best_cost, best_contrast = None, np.inf, 0.0
+    for c in np.arange(s_lo + params.node_window_mm, s_hi - params.node_window_mm, SEARCH_STEP_MM):
+        k = int(np.searchsorted(along, c))
+        if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
+            continue
+        lower, upper = np.median(colour[:k], axis=0), np.median(colour[k:], axis=0)
+        cost = np.abs(colour[:k] - lower).sum() + np.abs(colour[k:] - upper).sum()
+        if cost < best_cost:
+            best, best_cost, best_contrast = float(c), cost, float(np.max(np.abs(upper - lower)))
+    return best if best_contrast >= params.sheath_colour_contrast else None
 
 
 def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams,
@@ -426,10 +477,10 @@ def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, par
     w = params.node_window_mm / 2
     best, best_drop = None, params.node_swelling
     most = params.sheath_max_widening if widening else np.inf
-    for c in np.arange(s_lo, s_hi + 0.25, 0.5):
+    for c in np.arange(s_lo, s_hi + SEARCH_STEP_MM / 2, SEARCH_STEP_MM):
         before = radius[(s >= c - w) & (s < c)]
         after = radius[(s >= c) & (s < c + w)]
-        if len(before) < 10 or len(after) < 10:
+        if len(before) < MIN_SIDE_POINTS or len(after) < MIN_SIDE_POINTS:
             continue
         r0, r1 = np.median(before), np.median(after)
         drop = (r1 - r0) / max(r0, 1e-6) if widening else (r0 - r1) / max(r0, 1e-6)
@@ -580,8 +631,8 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     s_flag = collars[0] if collars else s_stem_end
     s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm
                and all(abs(s - c) > params.node_band_mm for c in collars)]
-    s_nodes = _nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close], params,
-                                      flags["nodes"])
+    s_nodes = _nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close],
+                                      chromaticity(colors[stem_mask][close]), params, flags["nodes"])
     for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
     if not s_nodes:

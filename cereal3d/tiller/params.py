@@ -63,6 +63,7 @@ class TillerParams:
     node_darkness: float
     node_swelling: float
     sheath_max_widening: float
+    sheath_colour_contrast: float
     max_sheath_mm: float
     clamp_grip_mm: float
     base_search_mm: float
