@@ -228,3 +228,16 @@ def test_the_sheath_starts_where_the_stem_changes_colour_not_where_it_is_shaded(
     assert colour_change_s(s, chromaticity(colors), 0.0, 250.0, params) == pytest.approx(100.0, abs=3.0)
     shaded_culm = np.clip(culm * shade + rng.normal(0.0, 0.02, colors.shape), 0.0, 1.0)
     assert colour_change_s(s, chromaticity(shaded_culm), 0.0, 250.0, params) is None
+
+
+def test_a_blade_tip_cut_off_by_a_hole_flags_the_leaf_broken():
+    """A 12 mm hole across the flag leaf's blade 18-30 mm from its tip leaves the tip a stray
+    piece: the length found falls short, and says so."""
+    scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=BENT))
+    tip, collar = scene.landmarks["flag_leaf_tip"], scene.landmarks["flag_leaf_collar"]
+    along = (scene.points_mm - tip) @ ((tip - collar) / np.linalg.norm(tip - collar))
+    near_tip = (scene.organ == "blade") & (np.linalg.norm(scene.points_mm - tip, axis=1) < 60.0)
+    hole = near_tip & (along > -30.0) & (along < -18.0)
+    result = measure_auto(scene.points_mm[~hole], scene.colors[~hole] / 255.0, tiller_params(), "holed blade")
+    assert "leaf_broken" in result.traits["flag_leaf_length_cm"].flags
+    assert result.traits["flag_leaf_length_cm"].value < 30.0 - 1.5  # the blade is 30 cm
