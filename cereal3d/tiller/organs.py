@@ -447,7 +447,9 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
     points into a lower and an upper stretch, each at least `node_window_mm` long, that fits one
     colour to each best (least absolute deviations, each chromaticity channel in units of its
     spread). None when the two colours differ by less than `sheath_colour_contrast` spreads in
-    every channel: no clear change (shading alone changes brightness, not chromaticity)."""
+    every channel (no clear change: shading alone changes brightness, not chromaticity), or when
+    the change is gradual: across the split, within `node_window_mm`, less than
+    `sheath_colour_sharpness` of it (a culm that yellows along its length is no sheath's start)."""
     inside = (s >= s_lo) & (s <= s_hi)
     order = np.argsort(s[inside], kind="stable")
     along, colour = s[inside][order], chroma[inside][order]
@@ -455,7 +457,7 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
         return None
     centre = np.median(colour, axis=0)
     colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
-    best, best_cost, best_contrast = None, np.inf, 0.0
+    best, best_cost, step = None, np.inf, np.zeros(colour.shape[1])
     for c in np.arange(s_lo + params.node_window_mm, s_hi - params.node_window_mm, SEARCH_STEP_MM):
         k = int(np.searchsorted(along, c))
         if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
@@ -463,8 +465,17 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
         lower, upper = np.median(colour[:k], axis=0), np.median(colour[k:], axis=0)
         cost = np.abs(colour[:k] - lower).sum() + np.abs(colour[k:] - upper).sum()
         if cost < best_cost:
-            best, best_cost, best_contrast = float(c), cost, float(np.max(np.abs(upper - lower)))
-    return best if best_contrast >= params.sheath_colour_contrast else None
+            best, best_cost, step = float(c), cost, upper - lower
+    channel = int(np.argmax(np.abs(step)))
+    if best is None or abs(step[channel]) < params.sheath_colour_contrast:
+        return None
+    w = params.node_window_mm
+    just_below = colour[(along >= best - w) & (along < best), channel]
+    just_above = colour[(along >= best) & (along < best + w), channel]
+    if min(len(just_below), len(just_above)) < MIN_SIDE_POINTS:
+        return None
+    local = abs(np.median(just_above) - np.median(just_below))
+    return best if local >= params.sheath_colour_sharpness * abs(step[channel]) else None
 
 
 def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams,

@@ -64,6 +64,7 @@ class TillerParams:
     node_swelling: float
     sheath_max_widening: float
     sheath_colour_contrast: float
+    sheath_colour_sharpness: float
     max_sheath_mm: float
     clamp_grip_mm: float
     base_search_mm: float
