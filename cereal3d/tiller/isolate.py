@@ -152,8 +152,7 @@ def close_thin_gaps(skeleton: Skeleton, node_graph, thin: np.ndarray, params: Ti
     closed = thin.copy()
     for lab in np.unique(label):
         nodes = other[label == lab]
-        pos = skeleton.positions[nodes]
-        if np.linalg.norm(pos.max(axis=0) - pos.min(axis=0)) <= params.thin_gap_mm:
+        if _extent(skeleton.positions[nodes]) <= params.thin_gap_mm:
             closed[nodes] = True
     return closed
 
