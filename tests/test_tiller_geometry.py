@@ -231,7 +231,8 @@ def test_the_sheath_starts_where_the_stem_changes_colour_not_where_it_is_shaded(
     ramp = culm + np.outer(s / 250.0, sheath - culm)  # the culm greening gradually along its length
     ramp = np.clip(ramp + rng.normal(0.0, 0.02, colors.shape), 0.0, 1.0)
     assert colour_change_s(s, chromaticity(ramp), 0.0, 250.0, params) is None
-    assert colour_change_s(s, chromaticity(ramp), 0.0, 250.0, replace(params, sheath_colour_sharpness=0.0)) is not None
+    any_shift = replace(params, sheath_colour_sharpness=0.0)
+    assert colour_change_s(s, chromaticity(ramp), 0.0, 250.0, any_shift) is not None
 
 
 def test_a_blade_tip_cut_off_by_a_hole_flags_the_leaf_broken():

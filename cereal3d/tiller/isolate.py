@@ -402,12 +402,13 @@ def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey:
                 break
         else:  # no part left to take in: those the tiller goes round are not support either
             limit = params.grey_stretch_fraction * on_side
-            return tiller, [part for part in grey if not bridges_tiller(skel, node_graph, part, side, limit, params)]
+            support = [part for part in grey if not bridges_tiller(skel, node_graph, part, side, limit, params)]
+            return tiller, support
     return tiller, []
 
 
 def bridges_tiller(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarray, max_points: float,
-             params: TillerParams) -> bool:
+                   params: TillerParams) -> bool:
     """Whether a grey part is a stretch inside the tiller: no larger than `max_points`, touching
     the tiller at places at least `thin_gap_mm` apart (its two ends), where the tiller also goes
     round it (a flag leaf against the panicle), and reaching no farther than between those places.
@@ -418,7 +419,8 @@ def bridges_tiller(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarra
     if len(touching) < 2:
         return False
     between = _extent(skel.positions[touching])
-    return bool(between >= params.thin_gap_mm and _extent(skel.positions[part]) <= between + params.thin_gap_mm)
+    reach = _extent(skel.positions[part])
+    return bool(between >= params.thin_gap_mm and reach <= between + params.thin_gap_mm)
 
 
 def _extent(points: np.ndarray) -> float:
