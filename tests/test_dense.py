@@ -90,6 +90,23 @@ def test_region_box_holds_the_tiller_and_the_wall_behind_it_but_not_the_floor_or
     assert region.contains(floor).mean() < 0.05
 
 
+def test_region_box_reaches_down_the_stem_where_it_gave_no_sparse_point():
+    """A stem from z = 300 to 1000 mm whose lower part, seen only by the sweep along it, gave no
+    sparse point (all of them lie above z = 750): the views aim all along it, so the box holds
+    the whole stem, clamp end included."""
+    rng = np.random.default_rng(4)
+    wall = np.column_stack([rng.uniform(-800, 800, 3000), np.zeros(3000), rng.uniform(0, 1200, 3000)])
+    seen = np.column_stack([rng.normal(0, 2, 60), 250 + rng.normal(0, 2, 60), rng.uniform(750, 1000, 60)])
+    targets = np.column_stack([np.zeros(10), np.full(10, 250.0), np.linspace(350, 950, 10)])
+    views = [pinhole_view(f"v{i}", t + [150.0 * (i % 2) - 75.0, 650.0, 0.0], t, f=150.0)
+             for i, t in enumerate(targets)]
+    params = RegionParams(**DENSE_CONFIG["cpu"]["region"])
+    region = tiller_region(np.concatenate([wall, seen]), views, params)
+    whole_stem = np.column_stack([np.zeros(71), np.full(71, 250.0), np.linspace(300, 1000, 71)])
+    assert region.wall_found
+    assert region.contains(whole_stem).all()
+
+
 def test_a_view_that_matched_no_stem_point_still_sweeps_the_depths_of_the_stem():
     """A thin stem gives few sparse points; a view that matched none of them (only wall points)
     must still sweep where the stem is, or its stem pixels get depths between stem and wall."""

@@ -2,9 +2,10 @@
 
 The marker wall carries most sparse points and is the dominant plane; the tiller (and its clamp)
 is the sparse structure on the cameras' side of it, once large planes that meet the wall (the
-floor) are set aside. The region is a box in the wall's frame that
-spans the foreground points (with a lateral margin, so that later stages see enough wall to fit
-its plane) from just behind the wall to just in front of the nearest foreground point. Plane
+floor) are set aside. The region is a box in the wall's frame, along the tiller, that spans the
+foreground points and, along the tiller, the points the views aim at (its thin lower stem often
+gives no sparse point), with a lateral margin so that later stages see enough wall to fit its
+plane, from just behind the wall to just in front of the nearest foreground point. Plane
 sweeping only the pixels whose rays cross the box, and only at depths inside it, saves most of the
 work on views that show mostly wall and rejects matches in empty space.
 
@@ -199,6 +200,22 @@ def view_fraction(points: np.ndarray, views: list[View]) -> np.ndarray:
     return count / max(len(views), 1)
 
 
+def aim_points(views: list[View], normal: np.ndarray, offset: float, height: float) -> np.ndarray:
+    """Where each view's optical axis meets the plane `height` in front of the wall (n.x = offset).
+
+    The photographer aims at the tiller, sweeping along it from the clamp to the panicle, so these
+    points span it even where its thin stem gave no sparse point (its lower part, seen only by the
+    sweep, often has none, and a box drawn round the sparse points alone would cut it off). Views
+    looking along or away from the wall aim at no point of it."""
+    out = []
+    for view in views:
+        axis = view.R[2]
+        towards_wall = -float(axis @ normal)
+        if towards_wall > 1e-6:
+            out.append(view.center + (float(view.center @ normal) - offset - height) / towards_wall * axis)
+    return np.array(out).reshape(-1, 3)
+
+
 def tiller_region(points: np.ndarray, views: list[View], p: RegionParams) -> Region:
     """The box to reconstruct, from the sparse points (SfM units) and the views.
 
@@ -219,13 +236,19 @@ def tiller_region(points: np.ndarray, views: list[View], p: RegionParams) -> Reg
         front &= ~floor_points(points, front, normal, height, size, p)
         front[front] = view_fraction(points[front], views) >= p.min_view_fraction
         if inliers.mean() >= p.min_wall_inlier_fraction and front.sum() >= p.min_foreground_points:
-            flat = points[front] - np.outer(height[front], normal)  # foreground, on the wall
+            aims = aim_points(views, normal, offset, float(np.median(height[front])))
+            on_tiller = np.vstack([points[front], aims])
+            flat = on_tiller - np.outer(on_tiller @ normal, normal)  # on the wall
             u = np.linalg.svd(flat - flat.mean(axis=0))[2][0]  # the tiller's long direction
             u -= (u @ normal) * normal
             u /= np.linalg.norm(u)
             axes = np.array([u, np.cross(normal, u), normal])
             coords = (points[front] - offset * normal) @ axes.T
             lo, hi = np.percentile(coords, [q, 100 - q], axis=0)
+            if len(aims):  # along the tiller, as far as the views aim
+                along = (aims - offset * normal) @ u
+                lo[0] = min(lo[0], float(np.percentile(along, q)))
+                hi[0] = max(hi[0], float(np.percentile(along, 100 - q)))
             margin = np.full(3, p.lateral_margin * float(np.max(hi[:2] - lo[:2])))
             margin[2] = 0.0
             lo, hi = lo - margin, hi + margin
