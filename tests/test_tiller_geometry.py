@@ -12,7 +12,8 @@ import yaml
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.organs import (Leaf, chromaticity, colour_change_s, join_split_blades, main_axis,
-                                    panicle_start_s, project_on_polyline, radius_step, stem_start,
+                                    nodes_at_sheath_starts, panicle_base_s, panicle_start_s,
+                                    points_near_axis, project_on_polyline, radius_step, stem_start,
                                     tip_under_leaf)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
@@ -133,6 +134,15 @@ def test_the_stem_starts_where_the_axis_comes_off_the_clamp():
     assert stem_start(stem, tiller_params()) == 0  # a stem rooted at the clamp is left whole
 
 
+def test_a_wobble_of_the_axis_over_a_hole_does_not_stop_the_stem_short_of_the_clamp():
+    """A straight stem whose axis wobbles 5 mm sideways over a hole 150-190 mm along it (where the
+    search starts): the stem is still followed back to its root."""
+    stem = _bent_line(400, 0.0)
+    s = -stem[:, 2]
+    stem[:, 0] += np.where((s > 150.0) & (s < 190.0), 5.0 * np.sin(np.pi * (s - 150.0) / 40.0), 0.0)
+    assert stem_start(stem, tiller_params()) == 0
+
+
 def test_the_panicle_starts_at_the_first_close_pair_of_branches():
     params = tiller_params()  # min_panicle_branches 2 within collar_fit_mm 30
     assert panicle_start_s([400.0, 700.0, 1000.0, 1020.0, 1040.0], params) == 1000.0
@@ -233,6 +243,61 @@ def test_the_sheath_starts_where_the_stem_changes_colour_not_where_it_is_shaded(
     assert colour_change_s(s, chromaticity(ramp), 0.0, 250.0, params) is None
     any_shift = replace(params, sheath_colour_sharpness=0.0)
     assert colour_change_s(s, chromaticity(ramp), 0.0, 250.0, any_shift) is not None
+
+
+def test_the_node_is_the_sheath_start_not_the_widening_where_the_blade_leaves_at_the_collar():
+    """Collar at s = 250 mm; the sheath starts at 100 (radius 2 -> 2.5 mm, the stem's colour
+    unchanged), and over the last 12 mm below the collar the blade's base widens the stem by half
+    again, a sharper step: the node is at 100."""
+    rng = np.random.default_rng(4)
+    s = np.sort(rng.uniform(0.0, 250.0, 5000))
+    radius = np.where(s < 100.0, 2.0, 2.5) * np.where(s > 238.0, 1.5, 1.0) + rng.normal(0.0, 0.05, len(s))
+    chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
+    flags: list[str] = []
+    nodes = nodes_at_sheath_starts([], [250.0], s, radius, chroma, tiller_params(), flags)
+    assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == []
+
+
+def _peduncle(rng: np.random.Generator, panicle_from_mm: float, rachis_ratio: float, panicle_rgb: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Arc lengths, radii and chromaticities of points on a peduncle (radius 1.7 mm, green) that
+    becomes the panicle (radius x `rachis_ratio`, colour `panicle_rgb`) at `panicle_from_mm`."""
+    s = np.sort(rng.uniform(0.0, 200.0, 4000))
+    radius = np.where(s < panicle_from_mm, 1.7, 1.7 * rachis_ratio) + rng.normal(0.0, 0.05, len(s))
+    rgb = np.where((s < panicle_from_mm)[:, None], np.array([0.36, 0.5, 0.2]), panicle_rgb)
+    return s, radius, chromaticity(np.clip(rgb + rng.normal(0.0, 0.02, rgb.shape), 0.0, 1.0))
+
+
+def test_the_panicle_base_is_where_the_colour_changes_even_when_its_first_branch_is_not_seen():
+    """The panicle starts at s = 100 mm, where the peduncle turns the panicle's colour; its lowest
+    branches lie against the flag leaf, so the first branching seen is at 160. The base is at 100,
+    where the colour changes; without a colour change it is where the peduncle narrows to the
+    rachis within collar_fit_mm before the first branching; with neither, the first branching,
+    flagged."""
+    params = tiller_params()
+    rng = np.random.default_rng(5)
+    pale = np.array([0.5, 0.55, 0.25])
+    flags: list[str] = []
+    s, radius, chroma = _peduncle(rng, 100.0, 1.0, pale)
+    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params, flags) == pytest.approx(100.0, abs=3.0)
+    s, radius, chroma = _peduncle(rng, 140.0, 0.6, np.array([0.36, 0.5, 0.2]))
+    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params, flags) == pytest.approx(140.0, abs=2.0)
+    assert flags == []
+    s, radius, chroma = _peduncle(rng, 300.0, 1.0, pale)
+    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params, flags) == 160.0
+    assert flags == ["panicle_base_ambiguous"]
+
+
+def test_points_near_the_axis_are_taken_from_the_whole_cloud_within_reach():
+    """A straight axis along x; points 1 mm and 5 mm off it: only those within 2 mm and between the
+    arc lengths asked for, with their arc lengths and distances."""
+    axis = np.column_stack([np.linspace(0.0, 100.0, 11), np.zeros(11), np.zeros(11)])
+    x = np.arange(0.0, 100.0, 5.0)
+    points = np.vstack([np.column_stack([x, np.ones_like(x), np.zeros_like(x)]),
+                        np.column_stack([x, 5.0 * np.ones_like(x), np.zeros_like(x)])])
+    idx, s, r = points_near_axis(points, axis, 20.0, 60.0, 2.0)
+    assert idx.tolist() == list(range(4, 13))
+    assert s == pytest.approx(x[4:13]) and r == pytest.approx(np.ones(9))
 
 
 def test_a_blade_tip_cut_off_by_a_hole_flags_the_leaf_broken():

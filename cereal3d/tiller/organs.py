@@ -106,9 +106,10 @@ def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
     edges and the frame's bar, reconstructed as thin lines, often carry the axis some centimetres
     round the clamp first. The stem hangs nearly straight out of it: from `base_search_mm` along
     the axis, it is followed back towards the root while each next point stays within
-    `base_line_tol_mm` of the line through `collar_fit_mm` of stem a little below it (half that
-    farther on, so the last points taken do not steer it round the corner): a gently bent stem is
-    followed, and the turn onto the clamp is not.
+    `base_line_tol_mm` of the line through the stem from half to three times `collar_fit_mm`
+    below it (not nearer, so the last points taken do not steer it round the corner; that long,
+    so a hole's wobble in the axis does not tilt it): a gently bent stem is followed, and the turn
+    onto the clamp is not.
     """
     s = arc_length(axis_line)
     start = int(np.searchsorted(s, params.base_search_mm))
@@ -116,7 +117,7 @@ def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
         return 0
     while start > 0:
         ahead = s[start:] - s[start]
-        below = axis_line[start:][(ahead >= params.collar_fit_mm / 2) & (ahead <= 1.5 * params.collar_fit_mm)]
+        below = axis_line[start:][(ahead >= params.collar_fit_mm / 2) & (ahead <= 3.0 * params.collar_fit_mm)]
         if len(below) < 3:
             break
         centre = below.mean(axis=0)
@@ -403,7 +404,7 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
     return sorted(float(centres[i]) for i in peaks)
 
 
-def _nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
+def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
                             chroma: np.ndarray, params: TillerParams, flags: list[str]) -> list[float]:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
     leaf down), and above the next collar down, the node is where the stem's colour changes to the
@@ -431,7 +432,7 @@ def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo:
     """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
     within [lo, collar]; the widening itself when no band is near; the highest band, flagged,
     when the stem does not widen; None when there is neither."""
-    start = radius_step(s, radius, lo, collar - params.node_band_mm, params, widening=True)
+    start = radius_step(s, radius, lo, collar - params.collar_fit_mm, params, widening=True)
     if start is None:
         if not below:
             return None
@@ -446,8 +447,10 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
     """Where along [s_lo, s_hi] the stem changes from one colour to another: the split of its
     points into a lower and an upper stretch, each at least `node_window_mm` long, that fits one
     colour to each best (least absolute deviations, each chromaticity channel in units of its
-    spread). None when the two colours differ by less than `sheath_colour_contrast` spreads in
-    every channel (no clear change: shading alone changes brightness, not chromaticity), or when
+    spread). None when the two colours differ by less than `sheath_colour_contrast` times the
+    points' spread about them (the median absolute residual) in every channel (no clear change:
+    shading alone changes brightness, not chromaticity; the spread about the two colours, not
+    about one, so that a clear change does not widen its own yardstick), or when
     the change is gradual: across the split, within `node_window_mm`, less than
     `sheath_colour_sharpness` of it (a culm that yellows along its length is no sheath's start)."""
     inside = (s >= s_lo) & (s <= s_hi)
@@ -457,17 +460,18 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
         return None
     centre = np.median(colour, axis=0)
     colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
-    best, best_cost, step = None, np.inf, np.zeros(colour.shape[1])
+    best, best_cost, step, spread = None, np.inf, np.zeros(colour.shape[1]), np.ones(colour.shape[1])
     for c in np.arange(s_lo + params.node_window_mm, s_hi - params.node_window_mm, SEARCH_STEP_MM):
         k = int(np.searchsorted(along, c))
         if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
             continue
         lower, upper = np.median(colour[:k], axis=0), np.median(colour[k:], axis=0)
-        cost = np.abs(colour[:k] - lower).sum() + np.abs(colour[k:] - upper).sum()
+        residual = np.abs(np.vstack([colour[:k] - lower, colour[k:] - upper]))
+        cost = residual.sum()
         if cost < best_cost:
-            best, best_cost, step = float(c), cost, upper - lower
-    channel = int(np.argmax(np.abs(step)))
-    if best is None or abs(step[channel]) < params.sheath_colour_contrast:
+            best, best_cost, step, spread = float(c), cost, upper - lower, np.median(residual, axis=0)
+    channel = int(np.argmax(np.abs(step) / np.maximum(spread, 1e-6)))
+    if best is None or abs(step[channel]) < params.sheath_colour_contrast * spread[channel]:
         return None
     w = params.node_window_mm
     just_below = colour[(along >= best - w) & (along < best), channel]
@@ -498,6 +502,43 @@ def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, par
         if best_drop < drop <= most:
             best, best_drop = float(c), drop
     return best
+
+
+def points_near_axis(points: np.ndarray, axis_line: np.ndarray, s_lo: float, s_hi: float, reach_mm: float
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Indices, arc lengths and distances of the points within `reach_mm` of the axis between arc
+    lengths s_lo and s_hi. All the cloud's points, not only the axis nodes': where a blade or a
+    panicle branch touches the stem, a level set holds both, and the stem's own points may fall in
+    a side branch's nodes."""
+    s_axis = arc_length(axis_line)
+    piece = (s_axis >= s_lo - reach_mm) & (s_axis <= s_hi + reach_mm)
+    if piece.sum() < 2:
+        return np.array([], int), np.array([]), np.array([])
+    lo, hi = axis_line[piece].min(axis=0) - reach_mm, axis_line[piece].max(axis=0) + reach_mm
+    idx = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+    s, r = project_on_polyline(axis_line[piece], points[idx])
+    s = s + s_axis[piece][0]
+    keep = (r <= reach_mm) & (s >= s_lo) & (s <= s_hi)
+    return idx[keep], s[keep], r[keep]
+
+
+def panicle_base_s(s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, s_lo: float, s_branch: float,
+                   params: TillerParams, flags: list[str]) -> float:
+    """Arc length of the panicle base (the neck node), from the stem's points near the axis
+    (arc lengths, distances, chromaticities) between the last collar and past the first branching
+    (`s_branch`). First choice: where the peduncle's colour changes to the panicle's, when it
+    clearly does before `s_branch` + `node_band_mm` (on a tiller whose flag leaf touches the
+    panicle, its lowest branches may join the leaf in the skeleton, and the first branching seen
+    comes late). Otherwise where the peduncle narrows to the rachis within `collar_fit_mm` before
+    the first branching. Otherwise the first branching, flagged panicle_base_ambiguous."""
+    change = colour_change_s(s, chroma, s_lo, s_branch + params.node_window_mm, params)
+    if change is not None and change <= s_branch + params.node_band_mm:
+        return change
+    neck = radius_step(s, radius, max(s_lo, s_branch - params.collar_fit_mm), s_branch + params.node_band_mm, params)
+    if neck is None:
+        flags.append("panicle_base_ambiguous")
+        return s_branch
+    return neck
 
 
 def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
@@ -561,6 +602,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     overshoot = min(0.0, float(np.percentile(near_base @ base_dir, 1))) if len(near_base) else 0.0
     landmarks["stem_base"] = axis_line[0] + (overshoot - params.clamp_grip_mm) * base_dir
 
+    on_axis_pts = np.flatnonzero(np.isin(skel.point_node, axis))
+    s_on, r_on = project_on_polyline(axis_line, points[on_axis_pts])
+
     # ---- panicle base: the first non-leaf branching beyond the last leaf's collar
     s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
     start_index = int(np.searchsorted(axis_s, s_last_leaf + params.collar_fit_mm / 2))
@@ -582,22 +626,21 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         if first_path is not None:
             fit = level_centroids(skel, first_nodes, skel.level[first_path[0]], params.collar_fit_mm / 2 / params.slice_mm)
             _, s_pb, _, _ = branch_origin(axis_line, fit)
-            s_pb = float(np.clip(s_pb, s_last_leaf, axis_s[panicle_index]))
+            # a branch at a small angle meets the axis far back, ill-defined: it separates from the
+            # axis within a first stretch of where it leaves
+            s_pb = float(np.clip(s_pb, max(s_last_leaf, axis_s[panicle_index] - params.collar_fit_mm),
+                                 axis_s[panicle_index]))
         else:
             s_pb = float(axis_s[panicle_index])
-        # the neck: where the peduncle narrows to the rachis, before the first branch
-        near = np.isin(skel.point_node, axis)
-        s_near, r_near = project_on_polyline(axis_line, points[near])
-        neck = radius_step(s_near, r_near, max(s_last_leaf + params.collar_fit_mm, s_pb - params.collar_fit_mm),
-                            s_pb + params.node_band_mm, params)
-        if neck is None:
-            flags["panicle"].append("panicle_base_ambiguous")
-        else:
-            s_pb = float(np.clip(neck, s_last_leaf, s_pb + params.node_band_mm))
+        reach = 2.0 * float(np.median(r_on[s_on <= max(s_last_leaf, axis_s[-1] / 2)]))
+        idx_near, s_near, r_near = points_near_axis(points, axis_line, s_last_leaf, s_pb + params.node_window_mm, reach)
+        s_pb = panicle_base_s(s_near, r_near, chromaticity(colors[idx_near]), s_last_leaf + params.collar_fit_mm,
+                              s_pb, params, flags["panicle"])
         landmarks["panicle_base"] = point_at_s(axis_line, s_pb)
         leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
-        # everything beyond the flag leaf's collar that is not a leaf or the peduncle
-        panicle_nodes = _descendants(axis[min(start_index, panicle_index)], children)
+        # everything from the panicle base on that is not a leaf (stubs off the peduncle are not)
+        first = min(panicle_index, int(np.searchsorted(axis_s, s_pb - params.node_band_mm)))
+        panicle_nodes = _descendants(axis[first], children)
         peduncle = np.array([n for n, s_ in zip(axis, axis_s) if s_ < s_pb], int)
         panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
@@ -633,8 +676,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     # ---- nodes: dark bands / swellings on the stem below the flag leaf's collar
     stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
     node_organ[stem_nodes] = ORGANS["stem"][0]
-    stem_mask = np.isin(skel.point_node, stem_nodes)
-    s_pts, r_pts = project_on_polyline(axis_line, points[stem_mask])
+    on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
+    stem_mask = np.zeros(len(points), bool)
+    stem_mask[on_axis_pts[on_stem]] = True
+    s_pts, r_pts = s_on[on_stem], r_on[on_stem]
     r_typical = float(np.median(r_pts)) if len(r_pts) else 0.0
     close = r_pts <= 2.0 * r_typical
     s_nodes = _profile_nodes(s_pts[close], luminance(colors[stem_mask][close]), r_pts[close], s_stem_end, params)
@@ -642,7 +687,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     s_flag = collars[0] if collars else s_stem_end
     s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm
                and all(abs(s - c) > params.node_band_mm for c in collars)]
-    s_nodes = _nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close],
+    s_nodes = nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close],
                                       chromaticity(colors[stem_mask][close]), params, flags["nodes"])
     for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
