@@ -308,7 +308,7 @@ tiller:
     node_swelling: 0.2          # ... or this much wider
     sheath_max_widening: 0.6    # where a sheath starts the stem widens by at most this (relative)
     sheath_colour_contrast: 1.75 # a node is where the stem's colour changes to its sheath's when the two
-                                # differ by this many spreads of the points' chromaticity (else: widening)
+                                # differ by this x the points' chromaticity spread about them (else: widening)
     sheath_colour_sharpness: 0.5 # ... and at least this share of the change happens within node_window_mm
     node_min_internode_mm: 30.0 # nodes closer than this are one node
     max_sheath_mm: 300.0        # node_1 farther below the flag collar than this is flagged
