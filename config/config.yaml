@@ -307,7 +307,7 @@ tiller:
     node_darkness: 0.12         # a node is this much darker than the stem either side ...
     node_swelling: 0.2          # ... or this much wider
     sheath_max_widening: 0.6    # where a sheath starts the stem widens by at most this (relative)
-    sheath_colour_contrast: 1.75 # a node is where the stem's colour changes to its sheath's when the two
+    sheath_colour_contrast: 1.5  # a node is where the stem's colour changes to its sheath's when the two
                                 # differ by this x the points' chromaticity spread about them (else: widening)
     sheath_colour_sharpness: 0.5 # ... and at least this share of the change happens within node_window_mm
     node_min_internode_mm: 30.0 # nodes closer than this are one node
