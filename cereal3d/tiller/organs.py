@@ -36,6 +36,9 @@ ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
 #: each side of a candidate place for it to count.
 SEARCH_STEP_MM = 0.5
 MIN_SIDE_POINTS = 10
+#: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
+#: or a branch alongside it).
+NEAR_AXIS_RADII = 2.0
 
 @dataclass(frozen=True)
 class Leaf:
@@ -405,7 +408,7 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
 
 
 def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
-                            chroma: np.ndarray, params: TillerParams, flags: list[str]) -> list[float]:
+                           chroma: np.ndarray, params: TillerParams, flags: list[str]) -> list[float]:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
     leaf down), and above the next collar down, the node is where the stem's colour changes to the
     sheath's when it clearly does; otherwise the candidate band nearest the place where the stem
@@ -430,7 +433,8 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.
 def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
                       params: TillerParams, flags: list[str]) -> float | None:
     """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
-    within [lo, collar]; the widening itself when no band is near; the highest band, flagged,
+    between lo and `collar_fit_mm` below the collar (nearer, the blade's base widens the stem);
+    the widening itself when no band is near; the highest band, flagged,
     when the stem does not widen; None when there is neither."""
     start = radius_step(s, radius, lo, collar - params.collar_fit_mm, params, widening=True)
     if start is None:
@@ -632,7 +636,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
                                  axis_s[panicle_index]))
         else:
             s_pb = float(axis_s[panicle_index])
-        reach = 2.0 * float(np.median(r_on[s_on <= max(s_last_leaf, axis_s[-1] / 2)]))
+        reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, axis_s[-1] / 2)]))
         idx_near, s_near, r_near = points_near_axis(points, axis_line, s_last_leaf, s_pb + params.node_window_mm, reach)
         s_pb = panicle_base_s(s_near, r_near, chromaticity(colors[idx_near]), s_last_leaf + params.collar_fit_mm,
                               s_pb, params, flags["panicle"])
@@ -677,18 +681,17 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
     node_organ[stem_nodes] = ORGANS["stem"][0]
     on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
-    stem_mask = np.zeros(len(points), bool)
-    stem_mask[on_axis_pts[on_stem]] = True
+    stem_idx = on_axis_pts[on_stem]
     s_pts, r_pts = s_on[on_stem], r_on[on_stem]
     r_typical = float(np.median(r_pts)) if len(r_pts) else 0.0
-    close = r_pts <= 2.0 * r_typical
-    s_nodes = _profile_nodes(s_pts[close], luminance(colors[stem_mask][close]), r_pts[close], s_stem_end, params)
+    close = r_pts <= NEAR_AXIS_RADII * r_typical
+    s_nodes = _profile_nodes(s_pts[close], luminance(colors[stem_idx][close]), r_pts[close], s_stem_end, params)
     collars = [leaf.junction_s_mm for leaf in leaves]
     s_flag = collars[0] if collars else s_stem_end
     s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm
                and all(abs(s - c) > params.node_band_mm for c in collars)]
     s_nodes = nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close],
-                                      chromaticity(colors[stem_mask][close]), params, flags["nodes"])
+                                     chromaticity(colors[stem_idx][close]), params, flags["nodes"])
     for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
     if not s_nodes:
@@ -699,7 +702,6 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         flags["nodes"].append("nodes_incomplete")
 
     point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
-    stem_idx = np.flatnonzero(stem_mask)
     for k, leaf in enumerate(leaves[:3], start=1):
         s_node = landmarks.get(f"node_{k}")
         if s_node is not None:
