@@ -196,6 +196,31 @@ def test_of_two_branches_about_as_straight_the_axis_follows_the_one_carrying_mor
     assert main_axis(far_apart, far_apart.children(), tiller_params())[-1] == 100
 
 
+def _with_spur(skel: Skeleton, at: int, step_mm: np.ndarray, n_nodes: int) -> Skeleton:
+    """The skeleton with a spur of `n_nodes` one-point nodes, `step_mm` apart, growing from node `at`."""
+    positions, parent, level, geodesic = [list(a) for a in (skel.positions, skel.parent, skel.level, skel.geodesic_mm)]
+    for k in range(n_nodes):
+        base = at if k == 0 else len(parent) - 1
+        positions.append(positions[base] + step_mm)
+        parent.append(base)
+        level.append(level[base] + 1)
+        geodesic.append(geodesic[base] + float(np.linalg.norm(step_mm)))
+    n = len(parent)
+    return Skeleton(np.array(positions), np.array(parent), np.array(level), np.array(geodesic),
+                    np.r_[skel.n_points, np.ones(n_nodes, int)], np.ones((n, 3)), np.arange(n), np.array(geodesic))
+
+
+def test_a_spur_straight_ahead_on_a_branch_does_not_carry_the_axis_onto_the_branch():
+    """Where a panicle branch leaves the rachis, a spur of a node or two may point straight on from
+    the branch's first node; the look ahead follows the branch itself, which bends away more than
+    the rachis does, so the axis stays on the rachis."""
+    skel = _fork_skeleton([(25.0, 6), (35.0, 2)])  # the heavy rachis, a lighter branch
+    branch_start, rachis_end = 50 + 50 + 1, 100
+    assert main_axis(skel, skel.children(), tiller_params())[-1] == rachis_end
+    spurred = _with_spur(skel, branch_start, np.array([0.0, 0.0, -3.0]), n_nodes=2)
+    assert main_axis(spurred, spurred.children(), tiller_params())[-1] == rachis_end
+
+
 def test_a_blade_split_where_it_touches_the_panicle_is_one_leaf_from_its_collar():
     """The upper part runs from the collar to where the blade meets the panicle; the lower part
     was reached through the panicle and joins the axis farther on. A leaf elsewhere stays apart."""

@@ -39,6 +39,8 @@ MIN_SIDE_POINTS = 10
 #: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
 #: or a branch alongside it).
 NEAR_AXIS_RADII = 2.0
+#: a child carrying less than this share of its biggest sibling's nodes is a stub (spur, blade tip)
+STUB_FRACTION = 0.1
 
 @dataclass(frozen=True)
 class Leaf:
@@ -84,7 +86,7 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
         back = skel.positions[path[-1]] - skel.positions[path[max(0, len(path) - 1 - look)]]
         scores = []
         for kid in kids:
-            ahead = _straight_path(skel, kid, children, back, look)
+            ahead = _straight_path(skel, kid, children, size, back, look)
             forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
             cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
             # a branch carrying most of the fork's points is the stem going on, even where a sheath
@@ -92,7 +94,7 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             carries_most = size[kid] >= 0.5 * sum(size[k] for k in kids)
             flat = (not carries_most and _flatness(skel, ahead) >= params.blade_flatness
                     and np.median(skel.widths_mm[ahead, 0]) >= params.blade_min_width_mm)
-            stub = size[kid] < 0.1 * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
+            stub = size[kid] < STUB_FRACTION * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
             scores.append(cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid])
         top = max(scores)
         # as straight as each other: past a collar the stem carries the panicle, a blade only itself
@@ -131,14 +133,19 @@ def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
     return start
 
 
-def _straight_path(skel: Skeleton, start: int, children: list[list[int]], direction: np.ndarray, n: int) -> list[int]:
+def _straight_path(skel: Skeleton, start: int, children: list[list[int]], size: np.ndarray,
+                   direction: np.ndarray, n: int) -> list[int]:
     """`n` nodes from `start`, always into the child that best keeps `direction` (a branch leaves
-    at an angle; the axis goes on)."""
+    at an angle; the axis goes on), among the children that are not stubs (a spur's one or two
+    nodes would end the look ahead where the structure goes on)."""
     path = [start]
     unit = direction / max(np.linalg.norm(direction), 1e-9)
     while len(path) < n and children[path[-1]]:
         here = skel.positions[path[-1]]
-        path.append(max(children[path[-1]], key=lambda c: float((skel.positions[c] - here) @ unit)
+        kids = children[path[-1]]
+        biggest = max(size[c] for c in kids)
+        path.append(max((c for c in kids if size[c] >= STUB_FRACTION * biggest),
+                        key=lambda c: float((skel.positions[c] - here) @ unit)
                         / (np.linalg.norm(skel.positions[c] - here) + 1e-9)))
     return path
 
