@@ -306,7 +306,7 @@ tiller:
     node_window_mm: 20.0        # stem on each side a node is compared with
     node_darkness: 0.12         # a node is this much darker than the stem either side ...
     node_swelling: 0.2          # ... or this much wider
-    sheath_max_widening: 0.6    # where a sheath starts the stem widens by at most this (relative)
+    sheath_min_widening: 0.1    # a sheath widens the stem by at least this (relative), fitted over its whole stretch
     sheath_colour_contrast: 1.5  # a node is where the stem's colour changes to its sheath's when the two
                                 # differ by this x the points' chromaticity spread about them (else: widening)
     sheath_colour_sharpness: 0.5 # ... and at least this share of the change happens within node_window_mm

@@ -13,7 +13,7 @@ from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.organs import (Leaf, chromaticity, colour_change_s, join_split_blades, main_axis,
                                     nodes_at_sheath_starts, panicle_base_s, panicle_start_s,
-                                    points_near_axis, project_on_polyline, radius_step, stem_start,
+                                    points_near_axis, project_on_polyline, radius_step, sheath_start_s, stem_start,
                                     tip_under_leaf)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
@@ -238,15 +238,18 @@ def test_a_blade_split_where_it_touches_the_panicle_is_one_leaf_from_its_collar(
 
 def test_the_sheath_starts_where_the_stem_widens_a_little_not_where_a_leaf_lies_against_it():
     """Radius along the stem: 2 mm, then from s = 100 mm the sheath (2.5 mm); at s = 150 mm a blade
-    lying against the stem doubles the apparent radius. The sheath starts at 100."""
+    lying against the stem doubles the apparent radius, and the radii scatter by half a millimetre
+    (a stereo stem). The sheath starts at 100; the sharpest local step is the blade's."""
     rng = np.random.default_rng(0)
     s = np.sort(rng.uniform(0.0, 250.0, 5000))
     radius = np.where(s < 100.0, 2.0, 2.5) + np.where((s > 150.0) & (s < 175.0), 2.5, 0.0)
-    radius = radius + rng.normal(0.0, 0.05, len(s))
+    radius = radius + rng.normal(0.0, 0.5, len(s))
     params = tiller_params()
-    assert radius_step(s, radius, 20.0, 230.0, params, widening=True) == pytest.approx(100.0, abs=2.0)
-    uncapped = radius_step(s, radius, 20.0, 230.0, replace(params, sheath_max_widening=np.inf), widening=True)
-    assert uncapped == pytest.approx(150.0, abs=2.0)
+    assert sheath_start_s(s, radius, 20.0, 230.0, params) == pytest.approx(100.0, abs=5.0)
+    upside_down = radius_step(250.0 - s, radius, 20.0, 230.0, params)  # the sharpest local narrowing
+    assert upside_down == pytest.approx(250.0 - 150.0, abs=5.0)  # is the blade's edge, not the sheath's start
+    assert sheath_start_s(s, np.where(s < 100.0, 2.0, 2.1) + rng.normal(0.0, 0.5, len(s)), 20.0, 230.0,
+                          params) is None  # a 5 % widening is no sheath
 
 
 def test_the_sheath_starts_where_the_stem_changes_colour_not_where_it_is_shaded():

@@ -443,7 +443,7 @@ def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo:
     between lo and `collar_fit_mm` below the collar (nearer, the blade's base widens the stem);
     the widening itself when no band is near; the highest band, flagged,
     when the stem does not widen; None when there is neither."""
-    start = radius_step(s, radius, lo, collar - params.collar_fit_mm, params, widening=True)
+    start = sheath_start_s(s, radius, lo, collar - params.collar_fit_mm, params)
     if start is None:
         if not below:
             return None
@@ -453,34 +453,53 @@ def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo:
     return min(near, key=lambda c: abs(c - start)) if near else start
 
 
-def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
-                    ) -> float | None:
-    """Where along [s_lo, s_hi] the stem changes from one colour to another: the split of its
-    points into a lower and an upper stretch, each at least `node_window_mm` long, that fits one
-    colour to each best (least absolute deviations, each chromaticity channel in units of its
-    spread). None when the two colours differ by less than `sheath_colour_contrast` times the
-    points' spread about them (the median absolute residual) in every channel (no clear change:
-    shading alone changes brightness, not chromaticity; the spread about the two colours, not
-    about one, so that a clear change does not widen its own yardstick), or when
-    the change is gradual: across the split, within `node_window_mm`, less than
-    `sheath_colour_sharpness` of it (a culm that yellows along its length is no sheath's start)."""
+def two_stretch_fit(along: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float, window: float,
+                    rising: bool = False) -> tuple[float | None, np.ndarray, np.ndarray]:
+    """The split of points (sorted arc lengths `along`, `values` per point and channel) into a
+    lower and an upper stretch, each at least `window` long and `MIN_SIDE_POINTS` strong, that fits
+    one value to each best (least absolute deviations: a stretch's odd points, a blade lying
+    against the stem for a while, pull a median little). Returns the split (None when there is
+    none), upper minus lower, and the median absolute residual per channel. With `rising`, only
+    splits where the (single-channel) value goes up are fitted."""
+    best, best_cost = None, np.inf
+    step, spread = np.zeros(values.shape[1]), np.ones(values.shape[1])
+    for c in np.arange(s_lo + window, s_hi - window, SEARCH_STEP_MM):
+        k = int(np.searchsorted(along, c))
+        if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
+            continue
+        lower, upper = np.median(values[:k], axis=0), np.median(values[k:], axis=0)
+        if rising and upper[0] <= lower[0]:
+            continue
+        residual = np.abs(np.vstack([values[:k] - lower, values[k:] - upper]))
+        cost = residual.sum()
+        if cost < best_cost:
+            best, best_cost, step, spread = float(c), cost, upper - lower, np.median(residual, axis=0)
+    return best, step, spread
+
+
+def _sorted_within(s: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """The points between s_lo and s_hi, sorted by arc length: (arc lengths, values)."""
     inside = (s >= s_lo) & (s <= s_hi)
     order = np.argsort(s[inside], kind="stable")
-    along, colour = s[inside][order], chroma[inside][order]
+    return s[inside][order], values[inside][order]
+
+
+def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
+                    ) -> float | None:
+    """Where along [s_lo, s_hi] the stem changes from one colour to another: the two-stretch fit
+    of its chromaticities (each channel in units of its spread). None when the two colours differ
+    by less than `sheath_colour_contrast` times the points' spread about them (the median absolute
+    residual) in every channel (no clear change: shading alone changes brightness, not
+    chromaticity; the spread about the two colours, not about one, so that a clear change does
+    not widen its own yardstick), or when the change is gradual: across the split, within
+    `node_window_mm`, less than `sheath_colour_sharpness` of it (a culm that yellows along its
+    length is no sheath's start)."""
+    along, colour = _sorted_within(s, chroma, s_lo, s_hi)
     if len(along) < 2 * MIN_SIDE_POINTS:
         return None
     centre = np.median(colour, axis=0)
     colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
-    best, best_cost, step, spread = None, np.inf, np.zeros(colour.shape[1]), np.ones(colour.shape[1])
-    for c in np.arange(s_lo + params.node_window_mm, s_hi - params.node_window_mm, SEARCH_STEP_MM):
-        k = int(np.searchsorted(along, c))
-        if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
-            continue
-        lower, upper = np.median(colour[:k], axis=0), np.median(colour[k:], axis=0)
-        residual = np.abs(np.vstack([colour[:k] - lower, colour[k:] - upper]))
-        cost = residual.sum()
-        if cost < best_cost:
-            best, best_cost, step, spread = float(c), cost, upper - lower, np.median(residual, axis=0)
+    best, step, spread = two_stretch_fit(along, colour, s_lo, s_hi, params.node_window_mm)
     channel = int(np.argmax(np.abs(step) / np.maximum(spread, 1e-6)))
     if best is None or abs(step[channel]) < params.sheath_colour_contrast * spread[channel]:
         return None
@@ -493,24 +512,38 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
     return best if local >= params.sheath_colour_sharpness * abs(step[channel]) else None
 
 
-def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams,
-                 widening: bool = False) -> float | None:
-    """Where the axis narrows (or, with `widening`, widens going towards the panicle) most sharply
-    within [s_lo, s_hi], or None when no step of at least `node_swelling` (relative) stands out.
+def sheath_start_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
+                   ) -> float | None:
+    """Where along [s_lo, s_hi] the stem widens into a sheath going towards the panicle: the
+    two-stretch fit of its points' distances from the axis, when the upper stretch is at least
+    `sheath_min_widening` (relative) wider; else None. A fit over the whole stretch, not a step between
+    neighbouring windows: a sheath widens the stem by a fraction of a millimetre, less than the
+    noise of a few centimetres of a multi-view stereo stem, and a blade lying against the stem or
+    a hole's edge makes sharper local steps than the sheath's start."""
+    along, r = _sorted_within(s, radius, s_lo, s_hi)
+    if len(along) < 2 * MIN_SIDE_POINTS:
+        return None
+    best, step, _ = two_stretch_fit(along, r[:, None], s_lo, s_hi, params.node_window_mm, rising=True)
+    if best is None:
+        return None
+    lower = float(np.median(r[along < best]))
+    return best if step[0] >= params.sheath_min_widening * max(lower, 1e-6) else None
 
-    A sheath wraps the stem, so where it starts the stem widens by `sheath_max_widening` at most: a
-    larger widening is a leaf lying against the stem or the edge of a hole, not a sheath's start."""
+
+def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams) -> float | None:
+    """Where the axis narrows going towards the panicle most sharply within [s_lo, s_hi] (the
+    peduncle becoming the rachis), or None when no step of at least `node_swelling` (relative)
+    stands out."""
     w = params.node_window_mm / 2
     best, best_drop = None, params.node_swelling
-    most = params.sheath_max_widening if widening else np.inf
     for c in np.arange(s_lo, s_hi + SEARCH_STEP_MM / 2, SEARCH_STEP_MM):
         before = radius[(s >= c - w) & (s < c)]
         after = radius[(s >= c) & (s < c + w)]
         if len(before) < MIN_SIDE_POINTS or len(after) < MIN_SIDE_POINTS:
             continue
         r0, r1 = np.median(before), np.median(after)
-        drop = (r1 - r0) / max(r0, 1e-6) if widening else (r0 - r1) / max(r0, 1e-6)
-        if best_drop < drop <= most:
+        drop = (r0 - r1) / max(r0, 1e-6)
+        if drop > best_drop:
             best, best_drop = float(c), drop
     return best
 

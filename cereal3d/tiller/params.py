@@ -62,7 +62,7 @@ class TillerParams:
     node_band_mm: float
     node_darkness: float
     node_swelling: float
-    sheath_max_widening: float
+    sheath_min_widening: float
     sheath_colour_contrast: float
     sheath_colour_sharpness: float
     max_sheath_mm: float
