@@ -14,7 +14,7 @@ from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.organs import (Leaf, chromaticity, colour_change_s, join_split_blades, main_axis,
                                     nodes_at_sheath_starts, panicle_base_s, panicle_start_s,
                                     points_near_axis, project_on_polyline, radius_step, sheath_start_s, stem_start,
-                                    tip_under_leaf)
+                                    tip_under_leaf, touches)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
@@ -82,6 +82,29 @@ def test_a_leaf_hanging_on_past_the_panicle_tip_makes_the_tip_uncertain():
     assert tip_under_leaf(alongside, panicle, base, tip, params)
     assert not tip_under_leaf(alongside + [45.0, 0.0, 0.0], panicle, base, tip, params)
     assert not tip_under_leaf(alongside[alongside[:, 2] < 195.0], panicle, base, tip, params)
+
+
+def test_a_flag_leaf_lying_against_the_panicle_flags_the_traits_its_contact_makes_uncertain():
+    """A flag leaf at 6 degrees, straight and flat, runs into the panicle's branches: the skeleton
+    may hand a part of either to the other, so the flag leaf's traits and the panicle's tip carry
+    leaf_touches_panicle; the lower leaves' angles do not (the clean bent tiller has no flag at all)."""
+    base = TillerSpec()
+    flag = LeafSpec(sheath_mm=200.0, blade_mm=290.0, width_mm=16.0, angle_deg=6.0, azimuth_deg=0.0,
+                    droop_deg_per_100mm=0.0, twist_deg=0.0)
+    scene = make_scene(np.random.default_rng(5), SceneSpec(tiller=replace(base, leaves=(flag, *base.leaves[1:]))))
+    traits = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "erect flag leaf").traits
+    touched = {name for name, trait in traits.items() if "leaf_touches_panicle" in trait.flags}
+    assert touched == {"flag_leaf_length_cm", "flag_leaf_angle_deg", "panicle_length_cm", "tiller_length_cm"}
+
+
+def test_organs_touch_where_a_point_of_one_is_within_a_graph_edge_of_the_other():
+    rng = np.random.default_rng(0)
+    organ = rng.uniform(0.0, 10.0, (200, 3))
+    other = organ[:50] + [100.0, 0.0, 0.0]
+    assert not touches(organ, other, reach_mm=4.0)
+    nearest_gap = np.vstack([other, organ[np.argmax(organ[:, 0])] + [3.9, 0.0, 0.0]])  # 3.9 mm from the organ
+    assert touches(organ, nearest_gap, reach_mm=4.0) and not touches(organ, nearest_gap, reach_mm=1.0)
+    assert not touches(organ, np.empty((0, 3)), reach_mm=4.0)
 
 
 def test_result_does_not_depend_on_the_rigid_frame():

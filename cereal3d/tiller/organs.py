@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from cereal3d.landmarks import LEAVES, Landmarks
 from cereal3d.tiller.params import TillerParams
@@ -355,6 +356,16 @@ def tip_under_leaf(leaf_pts: np.ndarray, panicle_pts: np.ndarray, base: np.ndarr
     return int(beyond.sum()) >= params.panicle_cover_min_points
 
 
+def touches(points_a: np.ndarray, points_b: np.ndarray, reach_mm: float) -> bool:
+    """Whether any point of one organ lies within `reach_mm` of the other's (`link_mm`: an edge
+    of the point graph joins them, so the geodesics, and the skeleton, can run from one organ into
+    the other there and hand a part of one to the other)."""
+    if len(points_a) == 0 or len(points_b) == 0:
+        return False
+    distance, _ = cKDTree(points_b).query(points_a, distance_upper_bound=reach_mm)
+    return bool(np.isfinite(distance).any())
+
+
 def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.ndarray:
     """The mean of the `n` points farthest from `origin` (the organ's far end)."""
     d = np.linalg.norm(points - origin, axis=1)
@@ -693,6 +704,11 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
         if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")
+        if leaves and touches(points[np.isin(skel.point_node, leaves[0].nodes)], panicle_pts, params.link_mm):
+            # a flag leaf touching the panicle: which side of the contact is blade and which is
+            # panicle the skeleton cannot tell, nor, past the collar, blade from stem
+            flags["panicle_tip"].append("leaf_touches_panicle")
+            flags[LEAVES[0]].append("leaf_touches_panicle")
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
 
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
