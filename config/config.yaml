@@ -298,7 +298,7 @@ tiller:
     panicle_width_mm: 10.0      # the axis this wide beyond the last leaf is the panicle
     min_panicle_branches: 2     # branches within collar_fit_mm that mark the panicle base
     min_panicle_branch_mm: 30.0 # ... each at least this long (shorter side branches are spurs of the stem)
-    panicle_tip_min_ratio: 0.9  # the axis end is the tip unless shorter than this x the farthest point
+    panicle_tip_percentile: 99.0 # the panicle's tip is this percentile of its points' distances from its base
     panicle_cover_percentile: 90.0 # a leaf within the panicle's breadth (this percentile of its points'
                                 # distances from the base-tip line) that hangs on past its tip ...
     panicle_cover_min_points: 20 # ... with this many points there may hide the tip (panicle_tip_uncertain)

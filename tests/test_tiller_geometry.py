@@ -12,7 +12,7 @@ import yaml
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.organs import (Leaf, chromaticity, colour_change_s, join_split_blades, main_axis,
-                                    nodes_at_sheath_starts, panicle_base_s, panicle_start_s,
+                                    nodes_at_sheath_starts, panicle_base_s, panicle_start_s, panicle_tip,
                                     points_near_axis, project_on_polyline, radius_step, sheath_start_s, stem_start,
                                     tip_under_leaf, touches)
 from cereal3d.tiller.skeleton import Skeleton
@@ -63,9 +63,33 @@ def test_straight_flag_leaf_length_is_its_blade_length(bent_tiller):
 
 
 def test_a_clean_hand_built_tiller_has_no_flags(bent_tiller):
-    """Its long apical branches reach past the rachis apex, so the panicle's far end is its tip:
-    that is the panicle's ordinary shape, not a doubt."""
+    """Its long apical branches reach past the rachis apex: that is the panicle's ordinary shape,
+    not a doubt."""
     assert {f for t in bent_tiller.traits.values() for f in t.flags} == set()
+
+
+def test_the_panicle_tip_is_its_far_end_not_a_branch_curving_past_the_apex_nor_a_stray_point():
+    """A rachis of 200 mm with branches every 20 mm, shorter towards the apex; the top one curves
+    on 12 mm past the apex, and one stray point lies 60 mm beyond. The tip found is within 2 % of
+    the 200 mm; the farthest point would be 30 % out."""
+    rng = np.random.default_rng(3)
+    base = np.zeros(3)
+    z = rng.uniform(0.0, 200.0, 3000)
+    parts = [np.column_stack([rng.normal(0.0, 0.5, (len(z), 2)), z])]
+    for k, z0 in enumerate(np.arange(20.0, 200.0, 20.0)):
+        length = 80.0 * (1.0 - z0 / 250.0)
+        t = rng.uniform(0.0, length, 300)
+        azimuth = 2.4 * k
+        out = np.array([np.cos(azimuth), np.sin(azimuth), 0.0])
+        parts.append(z0 * np.array([0.0, 0.0, 1.0]) + np.outer(t * np.sin(np.radians(25.0)), out)
+                     + np.outer(t * np.cos(np.radians(25.0)), [0.0, 0.0, 1.0]))
+    curl = np.linspace(0.0, 1.0, 60)[:, None]
+    parts.append(np.hstack([6.0 * curl, np.zeros_like(curl), 190.0 + 22.0 * curl]))  # the top branch, to z = 212
+    parts.append(np.array([[0.0, 0.0, 260.0]]))
+    panicle = np.vstack(parts)
+    tip = panicle_tip(panicle, base, tiller_params())
+    assert np.linalg.norm(tip - base) == pytest.approx(200.0, rel=0.02)
+    assert tip[2] > 190.0  # towards the apex
 
 
 def test_a_leaf_hanging_on_past_the_panicle_tip_makes_the_tip_uncertain():

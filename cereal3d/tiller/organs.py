@@ -320,20 +320,16 @@ def level_centroids(skel: Skeleton, nodes: np.ndarray, first_level: int, n_level
     return np.array(out)
 
 
-def _panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, axis_line: np.ndarray, params: TillerParams
-                 ) -> np.ndarray:
-    """The rachis apex: the main axis's end, extended to the cloud along its last direction. When
-    the axis stops well short of the panicle's far end (it followed a branch), the far end instead."""
-    end = axis_line[-1]
-    back = point_along(axis_line[::-1], end, params.collar_fit_mm)
-    direction = (end - back) / max(np.linalg.norm(end - back), 1e-9)
-    near = panicle_pts[np.linalg.norm(panicle_pts - end, axis=1) <= params.collar_fit_mm / 2]
-    reach = max(0.0, float(np.max((near - end) @ direction))) if len(near) else 0.0
-    axis_tip = end + reach * direction
-    far_tip = _extreme_point(panicle_pts, base)
-    if np.linalg.norm(axis_tip - base) >= params.panicle_tip_min_ratio * np.linalg.norm(far_tip - base):
-        return axis_tip
-    return far_tip
+def panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, params: TillerParams) -> np.ndarray:
+    """The panicle's far end: the `panicle_tip_percentile` of its points' distances from the base,
+    towards the points beyond it. Not the rachis's end along the axis (where the rachis ends
+    among the top branches the skeleton cannot tell, and the axis often ends on a branch), nor
+    the farthest point (an apical branch curving past the apex, or a stray point, would set it)."""
+    distance = np.linalg.norm(panicle_pts - base, axis=1)
+    reach = float(np.percentile(distance, params.panicle_tip_percentile))
+    beyond = panicle_pts[distance >= reach]
+    direction = beyond.mean(axis=0) - base
+    return base + reach * direction / max(float(np.linalg.norm(direction)), 1e-9)
 
 
 def tip_under_leaf(leaf_pts: np.ndarray, panicle_pts: np.ndarray, base: np.ndarray, tip: np.ndarray,
@@ -700,7 +696,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
         panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
-        landmarks["panicle_tip"] = _panicle_tip(panicle_pts, landmarks["panicle_base"], axis_line, params)
+        landmarks["panicle_tip"] = panicle_tip(panicle_pts, landmarks["panicle_base"], params)
         leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
         if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")

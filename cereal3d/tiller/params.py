@@ -54,7 +54,7 @@ class TillerParams:
     panicle_width_mm: float
     min_panicle_branches: int
     min_panicle_branch_mm: float
-    panicle_tip_min_ratio: float
+    panicle_tip_percentile: float
     panicle_cover_percentile: float
     panicle_cover_min_points: int
     node_window_mm: float
