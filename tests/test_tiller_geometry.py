@@ -386,3 +386,16 @@ def test_a_blade_tip_cut_off_by_a_hole_flags_the_leaf_broken():
     result = measure_auto(scene.points_mm[~hole], scene.colors[~hole] / 255.0, tiller_params(), "holed blade")
     assert "leaf_broken" in result.traits["flag_leaf_length_cm"].flags
     assert result.traits["flag_leaf_length_cm"].value < 30.0 - 1.5  # the blade is 30 cm
+
+
+def test_a_few_stray_points_beyond_a_blade_tip_are_not_a_broken_off_tip():
+    """Eight stray points 15-25 mm beyond the flag leaf's tip (multi-view stereo scatters such
+    points round a blade's edge) are fewer than a piece worth bridging: no leaf_broken."""
+    scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=BENT))
+    tip, collar = scene.landmarks["flag_leaf_tip"], scene.landmarks["flag_leaf_collar"]
+    outwards = (tip - collar) / np.linalg.norm(tip - collar)
+    strays = tip + np.outer(np.linspace(15.0, 25.0, 8), outwards) + np.random.default_rng(1).normal(0.0, 2.0, (8, 3))
+    points = np.vstack([scene.points_mm, strays])
+    colors = np.vstack([scene.colors, np.tile(scene.colors[:1], (8, 1))])
+    result = measure_auto(points, colors / 255.0, tiller_params(), "blade with stray points")
+    assert "leaf_broken" not in result.traits["flag_leaf_length_cm"].flags

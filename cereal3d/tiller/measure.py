@@ -92,11 +92,13 @@ def traits_with_flags(landmarks: Landmarks, method: str, group_flags: dict[str, 
 
 
 def _broken_off(landmarks: Landmarks, leaf: str, dropped: np.ndarray, params: TillerParams) -> bool:
-    """Whether dropped stray pieces lie just beyond the leaf's tip (a blade tip cut off by a hole)."""
+    """Whether dropped stray pieces lie just beyond the leaf's tip (a blade tip cut off by a hole):
+    at least `bridge_min_points` of them, as many as make a piece worth bridging (fewer are the
+    stray points that multi-view stereo scatters round any blade's edge)."""
     tip, collar = landmarks[f"{leaf}_tip"], landmarks[f"{leaf}_collar"]
     near = dropped[np.linalg.norm(dropped - tip, axis=1) <= params.fragment_gap_mm]
     beyond = np.linalg.norm(near - collar, axis=1) > np.linalg.norm(tip - collar)
-    return int(beyond.sum()) >= params.bridge_min_points // 4
+    return int(beyond.sum()) >= params.bridge_min_points
 
 
 def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams, what: str) -> AutoResult:
