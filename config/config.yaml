@@ -307,6 +307,7 @@ tiller:
     node_darkness: 0.12         # a node is this much darker than the stem either side ...
     node_swelling: 0.2          # ... or this much wider
     sheath_min_widening: 0.1    # a sheath widens the stem by at least this (relative), fitted over its whole stretch
+    sheath_fit_margin: 0.05     # ... and a split far from it fitting within this (relative) as well: node 1 ambiguous
     sheath_colour_contrast: 1.5  # a node is where the stem's colour changes to its sheath's when the two
                                 # differ by this x the points' chromaticity spread about them (else: widening)
     sheath_colour_sharpness: 0.5 # ... and at least this share of the change happens within node_window_mm

@@ -292,11 +292,11 @@ def test_the_sheath_starts_where_the_stem_widens_a_little_not_where_a_leaf_lies_
     radius = np.where(s < 100.0, 2.0, 2.5) + np.where((s > 150.0) & (s < 175.0), 2.5, 0.0)
     radius = radius + rng.normal(0.0, 0.5, len(s))
     params = tiller_params()
-    assert sheath_start_s(s, radius, 20.0, 230.0, params) == pytest.approx(100.0, abs=5.0)
+    assert sheath_start_s(s, radius, 20.0, 230.0, params)[0] == pytest.approx(100.0, abs=5.0)
     upside_down = radius_step(250.0 - s, radius, 20.0, 230.0, params)  # the sharpest local narrowing
     assert upside_down == pytest.approx(250.0 - 150.0, abs=5.0)  # is the blade's edge, not the sheath's start
     assert sheath_start_s(s, np.where(s < 100.0, 2.0, 2.1) + rng.normal(0.0, 0.5, len(s)), 20.0, 230.0,
-                          params) is None  # a 5 % widening is no sheath
+                          params)[0] is None  # a 5 % widening is no sheath
 
 
 def test_the_sheath_starts_where_the_stem_changes_colour_not_where_it_is_shaded():
@@ -328,9 +328,24 @@ def test_the_node_is_the_sheath_start_not_the_widening_where_the_blade_leaves_at
     s = np.sort(rng.uniform(0.0, 250.0, 5000))
     radius = np.where(s < 100.0, 2.0, 2.5) * np.where(s > 238.0, 1.5, 1.0) + rng.normal(0.0, 0.05, len(s))
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
-    flags: list[str] = []
+    flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
     nodes = nodes_at_sheath_starts([], [250.0], s, radius, chroma, tiller_params(), flags)
-    assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == []
+    assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == {"nodes": [], "node_1": []}
+
+
+def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_internode():
+    """The same stem, its radii scattered by 1.5 mm (three times the sheath's widening) and with a
+    second widening of the same size 80 mm above the first: two places fit about as well, so
+    node 1 is flagged sheath_start_ambiguous; with the scatter of a clean cloud it is not."""
+    rng = np.random.default_rng(4)
+    s = np.sort(rng.uniform(0.0, 250.0, 3000))
+    chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
+    params = tiller_params()
+    for scatter, doubtful in ((0.05, False), (1.5, True)):
+        radius = 2.0 + 0.25 * (s >= 60.0) + 0.25 * (s >= 140.0) + rng.normal(0.0, scatter, len(s))
+        flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
+        nodes_at_sheath_starts([], [250.0], s, radius, chroma, params, flags)
+        assert ("sheath_start_ambiguous" in flags["node_1"]) == doubtful and flags["nodes"] == []
 
 
 def _peduncle(rng: np.random.Generator, panicle_from_mm: float, rachis_ratio: float, panicle_rgb: np.ndarray

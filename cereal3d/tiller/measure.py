@@ -23,7 +23,7 @@ from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
     "flag_leaf_length_cm": ("flag_leaf", "flag_leaf_tip"),
     "panicle_length_cm": ("panicle", "panicle_tip"),
-    "first_internode_length_cm": ("panicle", "nodes"),
+    "first_internode_length_cm": ("panicle", "nodes", "node_1"),
     "stem_length_cm": ("stem", "panicle", "nodes"),
     "flag_leaf_angle_deg": ("flag_leaf",),
     "second_leaf_angle_deg": ("leaf2",),

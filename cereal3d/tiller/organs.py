@@ -422,12 +422,13 @@ def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: fl
 
 
 def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
-                           chroma: np.ndarray, params: TillerParams, flags: list[str]) -> list[float]:
+                           chroma: np.ndarray, params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
     leaf down), and above the next collar down, the node is where the stem's colour changes to the
     sheath's when it clearly does; otherwise the candidate band nearest the place where the stem
     widens into the sheath, or the widening itself when no band is near. Bands inside a sheath
-    are not nodes."""
+    are not nodes. Flags go to flags["nodes"], and node 1's doubt, which the first internode alone
+    depends on, to flags["node_1"]."""
     nodes, remaining = [], sorted(candidates, reverse=True)
     upper = np.inf
     for k, collar in enumerate(collars):
@@ -435,7 +436,8 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.
         node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
         if node is None:
-            node = _node_at_widening(below, s, radius, lo, collar, params, flags)
+            node = _node_at_widening(below, s, radius, lo, collar, params, flags["nodes"],
+                                     flags["node_1"] if k == 0 else [])
         if node is None:
             break
         nodes.append(node)
@@ -445,12 +447,16 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.
 
 
 def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
-                      params: TillerParams, flags: list[str]) -> float | None:
+                      params: TillerParams, flags: list[str], doubt: list[str]) -> float | None:
     """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
     between lo and `collar_fit_mm` below the collar (nearer, the blade's base widens the stem);
     the widening itself when no band is near; the highest band, flagged,
-    when the stem does not widen; None when there is neither."""
-    start = sheath_start_s(s, radius, lo, collar - params.collar_fit_mm, params)
+    when the stem does not widen; None when there is neither. A widening that another place far
+    from it fits within `sheath_fit_margin` as well is flagged in `doubt` (a noisy stem: the data
+    cannot say where the sheath starts)."""
+    start, margin = sheath_start_s(s, radius, lo, collar - params.collar_fit_mm, params)
+    if start is not None and margin < params.sheath_fit_margin:
+        doubt.append("sheath_start_ambiguous")
     if start is None:
         if not below:
             return None
@@ -461,15 +467,18 @@ def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo:
 
 
 def two_stretch_fit(along: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float, window: float,
-                    rising: bool = False) -> tuple[float | None, np.ndarray, np.ndarray]:
+                    rising: bool = False) -> tuple[float | None, np.ndarray, np.ndarray, float]:
     """The split of points (sorted arc lengths `along`, `values` per point and channel) into a
     lower and an upper stretch, each at least `window` long and `MIN_SIDE_POINTS` strong, that fits
     one value to each best (least absolute deviations: a stretch's odd points, a blade lying
     against the stem for a while, pull a median little). Returns the split (None when there is
-    none), upper minus lower, and the median absolute residual per channel. With `rising`, only
-    splits where the (single-channel) value goes up are fitted."""
+    none), upper minus lower, the median absolute residual per channel, and the margin: how much
+    more (relative) the best split farther than 2 x `window` away costs (inf when there is none;
+    near 0 when the data cannot say where the step is). With `rising`, only splits where the
+    (single-channel) value goes up are fitted."""
     best, best_cost = None, np.inf
     step, spread = np.zeros(values.shape[1]), np.ones(values.shape[1])
+    tried: list[tuple[float, float]] = []
     for c in np.arange(s_lo + window, s_hi - window, SEARCH_STEP_MM):
         k = int(np.searchsorted(along, c))
         if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
@@ -478,10 +487,13 @@ def two_stretch_fit(along: np.ndarray, values: np.ndarray, s_lo: float, s_hi: fl
         if rising and upper[0] <= lower[0]:
             continue
         residual = np.abs(np.vstack([values[:k] - lower, values[k:] - upper]))
-        cost = residual.sum()
+        cost = float(residual.sum())
+        tried.append((float(c), cost))
         if cost < best_cost:
             best, best_cost, step, spread = float(c), cost, upper - lower, np.median(residual, axis=0)
-    return best, step, spread
+    far = [cost for c, cost in tried if best is not None and abs(c - best) > 2 * window]
+    margin = (min(far) - best_cost) / max(best_cost, 1e-9) if far else np.inf
+    return best, step, spread, margin
 
 
 def _sorted_within(s: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -506,7 +518,7 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
         return None
     centre = np.median(colour, axis=0)
     colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
-    best, step, spread = two_stretch_fit(along, colour, s_lo, s_hi, params.node_window_mm)
+    best, step, spread, _ = two_stretch_fit(along, colour, s_lo, s_hi, params.node_window_mm)
     channel = int(np.argmax(np.abs(step) / np.maximum(spread, 1e-6)))
     if best is None or abs(step[channel]) < params.sheath_colour_contrast * spread[channel]:
         return None
@@ -520,21 +532,22 @@ def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float,
 
 
 def sheath_start_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
-                   ) -> float | None:
+                   ) -> tuple[float | None, float]:
     """Where along [s_lo, s_hi] the stem widens into a sheath going towards the panicle: the
     two-stretch fit of its points' distances from the axis, when the upper stretch is at least
     `sheath_min_widening` (relative) wider; else None. A fit over the whole stretch, not a step between
     neighbouring windows: a sheath widens the stem by a fraction of a millimetre, less than the
     noise of a few centimetres of a multi-view stereo stem, and a blade lying against the stem or
-    a hole's edge makes sharper local steps than the sheath's start."""
+    a hole's edge makes sharper local steps than the sheath's start. Also returns the fit's margin
+    (see two_stretch_fit)."""
     along, r = _sorted_within(s, radius, s_lo, s_hi)
     if len(along) < 2 * MIN_SIDE_POINTS:
-        return None
-    best, step, _ = two_stretch_fit(along, r[:, None], s_lo, s_hi, params.node_window_mm, rising=True)
+        return None, np.inf
+    best, step, _, margin = two_stretch_fit(along, r[:, None], s_lo, s_hi, params.node_window_mm, rising=True)
     if best is None:
-        return None
+        return None, np.inf
     lower = float(np.median(r[along < best]))
-    return best if step[0] >= params.sheath_min_widening * max(lower, 1e-6) else None
+    return (best, margin) if step[0] >= params.sheath_min_widening * max(lower, 1e-6) else (None, np.inf)
 
 
 def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams) -> float | None:
@@ -612,7 +625,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     axis_s = arc_length(axis_line)
     on_axis = np.zeros(len(skel.parent), bool)
     on_axis[axis] = True
-    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [],
+    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [], "node_1": [],
                                    **{leaf: [] for leaf in LEAVES}, **{f"{leaf}_tip": [] for leaf in LEAVES}}
     node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
 
@@ -743,7 +756,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm
                and all(abs(s - c) > params.node_band_mm for c in collars)]
     s_nodes = nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close],
-                                     chromaticity(colors[stem_idx][close]), params, flags["nodes"])
+                                     chromaticity(colors[stem_idx][close]), params, flags)
     for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
     if not s_nodes:

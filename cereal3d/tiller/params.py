@@ -63,6 +63,7 @@ class TillerParams:
     node_darkness: float
     node_swelling: float
     sheath_min_widening: float
+    sheath_fit_margin: float
     sheath_colour_contrast: float
     sheath_colour_sharpness: float
     max_sheath_mm: float
