@@ -77,12 +77,13 @@ def main() -> None:
         print(f"{name}: {len(points)} points, {seconds[-1]:.1f} s, {flagged} flagged traits", flush=True)
         for trait in TRAITS:
             rows.append({"sample": name, "trait": trait, "unit": result.traits[trait].unit, "reference": "truth",
-                         "measured": result.traits[trait].value, "expected": truth.get(trait)})
+                         "measured": result.traits[trait].value, "expected": truth.get(trait),
+                         "flagged": bool(result.traits[trait].flags)})
     metrics = agreement_table(pd.DataFrame(rows))
     median = statistics.median(seconds)
     print(f"\nmedian {median:.1f} s per tiller (max {max(seconds):.1f} s) = {median / TARGET_S:.2f} x the "
           f"{TARGET_S:.0f} s target; {len(seconds)} tillers")
-    print(metrics[["trait", "n", "rrmse_pct", "mape_pct", "mae", "r2"]].round(3).to_string(index=False))
+    print(metrics[["trait", "subset", "n", "rrmse_pct", "mape_pct", "mae", "r2"]].round(3).to_string(index=False))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,9 @@
 """Agreement of measured tiller traits with a reference (manual measurement, or the demo's truth).
 
 Lengths get R², RMSE, rRMSE (RMSE / mean of the reference, %) and MAPE (%); angles get MAE and
-RMSE in degrees (a percentage of an angle means little). One scatter per trait with the 1:1 line.
+RMSE in degrees (a percentage of an angle means little). Each over all the values and over the
+unflagged ones alone (what a user keeps who drops flagged traits, as the GWAS does). One scatter
+per trait with the 1:1 line, flagged values hollow.
 """
 
 from __future__ import annotations
@@ -48,9 +50,16 @@ def agreement(measured: np.ndarray, reference: np.ndarray, trait: str, reference
 
 
 def agreement_table(pairs: pd.DataFrame) -> pd.DataFrame:
-    """`pairs` has columns sample, trait, unit, reference, measured, expected: one row per metric set."""
-    rows = [asdict(agreement(g["measured"], g["expected"], trait, ref, g["unit"].iloc[0]))
-            for (ref, trait), g in pairs.groupby(["reference", "trait"], sort=False)]
+    """`pairs` has columns sample, trait, unit, reference, measured, expected and, optionally,
+    flagged: one row per metric set, its `subset` "all" or (with flagged) "unflagged"."""
+    rows = []
+    for (ref, trait), g in pairs.groupby(["reference", "trait"], sort=False):
+        subsets = {"all": g}
+        if "flagged" in g:
+            subsets["unflagged"] = g[~g["flagged"].astype(bool)]
+        for subset, values in subsets.items():
+            metrics = agreement(values["measured"], values["expected"], trait, ref, g["unit"].iloc[0])
+            rows.append({**asdict(metrics), "subset": subset})
     return pd.DataFrame(rows)
 
 
@@ -70,13 +79,17 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
         ax.axis("off")
     for ax, ((ref, trait), g) in zip(axes.ravel(), groups):
         unit = g["unit"].iloc[0]
-        ax.scatter(g["expected"], g["measured"], s=18)
+        flagged = g["flagged"].astype(bool) if "flagged" in g else pd.Series(False, index=g.index)
+        ax.scatter(g["expected"][~flagged], g["measured"][~flagged], s=18)
+        if flagged.any():
+            ax.scatter(g["expected"][flagged], g["measured"][flagged], s=18, facecolors="none",
+                       edgecolors="C3", label="flagged")
         values = np.r_[g["expected"].to_numpy(float), g["measured"].to_numpy(float)]
         values = values[np.isfinite(values)]
         lo, hi = (values.min(), values.max()) if len(values) else (0.0, 1.0)
         pad = 0.05 * (hi - lo) + 1e-6
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], "k--", lw=1, label="1:1")
-        row = metrics[(metrics["trait"] == trait) & (metrics["reference"] == ref)].iloc[0]
+        row = metrics[(metrics["trait"] == trait) & (metrics["reference"] == ref) & (metrics["subset"] == "all")].iloc[0]
         text = (f"n={row.n}  MAE={row.mae:.2f} {unit}" if unit == "deg"
                 else f"n={row.n}  rRMSE={row.rrmse_pct:.2f}%\nMAPE={row.mape_pct:.2f}%  R²={row.r2:.3f}")
         ax.text(0.03, 0.97, text, transform=ax.transAxes, va="top", fontsize=8)
@@ -90,7 +103,8 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
 
 def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | None],
                   truth_files: dict[str, str]) -> pd.DataFrame:
-    """Measured/expected pairs: tiller length vs the sheet's manual value, every trait vs the truth.
+    """Measured/expected pairs: tiller length vs the sheet's manual value, every trait vs the truth;
+    `flagged` where the measured value carries QC flags (its `<trait>_flags` column in the table).
 
     `truth_files` maps a sample to its truth.json (simulated captures only; validation alone reads it).
     """
@@ -101,9 +115,11 @@ def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | No
     rows = []
     for rec in table.to_dict("records"):
         sample = rec["sample"]
+        flagged = {name: isinstance(rec.get(f"{name}_flags"), str) and rec[f"{name}_flags"] != "" for name in TRAITS}
         manual = manual_tiller_length_cm.get(sample)
         if manual is not None and np.isfinite(float(manual)):
-            rows.append((sample, "tiller_length_cm", "cm", "manual", rec["tiller_length_cm"], float(manual)))
+            rows.append((sample, "tiller_length_cm", "cm", "manual", rec["tiller_length_cm"], float(manual),
+                         flagged["tiller_length_cm"]))
         if sample in truth_files:
             truth = read_json(truth_files[sample])
             traits = truth.get("traits", truth)
@@ -111,8 +127,8 @@ def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | No
                 if name in traits and traits[name] is not None:
                     value = traits[name]["value"] if isinstance(traits[name], dict) else traits[name]
                     rows.append((sample, name, "deg" if name.endswith("_deg") else "cm", "truth", rec[name],
-                                 float(value)))
-    return pd.DataFrame(rows, columns=["sample", "trait", "unit", "reference", "measured", "expected"])
+                                 float(value), flagged[name]))
+    return pd.DataFrame(rows, columns=["sample", "trait", "unit", "reference", "measured", "expected", "flagged"])
 
 
 def manual_tiller_lengths(sheet: pd.DataFrame) -> dict[str, float]:

@@ -11,5 +11,5 @@ write_tsv(snakemake.output.pairs, pairs)  # noqa: F821
 write_tsv(snakemake.output.metrics, metrics)  # noqa: F821
 scatter(pairs, metrics, snakemake.output.scatter)  # noqa: F821
 for row in metrics.itertuples():
-    log.info("%s vs %s: n=%d rRMSE=%.2f%% MAPE=%.2f%% MAE=%.3f %s R2=%.3f", row.trait, row.reference, row.n,
-             row.rrmse_pct, row.mape_pct, row.mae, row.unit, row.r2)
+    log.info("%s vs %s (%s): n=%d rRMSE=%.2f%% MAPE=%.2f%% MAE=%.3f %s R2=%.3f", row.trait, row.reference,
+             row.subset, row.n, row.rrmse_pct, row.mape_pct, row.mae, row.unit, row.r2)

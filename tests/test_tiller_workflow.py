@@ -92,6 +92,7 @@ def test_a_sample_with_picks_is_measured_from_them(tiller_run):
 def test_validation_compares_with_manual_and_truth(tiller_run):
     work, _, _ = tiller_run
     metrics = pd.read_csv(work / "results" / "validation" / "tiller_metrics.tsv", sep="\t")
+    metrics = metrics[metrics.subset == "all"]
     manual = metrics[(metrics.reference == "manual") & (metrics.trait == "tiller_length_cm")]
     assert manual["n"].tolist() == [1] and manual["mape_pct"].iloc[0] < 2.4
     truth = metrics[metrics.reference == "truth"].set_index("trait")

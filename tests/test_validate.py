@@ -52,6 +52,22 @@ def test_pairs_from_manual_lengths_and_truth_files(tmp_path):
     assert (tmp_path / "scatter.png").stat().st_size > 10_000  # one panel per trait and reference
 
 
+def test_metrics_over_the_unflagged_values_leave_the_flagged_out(tmp_path):
+    """B's tiller length carries a flag and is 10 cm out: over all values the rRMSE shows it, over
+    the unflagged ones (what a user keeps who drops flagged traits) it does not."""
+    table = pd.DataFrame({"sample": ["A", "B", "C"], "landrace": ["L1", "L2", "L3"],
+                          "tiller_length_cm": [100.0, 120.0, 90.0],
+                          "tiller_length_cm_flags": [None, "leaf_touches_panicle", ""]})
+    table.to_csv(tmp_path / "t.tsv", sep="\t", index=False)
+    pairs = collect_pairs(str(tmp_path / "t.tsv"), {"A": 101.0, "B": 110.0, "C": 90.0}, {})
+    assert pairs.set_index("sample")["flagged"].to_dict() == {"A": False, "B": True, "C": False}
+    metrics = agreement_table(pairs).set_index("subset")
+    assert metrics.loc["all", "n"] == 3 and metrics.loc["unflagged", "n"] == 2
+    assert metrics.loc["unflagged", "rmse"] == pytest.approx(np.sqrt(0.5))
+    assert metrics.loc["all", "rmse"] > 5.0
+    scatter(pairs, agreement_table(pairs), str(tmp_path / "scatter.png"))  # the flagged point drawn hollow
+
+
 def test_r2_is_undefined_when_all_references_are_equal():
     reference = np.full(3, 0.1 + 0.2)  # equal up to rounding
     a = agreement(np.array([0.29, 0.31, 0.30]), reference + [0, 1e-17, 0], "x_cm", "truth", "cm")
