@@ -11,10 +11,11 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.organs import (Leaf, chromaticity, colour_change_s, join_split_blades, main_axis,
-                                    nodes_at_sheath_starts, panicle_base_s, panicle_start_s, panicle_tip,
-                                    points_near_axis, project_on_polyline, radius_step, sheath_start_s, stem_start,
+from cereal3d.tiller.organs import (Leaf, join_split_blades, main_axis, panicle_start_s, panicle_tip, stem_start,
                                     tip_under_leaf, touches)
+from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
+from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
+                                     radius_step, sheath_start_s)
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 

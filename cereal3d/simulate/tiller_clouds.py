@@ -278,7 +278,7 @@ def _hide_stem_in_sheaths(part: _Part, axis_pts: np.ndarray, spec: TillerSpec) -
     """Drop the stem (and node) surface wrapped by a sheath: no camera sees it."""
     if part.organ not in ("stem", "node"):
         return part
-    from cereal3d.tiller.organs import arc_length, project_on_polyline
+    from cereal3d.tiller.polyline import arc_length, project_on_polyline
 
     s, _ = project_on_polyline(axis_pts, part.points)
     node_s = arc_length(axis_pts)

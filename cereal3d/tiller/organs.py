@@ -5,7 +5,8 @@ every fork (a blade leaves the stem at an angle and is a flat strip; the stem go
 branches that are long and flat are leaves; the first non-leaf branching beyond the last leaf is
 the panicle base. Collars and the panicle base are placed where the branch's first stretch meets
 the stem axis, since a level set only separates a branch some millimetres after it leaves. Nodes
-are the dark bands and swellings along the stem.
+are where each leaf's sheath starts, and the panicle base is the peduncle's neck: steps in the
+stem's colour or radius along the axis (cereal3d.tiller.profile).
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ from scipy.spatial import cKDTree
 
 from cereal3d.landmarks import LEAVES, Landmarks
 from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.polyline import arc_length, point_along, point_at_s, points_near_axis, project_on_polyline
+from cereal3d.tiller.profile import (chromaticity, luminance, node_bands, nodes_at_sheath_starts,
+                                     panicle_base_s)
 from cereal3d.tiller.skeleton import Skeleton, farthest_descendant, subtree_sizes
 
 #: Organ codes written to organs.ply (scalar field "organ") and their display colours.
@@ -33,10 +37,6 @@ ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
 }
 
 
-#: Step of the searches along the stem for a step in radius or colour (mm), and the fewest points
-#: each side of a candidate place for it to count.
-SEARCH_STEP_MM = 0.5
-MIN_SIDE_POINTS = 10
 #: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
 #: or a branch alongside it).
 NEAR_AXIS_RADII = 2.0
@@ -59,16 +59,6 @@ class Organs:
     point_organ: np.ndarray  # organ code per point
     skeleton_edges: list[tuple[np.ndarray, np.ndarray, str]]  # polyline segments and their organ
     flags: dict[str, list[str]] = field(default_factory=dict)  # per landmark group
-
-
-def luminance(colors: np.ndarray) -> np.ndarray:
-    return colors @ np.array([0.299, 0.587, 0.114])
-
-
-def chromaticity(colors: np.ndarray) -> np.ndarray:
-    """Red and green shares of r + g + b: a surface's colour without the brightness that shading
-    and the side a camera saw it from change."""
-    return colors[:, :2] / np.maximum(colors.sum(axis=1, keepdims=True), 1e-6)
 
 
 def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -> list[int]:
@@ -246,38 +236,6 @@ def smooth_axis(skel: Skeleton, axis: list[int], params: TillerParams) -> np.nda
     return smooth
 
 
-def arc_length(polyline: np.ndarray) -> np.ndarray:
-    return np.r_[0, np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))]
-
-
-def project_on_polyline(polyline: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Arc length of each point's closest point on the polyline, and its distance to it (a
-    polyline of one point, an axis of one skeleton node, gives arc length 0)."""
-    if len(polyline) < 2:
-        return np.zeros(len(points)), np.linalg.norm(points - polyline[0], axis=1)
-    s0 = arc_length(polyline)
-    a, b = polyline[:-1], polyline[1:]
-    ab = b - a
-    length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
-    best_s = np.zeros(len(points))
-    best_d = np.full(len(points), np.inf)
-    for start in range(0, len(points), 20000):
-        p = points[start:start + 20000]
-        t = np.clip(((p[:, None, :] - a[None]) * ab[None]).sum(-1) / length2[None], 0, 1)
-        closest = a[None] + t[..., None] * ab[None]
-        d = np.linalg.norm(p[:, None, :] - closest, axis=2)
-        j = np.argmin(d, axis=1)
-        rows = np.arange(len(p))
-        best_d[start:start + 20000] = d[rows, j]
-        best_s[start:start + 20000] = s0[j] + t[rows, j] * np.sqrt(length2[j])
-    return best_s, best_d
-
-
-def point_at_s(polyline: np.ndarray, s: float) -> np.ndarray:
-    s0 = arc_length(polyline)
-    return np.array([np.interp(s, s0, polyline[:, a]) for a in range(3)])
-
-
 def branch_origin(axis_line: np.ndarray, branch_pts: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]:
     """Where a branch's first stretch, extended back, meets the axis: (point on axis, its s, gap mm,
     the stretch's unit direction outwards).
@@ -367,251 +325,6 @@ def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.nda
     d = np.linalg.norm(points - origin, axis=1)
     far = np.argsort(d)[-n:]
     return points[far].mean(axis=0)
-
-
-def point_along(polyline: np.ndarray, origin: np.ndarray, distance: float) -> np.ndarray:
-    """The first point on `polyline` at Euclidean `distance` from `origin` (interpolated)."""
-    d = np.linalg.norm(polyline - origin, axis=1)
-    beyond = np.flatnonzero(d >= distance)
-    if len(beyond) == 0:
-        return polyline[-1]
-    j = beyond[0]
-    if j == 0:
-        return polyline[0]
-    f = (distance - d[j - 1]) / max(d[j] - d[j - 1], 1e-9)
-    return polyline[j - 1] + f * (polyline[j] - polyline[j - 1])
-
-
-def _profile_nodes(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
-                   params: TillerParams) -> list[float]:
-    """Arc lengths of the dark bands or swellings along the stem (candidate nodes), base first.
-
-    A band is darker (or wider) than the stem on BOTH sides of it, so the step where a sheath
-    starts or a colour changes is not taken for a node.
-    """
-    step = params.node_band_mm / 2
-    edges = np.arange(0.0, s_max + step, step)
-    n_bins = len(edges) - 1
-    gap, window = int(np.ceil(params.node_band_mm / step)), int(np.ceil(params.node_window_mm / step))
-    if n_bins < 2 * window + 3:
-        return []
-    b = np.clip(np.digitize(s, edges) - 1, 0, n_bins - 1)
-    count = np.bincount(b, minlength=n_bins)
-    filled = count > 0
-    if filled.sum() < 2 * window:
-        return []
-    centres = 0.5 * (edges[:-1] + edges[1:])
-    order = np.argsort(b, kind="stable")
-    splits = np.cumsum(count)[:-1]
-    profiles = []
-    for values in (lum, radius):
-        med = np.array([np.median(g) if len(g) else np.nan for g in np.split(values[order], splits)])
-        profiles.append(np.interp(centres, centres[filled], med[filled]))
-    dark_side, wide_side = (_side_medians(p, gap, window) for p in profiles)
-    dark = (np.min(dark_side, axis=0) - profiles[0]) / np.maximum(np.min(dark_side, axis=0), 1e-6)
-    swell = (profiles[1] - np.max(wide_side, axis=0)) / np.maximum(np.max(wide_side, axis=0), 1e-6)
-    score = np.maximum(dark / params.node_darkness, swell / params.node_swelling)
-    half = max(1, int(params.node_min_internode_mm / step))
-    peaks: list[int] = []
-    for i in np.argsort(-score, kind="stable"):
-        if score[i] < 1.0:
-            break
-        if window <= i < n_bins - window and all(abs(i - j) > half for j in peaks):
-            peaks.append(i)
-    return sorted(float(centres[i]) for i in peaks)
-
-
-def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
-                           chroma: np.ndarray, params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
-    """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
-    leaf down), and above the next collar down, the node is where the stem's colour changes to the
-    sheath's when it clearly does; otherwise the candidate band nearest the place where the stem
-    widens into the sheath, or the widening itself when no band is near. Bands inside a sheath
-    are not nodes. Flags go to flags["nodes"], and node 1's doubt, which the first internode alone
-    depends on, to flags["node_1"]."""
-    nodes, remaining = [], sorted(candidates, reverse=True)
-    upper = np.inf
-    for k, collar in enumerate(collars):
-        lo = max(collar - params.max_sheath_mm, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
-        node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
-        below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
-        if node is None:
-            node = _node_at_widening(below, s, radius, lo, collar, params, flags["nodes"],
-                                     flags["node_1"] if k == 0 else [])
-        if node is None:
-            break
-        nodes.append(node)
-        remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
-        upper = node
-    return nodes + remaining
-
-
-def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
-                      params: TillerParams, flags: list[str], doubt: list[str]) -> float | None:
-    """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
-    between lo and `collar_fit_mm` below the collar (nearer, the blade's base widens the stem);
-    the widening itself when no band is near; the highest band, flagged,
-    when the stem does not widen; None when there is neither. A widening that another place far
-    from it fits within `sheath_fit_margin` as well is flagged in `doubt` (a noisy stem: the data
-    cannot say where the sheath starts)."""
-    start, margin = sheath_start_s(s, radius, lo, collar - params.collar_fit_mm, params)
-    if start is not None and margin < params.sheath_fit_margin:
-        doubt.append("sheath_start_ambiguous")
-    if start is None:
-        if not below:
-            return None
-        flags.append("sheath_start_not_found")
-        start = below[0]
-    near = [c for c in below if abs(c - start) <= params.node_window_mm]
-    return min(near, key=lambda c: abs(c - start)) if near else start
-
-
-def two_stretch_fit(along: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float, window: float,
-                    rising: bool = False) -> tuple[float | None, np.ndarray, np.ndarray, float]:
-    """The split of points (sorted arc lengths `along`, `values` per point and channel) into a
-    lower and an upper stretch, each at least `window` long and `MIN_SIDE_POINTS` strong, that fits
-    one value to each best (least absolute deviations: a stretch's odd points, a blade lying
-    against the stem for a while, pull a median little). Returns the split (None when there is
-    none), upper minus lower, the median absolute residual per channel, and the margin: how much
-    more (relative) the best split farther than 2 x `window` away costs (inf when there is none;
-    near 0 when the data cannot say where the step is). With `rising`, only splits where the
-    (single-channel) value goes up are fitted."""
-    best, best_cost = None, np.inf
-    step, spread = np.zeros(values.shape[1]), np.ones(values.shape[1])
-    tried: list[tuple[float, float]] = []
-    for c in np.arange(s_lo + window, s_hi - window, SEARCH_STEP_MM):
-        k = int(np.searchsorted(along, c))
-        if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
-            continue
-        lower, upper = np.median(values[:k], axis=0), np.median(values[k:], axis=0)
-        if rising and upper[0] <= lower[0]:
-            continue
-        residual = np.abs(np.vstack([values[:k] - lower, values[k:] - upper]))
-        cost = float(residual.sum())
-        tried.append((float(c), cost))
-        if cost < best_cost:
-            best, best_cost, step, spread = float(c), cost, upper - lower, np.median(residual, axis=0)
-    far = [cost for c, cost in tried if best is not None and abs(c - best) > 2 * window]
-    margin = (min(far) - best_cost) / max(best_cost, 1e-9) if far else np.inf
-    return best, step, spread, margin
-
-
-def _sorted_within(s: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float) -> tuple[np.ndarray, np.ndarray]:
-    """The points between s_lo and s_hi, sorted by arc length: (arc lengths, values)."""
-    inside = (s >= s_lo) & (s <= s_hi)
-    order = np.argsort(s[inside], kind="stable")
-    return s[inside][order], values[inside][order]
-
-
-def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
-                    ) -> float | None:
-    """Where along [s_lo, s_hi] the stem changes from one colour to another: the two-stretch fit
-    of its chromaticities (each channel in units of its spread). None when the two colours differ
-    by less than `sheath_colour_contrast` times the points' spread about them (the median absolute
-    residual) in every channel (no clear change: shading alone changes brightness, not
-    chromaticity; the spread about the two colours, not about one, so that a clear change does
-    not widen its own yardstick), or when the change is gradual: across the split, within
-    `node_window_mm`, less than `sheath_colour_sharpness` of it (a culm that yellows along its
-    length is no sheath's start)."""
-    along, colour = _sorted_within(s, chroma, s_lo, s_hi)
-    if len(along) < 2 * MIN_SIDE_POINTS:
-        return None
-    centre = np.median(colour, axis=0)
-    colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
-    best, step, spread, _ = two_stretch_fit(along, colour, s_lo, s_hi, params.node_window_mm)
-    channel = int(np.argmax(np.abs(step) / np.maximum(spread, 1e-6)))
-    if best is None or abs(step[channel]) < params.sheath_colour_contrast * spread[channel]:
-        return None
-    w = params.node_window_mm
-    just_below = colour[(along >= best - w) & (along < best), channel]
-    just_above = colour[(along >= best) & (along < best + w), channel]
-    if min(len(just_below), len(just_above)) < MIN_SIDE_POINTS:
-        return None
-    local = abs(np.median(just_above) - np.median(just_below))
-    return best if local >= params.sheath_colour_sharpness * abs(step[channel]) else None
-
-
-def sheath_start_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
-                   ) -> tuple[float | None, float]:
-    """Where along [s_lo, s_hi] the stem widens into a sheath going towards the panicle: the
-    two-stretch fit of its points' distances from the axis, when the upper stretch is at least
-    `sheath_min_widening` (relative) wider; else None. A fit over the whole stretch, not a step between
-    neighbouring windows: a sheath widens the stem by a fraction of a millimetre, less than the
-    noise of a few centimetres of a multi-view stereo stem, and a blade lying against the stem or
-    a hole's edge makes sharper local steps than the sheath's start. Also returns the fit's margin
-    (see two_stretch_fit)."""
-    along, r = _sorted_within(s, radius, s_lo, s_hi)
-    if len(along) < 2 * MIN_SIDE_POINTS:
-        return None, np.inf
-    best, step, _, margin = two_stretch_fit(along, r[:, None], s_lo, s_hi, params.node_window_mm, rising=True)
-    if best is None:
-        return None, np.inf
-    lower = float(np.median(r[along < best]))
-    return (best, margin) if step[0] >= params.sheath_min_widening * max(lower, 1e-6) else (None, np.inf)
-
-
-def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams) -> float | None:
-    """Where the axis narrows going towards the panicle most sharply within [s_lo, s_hi] (the
-    peduncle becoming the rachis), or None when no step of at least `node_swelling` (relative)
-    stands out."""
-    w = params.node_window_mm / 2
-    best, best_drop = None, params.node_swelling
-    for c in np.arange(s_lo, s_hi + SEARCH_STEP_MM / 2, SEARCH_STEP_MM):
-        before = radius[(s >= c - w) & (s < c)]
-        after = radius[(s >= c) & (s < c + w)]
-        if len(before) < MIN_SIDE_POINTS or len(after) < MIN_SIDE_POINTS:
-            continue
-        r0, r1 = np.median(before), np.median(after)
-        drop = (r0 - r1) / max(r0, 1e-6)
-        if drop > best_drop:
-            best, best_drop = float(c), drop
-    return best
-
-
-def points_near_axis(points: np.ndarray, axis_line: np.ndarray, s_lo: float, s_hi: float, reach_mm: float
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Indices, arc lengths and distances of the points within `reach_mm` of the axis between arc
-    lengths s_lo and s_hi. All the cloud's points, not only the axis nodes': where a blade or a
-    panicle branch touches the stem, a level set holds both, and the stem's own points may fall in
-    a side branch's nodes."""
-    s_axis = arc_length(axis_line)
-    piece = (s_axis >= s_lo - reach_mm) & (s_axis <= s_hi + reach_mm)
-    if piece.sum() < 2:
-        return np.array([], int), np.array([]), np.array([])
-    lo, hi = axis_line[piece].min(axis=0) - reach_mm, axis_line[piece].max(axis=0) + reach_mm
-    idx = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
-    s, r = project_on_polyline(axis_line[piece], points[idx])
-    s = s + s_axis[piece][0]
-    keep = (r <= reach_mm) & (s >= s_lo) & (s <= s_hi)
-    return idx[keep], s[keep], r[keep]
-
-
-def panicle_base_s(s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, s_lo: float, s_branch: float,
-                   params: TillerParams, flags: list[str]) -> float:
-    """Arc length of the panicle base (the neck node), from the stem's points near the axis
-    (arc lengths, distances, chromaticities) between the last collar and past the first branching
-    (`s_branch`). First choice: where the peduncle's colour changes to the panicle's, when it
-    clearly does before `s_branch` + `node_band_mm` (on a tiller whose flag leaf touches the
-    panicle, its lowest branches may join the leaf in the skeleton, and the first branching seen
-    comes late). Otherwise where the peduncle narrows to the rachis within `collar_fit_mm` before
-    the first branching. Otherwise the first branching, flagged panicle_base_ambiguous."""
-    change = colour_change_s(s, chroma, s_lo, s_branch + params.node_window_mm, params)
-    if change is not None and change <= s_branch + params.node_band_mm:
-        return change
-    neck = radius_step(s, radius, max(s_lo, s_branch - params.collar_fit_mm), s_branch + params.node_band_mm, params)
-    if neck is None:
-        flags.append("panicle_base_ambiguous")
-        return s_branch
-    return neck
-
-
-def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
-    """Median of the profile just before and just after each bin, leaving out `gap` bins around it."""
-    padded = np.pad(profile, window, mode="edge")
-    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * window + 1)
-    before = np.median(windows[:, : window - gap + 1], axis=1)
-    after = np.median(windows[:, window + gap:], axis=1)
-    return np.stack([before, after])
 
 
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
@@ -750,7 +463,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     s_pts, r_pts = s_on[on_stem], r_on[on_stem]
     r_typical = float(np.median(r_pts)) if len(r_pts) else 0.0
     close = r_pts <= NEAR_AXIS_RADII * r_typical
-    s_nodes = _profile_nodes(s_pts[close], luminance(colors[stem_idx][close]), r_pts[close], s_stem_end, params)
+    s_nodes = node_bands(s_pts[close], luminance(colors[stem_idx][close]), r_pts[close], s_stem_end, params)
     collars = [leaf.junction_s_mm for leaf in leaves]
     s_flag = collars[0] if collars else s_stem_end
     s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm

@@ -1,0 +1,241 @@
+"""Along the stem: where its radius or colour steps (a sheath's start, the panicle's neck) and its
+node bands, from its points' arc lengths along the axis, distances from it and colours.
+
+The searches fit the points themselves, not a binned profile, so that a few centimetres of a
+noisy multi-view stereo stem still place a step to a few millimetres where the data can.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cereal3d.tiller.params import TillerParams
+
+#: Step of the searches along the stem for a step in radius or colour (mm), and the fewest points
+#: each side of a candidate place for it to count.
+SEARCH_STEP_MM = 0.5
+MIN_SIDE_POINTS = 10
+
+
+def luminance(colors: np.ndarray) -> np.ndarray:
+    return colors @ np.array([0.299, 0.587, 0.114])
+
+
+def chromaticity(colors: np.ndarray) -> np.ndarray:
+    """Red and green shares of r + g + b: a surface's colour without the brightness that shading
+    and the side a camera saw it from change."""
+    return colors[:, :2] / np.maximum(colors.sum(axis=1, keepdims=True), 1e-6)
+
+
+def node_bands(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
+               params: TillerParams) -> list[float]:
+    """Arc lengths of the dark bands or swellings along the stem (candidate nodes), base first.
+
+    A band is darker (or wider) than the stem on BOTH sides of it, so the step where a sheath
+    starts or a colour changes is not taken for a node.
+    """
+    step = params.node_band_mm / 2
+    edges = np.arange(0.0, s_max + step, step)
+    n_bins = len(edges) - 1
+    gap, window = int(np.ceil(params.node_band_mm / step)), int(np.ceil(params.node_window_mm / step))
+    if n_bins < 2 * window + 3:
+        return []
+    b = np.clip(np.digitize(s, edges) - 1, 0, n_bins - 1)
+    count = np.bincount(b, minlength=n_bins)
+    filled = count > 0
+    if filled.sum() < 2 * window:
+        return []
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    order = np.argsort(b, kind="stable")
+    splits = np.cumsum(count)[:-1]
+    profiles = []
+    for values in (lum, radius):
+        med = np.array([np.median(g) if len(g) else np.nan for g in np.split(values[order], splits)])
+        profiles.append(np.interp(centres, centres[filled], med[filled]))
+    dark_side, wide_side = (_side_medians(p, gap, window) for p in profiles)
+    dark = (np.min(dark_side, axis=0) - profiles[0]) / np.maximum(np.min(dark_side, axis=0), 1e-6)
+    swell = (profiles[1] - np.max(wide_side, axis=0)) / np.maximum(np.max(wide_side, axis=0), 1e-6)
+    score = np.maximum(dark / params.node_darkness, swell / params.node_swelling)
+    half = max(1, int(params.node_min_internode_mm / step))
+    peaks: list[int] = []
+    for i in np.argsort(-score, kind="stable"):
+        if score[i] < 1.0:
+            break
+        if window <= i < n_bins - window and all(abs(i - j) > half for j in peaks):
+            peaks.append(i)
+    return sorted(float(centres[i]) for i in peaks)
+
+
+def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
+    """Median of the profile just before and just after each bin, leaving out `gap` bins around it."""
+    padded = np.pad(profile, window, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * window + 1)
+    before = np.median(windows[:, : window - gap + 1], axis=1)
+    after = np.median(windows[:, window + gap:], axis=1)
+    return np.stack([before, after])
+
+
+def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
+                           chroma: np.ndarray, params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
+    """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
+    leaf down), and above the next collar down, the node is where the stem's colour changes to the
+    sheath's when it clearly does; otherwise the candidate band nearest the place where the stem
+    widens into the sheath, or the widening itself when no band is near. Bands inside a sheath
+    are not nodes. Flags go to flags["nodes"], and node 1's doubt, which the first internode alone
+    depends on, to flags["node_1"]."""
+    nodes, remaining = [], sorted(candidates, reverse=True)
+    upper = np.inf
+    for k, collar in enumerate(collars):
+        lo = max(collar - params.max_sheath_mm, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
+        node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
+        below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
+        if node is None:
+            node = _node_at_widening(below, s, radius, lo, collar, params, flags["nodes"],
+                                     flags["node_1"] if k == 0 else [])
+        if node is None:
+            break
+        nodes.append(node)
+        remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
+        upper = node
+    return nodes + remaining
+
+
+def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
+                      params: TillerParams, flags: list[str], doubt: list[str]) -> float | None:
+    """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
+    between lo and `collar_fit_mm` below the collar (nearer, the blade's base widens the stem);
+    the widening itself when no band is near; the highest band, flagged,
+    when the stem does not widen; None when there is neither. A widening that another place far
+    from it fits within `sheath_fit_margin` as well is flagged in `doubt` (a noisy stem: the data
+    cannot say where the sheath starts)."""
+    start, margin = sheath_start_s(s, radius, lo, collar - params.collar_fit_mm, params)
+    if start is not None and margin < params.sheath_fit_margin:
+        doubt.append("sheath_start_ambiguous")
+    if start is None:
+        if not below:
+            return None
+        flags.append("sheath_start_not_found")
+        start = below[0]
+    near = [c for c in below if abs(c - start) <= params.node_window_mm]
+    return min(near, key=lambda c: abs(c - start)) if near else start
+
+
+def two_stretch_fit(along: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float, window: float,
+                    rising: bool = False) -> tuple[float | None, np.ndarray, np.ndarray, float]:
+    """The split of points (sorted arc lengths `along`, `values` per point and channel) into a
+    lower and an upper stretch, each at least `window` long and `MIN_SIDE_POINTS` strong, that fits
+    one value to each best (least absolute deviations: a stretch's odd points, a blade lying
+    against the stem for a while, pull a median little). Returns the split (None when there is
+    none), upper minus lower, the median absolute residual per channel, and the margin: how much
+    more (relative) the best split farther than 2 x `window` away costs (inf when there is none;
+    near 0 when the data cannot say where the step is). With `rising`, only splits where the
+    (single-channel) value goes up are fitted."""
+    best, best_cost = None, np.inf
+    step, spread = np.zeros(values.shape[1]), np.ones(values.shape[1])
+    tried: list[tuple[float, float]] = []
+    for c in np.arange(s_lo + window, s_hi - window, SEARCH_STEP_MM):
+        k = int(np.searchsorted(along, c))
+        if k < MIN_SIDE_POINTS or len(along) - k < MIN_SIDE_POINTS:
+            continue
+        lower, upper = np.median(values[:k], axis=0), np.median(values[k:], axis=0)
+        if rising and upper[0] <= lower[0]:
+            continue
+        residual = np.abs(np.vstack([values[:k] - lower, values[k:] - upper]))
+        cost = float(residual.sum())
+        tried.append((float(c), cost))
+        if cost < best_cost:
+            best, best_cost, step, spread = float(c), cost, upper - lower, np.median(residual, axis=0)
+    far = [cost for c, cost in tried if best is not None and abs(c - best) > 2 * window]
+    margin = (min(far) - best_cost) / max(best_cost, 1e-9) if far else np.inf
+    return best, step, spread, margin
+
+
+def _sorted_within(s: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """The points between s_lo and s_hi, sorted by arc length: (arc lengths, values)."""
+    inside = (s >= s_lo) & (s <= s_hi)
+    order = np.argsort(s[inside], kind="stable")
+    return s[inside][order], values[inside][order]
+
+
+def colour_change_s(s: np.ndarray, chroma: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
+                    ) -> float | None:
+    """Where along [s_lo, s_hi] the stem changes from one colour to another: the two-stretch fit
+    of its chromaticities (each channel in units of its spread). None when the two colours differ
+    by less than `sheath_colour_contrast` times the points' spread about them (the median absolute
+    residual) in every channel (no clear change: shading alone changes brightness, not
+    chromaticity; the spread about the two colours, not about one, so that a clear change does
+    not widen its own yardstick), or when the change is gradual: across the split, within
+    `node_window_mm`, less than `sheath_colour_sharpness` of it (a culm that yellows along its
+    length is no sheath's start)."""
+    along, colour = _sorted_within(s, chroma, s_lo, s_hi)
+    if len(along) < 2 * MIN_SIDE_POINTS:
+        return None
+    centre = np.median(colour, axis=0)
+    colour = (colour - centre) / np.maximum(np.median(np.abs(colour - centre), axis=0), 1e-6)
+    best, step, spread, _ = two_stretch_fit(along, colour, s_lo, s_hi, params.node_window_mm)
+    channel = int(np.argmax(np.abs(step) / np.maximum(spread, 1e-6)))
+    if best is None or abs(step[channel]) < params.sheath_colour_contrast * spread[channel]:
+        return None
+    w = params.node_window_mm
+    just_below = colour[(along >= best - w) & (along < best), channel]
+    just_above = colour[(along >= best) & (along < best + w), channel]
+    if min(len(just_below), len(just_above)) < MIN_SIDE_POINTS:
+        return None
+    local = abs(np.median(just_above) - np.median(just_below))
+    return best if local >= params.sheath_colour_sharpness * abs(step[channel]) else None
+
+
+def sheath_start_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
+                   ) -> tuple[float | None, float]:
+    """Where along [s_lo, s_hi] the stem widens into a sheath going towards the panicle: the
+    two-stretch fit of its points' distances from the axis, when the upper stretch is at least
+    `sheath_min_widening` (relative) wider; else None. A fit over the whole stretch, not a step between
+    neighbouring windows: a sheath widens the stem by a fraction of a millimetre, less than the
+    noise of a few centimetres of a multi-view stereo stem, and a blade lying against the stem or
+    a hole's edge makes sharper local steps than the sheath's start. Also returns the fit's margin
+    (see two_stretch_fit)."""
+    along, r = _sorted_within(s, radius, s_lo, s_hi)
+    if len(along) < 2 * MIN_SIDE_POINTS:
+        return None, np.inf
+    best, step, _, margin = two_stretch_fit(along, r[:, None], s_lo, s_hi, params.node_window_mm, rising=True)
+    if best is None:
+        return None, np.inf
+    lower = float(np.median(r[along < best]))
+    return (best, margin) if step[0] >= params.sheath_min_widening * max(lower, 1e-6) else (None, np.inf)
+
+
+def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams) -> float | None:
+    """Where the axis narrows going towards the panicle most sharply within [s_lo, s_hi] (the
+    peduncle becoming the rachis), or None when no step of at least `node_swelling` (relative)
+    stands out."""
+    w = params.node_window_mm / 2
+    best, best_drop = None, params.node_swelling
+    for c in np.arange(s_lo, s_hi + SEARCH_STEP_MM / 2, SEARCH_STEP_MM):
+        before = radius[(s >= c - w) & (s < c)]
+        after = radius[(s >= c) & (s < c + w)]
+        if len(before) < MIN_SIDE_POINTS or len(after) < MIN_SIDE_POINTS:
+            continue
+        r0, r1 = np.median(before), np.median(after)
+        drop = (r0 - r1) / max(r0, 1e-6)
+        if drop > best_drop:
+            best, best_drop = float(c), drop
+    return best
+
+
+def panicle_base_s(s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, s_lo: float, s_branch: float,
+                   params: TillerParams, flags: list[str]) -> float:
+    """Arc length of the panicle base (the neck node), from the stem's points near the axis
+    (arc lengths, distances, chromaticities) between the last collar and past the first branching
+    (`s_branch`). First choice: where the peduncle's colour changes to the panicle's, when it
+    clearly does before `s_branch` + `node_band_mm` (on a tiller whose flag leaf touches the
+    panicle, its lowest branches may join the leaf in the skeleton, and the first branching seen
+    comes late). Otherwise where the peduncle narrows to the rachis within `collar_fit_mm` before
+    the first branching. Otherwise the first branching, flagged panicle_base_ambiguous."""
+    change = colour_change_s(s, chroma, s_lo, s_branch + params.node_window_mm, params)
+    if change is not None and change <= s_branch + params.node_band_mm:
+        return change
+    neck = radius_step(s, radius, max(s_lo, s_branch - params.collar_fit_mm), s_branch + params.node_band_mm, params)
+    if neck is None:
+        flags.append("panicle_base_ambiguous")
+        return s_branch
+    return neck
