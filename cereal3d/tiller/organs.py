@@ -40,8 +40,10 @@ ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
 #: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
 #: or a branch alongside it).
 NEAR_AXIS_RADII = 2.0
-#: a child carrying less than this share of its biggest sibling's nodes is a stub (spur, blade tip)
+#: A child carrying less than this share of its biggest sibling's points is a stub (a spur, a
+#: blade's tip), not the axis going on.
 STUB_FRACTION = 0.1
+
 
 @dataclass(frozen=True)
 class Leaf:
