@@ -457,7 +457,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         for name in LEAVES[:len(leaves)]:
             flags[name].append("leaf_numbering_uncertain")
 
-    # ---- nodes: dark bands / swellings on the stem below the flag leaf's collar
+    # ---- nodes: where each sheath starts below its collar, snapped to a dark band or swelling near it
     stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
     node_organ[stem_nodes] = ORGANS["stem"][0]
     on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
