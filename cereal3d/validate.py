@@ -93,6 +93,7 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
         text = (f"n={row.n}  MAE={row.mae:.2f} {unit}" if unit == "deg"
                 else f"n={row.n}  rRMSE={row.rrmse_pct:.2f}%\nMAPE={row.mape_pct:.2f}%  R²={row.r2:.3f}")
         ax.text(0.03, 0.97, text, transform=ax.transAxes, va="top", fontsize=8)
+        ax.legend(loc="lower right", fontsize=7)
         ax.set_title(f"{trait} vs {ref}", fontsize=9)
         ax.set_xlabel(f"{ref} ({unit})")
         ax.set_ylabel(f"measured ({unit})")
