@@ -11,6 +11,7 @@ import yaml
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
+from cereal3d.tiller.measure import implausible
 from cereal3d.tiller.organs import (Leaf, join_split_blades, main_axis, panicle_start_s, panicle_tip, stem_start,
                                     tip_under_leaf, touches)
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
@@ -415,3 +416,40 @@ def test_a_few_stray_points_beyond_a_blade_tip_are_not_a_broken_off_tip():
     colors = np.vstack([scene.colors, np.tile(scene.colors[:1], (8, 1))])
     result = measure_auto(points, colors / 255.0, tiller_params(), "blade with stray points")
     assert "leaf_broken" not in result.traits["flag_leaf_length_cm"].flags
+
+
+def test_a_panicle_or_flag_leaf_longer_than_the_stem_or_a_leaf_pointing_back_is_flagged():
+    """What a noisy cloud gave when its organs were not told apart (panicle 117.7 cm on a 21.5 cm
+    stem; a flag leaf at 171 degrees) is flagged: every length, or that angle alone. An ordinary
+    tiller is not."""
+    params = tiller_params()
+    ordinary = {"stem_length_cm": 110.0, "panicle_length_cm": 20.0, "flag_leaf_length_cm": 31.0,
+                "first_internode_length_cm": 34.0, "tiller_length_cm": 130.0, "flag_leaf_angle_deg": 10.0,
+                "second_leaf_angle_deg": 43.0, "third_leaf_angle_deg": 46.0}
+    assert all(flags == [] for flags in implausible(ordinary, params).values())
+    lengths = {name for name in ordinary if name.endswith("_cm")}
+    for organ, value in (("panicle_length_cm", 117.7), ("flag_leaf_length_cm", 120.0)):
+        flags = implausible({**ordinary, organ: value}, params)
+        assert {name for name, f in flags.items() if "implausible_proportions" in f} == lengths
+    flags = implausible({**ordinary, "second_leaf_angle_deg": 171.4}, params)
+    assert {name for name, f in flags.items() if f} == {"second_leaf_angle_deg"}
+    assert flags["second_leaf_angle_deg"] == ["implausible_angle"]
+
+
+def test_without_leaves_the_panicle_base_is_past_halfway_not_a_pair_of_spurs_near_the_base():
+    """A tiller stripped of its leaves, with two 70 mm spurs 150 mm below the clamp: the first
+    branching beyond the last leaf would be the spurs; the panicle starts past halfway."""
+    scene = make_scene(np.random.default_rng(3), SceneSpec(tiller=TillerSpec(leaves=()), rigid_transform=False))
+    base, panicle_base = scene.landmarks["stem_base"], scene.landmarks["panicle_base"]
+    down = (panicle_base - base) / np.linalg.norm(panicle_base - base)
+    side = np.cross(down, [0.0, 0.0, 1.0]) / np.linalg.norm(np.cross(down, [0.0, 0.0, 1.0]))
+    rng = np.random.default_rng(0)
+    spurs = np.vstack([base + (150.0 + 12.0 * k) * down
+                       + np.outer(rng.uniform(0.0, 70.0, 400), np.cos(np.radians(a)) * down + np.sin(np.radians(a)) * side)
+                       + rng.normal(0.0, 0.6, (400, 3)) for k, a in enumerate((35.0, -35.0))])
+    points = np.vstack([scene.points_mm, spurs])
+    colors = np.vstack([scene.colors, np.tile(scene.colors[:1], (len(spurs), 1))])
+    result = measure_auto(points, colors / 255.0, tiller_params(), "leafless tiller with spurs")
+    truth = traits_from_landmarks(scene.landmarks)
+    for name in ("panicle_length_cm", "stem_length_cm", "first_internode_length_cm"):
+        assert result.traits[name].value == pytest.approx(truth[name], rel=0.05), name

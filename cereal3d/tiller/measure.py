@@ -39,6 +39,29 @@ ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
 }
 
 
+#: The length traits an organ longer than the stem casts doubt on: the organs were not told apart.
+LENGTH_TRAITS = tuple(name for name in TRAITS if name.endswith("_cm"))
+
+
+def implausible(values: dict[str, float], params: TillerParams) -> dict[str, list[str]]:
+    """Flags, per trait, for values no cereal tiller has: a panicle or a flag leaf longer than
+    `max_organ_to_stem` times the stem (on a cloud too noisy or incomplete for its organs to be
+    told apart, the skeleton takes part of the stem, or a support, for a leaf or the panicle; every
+    length is then in doubt), and a leaf angle above `max_leaf_angle_deg` (a blade's first stretch
+    pointing back to the stem base)."""
+    flags: dict[str, list[str]] = {name: [] for name in TRAITS}
+    stem = values.get("stem_length_cm")
+    if stem is not None and any(values.get(organ, 0.0) > params.max_organ_to_stem * stem
+                                for organ in ("panicle_length_cm", "flag_leaf_length_cm")):
+        for name in LENGTH_TRAITS:
+            if values.get(name) is not None:
+                flags[name].append("implausible_proportions")
+    for name in ANGLE_TRAITS.values():
+        if values.get(name, 0.0) > params.max_leaf_angle_deg:
+            flags[name].append("implausible_angle")
+    return flags
+
+
 def trait_unit(name: str) -> str:
     return "deg" if name.endswith("_deg") else "cm"
 
@@ -118,6 +141,8 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for leaf in LEAVES:
         if f"{leaf}_tip" in organs.landmarks and _broken_off(organs.landmarks, leaf, iso.dropped_mm, params):
             organs.flags[f"{leaf}_tip"].append("leaf_broken")
+    for name, flags in implausible(traits_from_landmarks(organs.landmarks), params).items():
+        extra[name].extend(flags)
     traits = traits_with_flags(organs.landmarks, "auto", organs.flags, extra)
     qc = {
         "n_points_input": iso.n_input,

@@ -365,8 +365,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         else:
             others.append((i, kid, nodes, path, length))
     # the panicle hangs at the axis's far end and is shorter than the stem: it starts past halfway
+    s_half = axis_s[-1] / 2
     long_others = [axis_s[i] for i, _, _, _, length in others
-                   if length >= params.min_panicle_branch_mm and axis_s[i] >= axis_s[-1] / 2]
+                   if length >= params.min_panicle_branch_mm and axis_s[i] >= s_half]
     s_panicle = panicle_start_s(long_others, params)
     leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
     leaves = _one_leaf_per_collar(leaves, params)
@@ -384,9 +385,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     on_axis_pts = np.flatnonzero(np.isin(skel.point_node, axis))
     s_on, r_on = project_on_polyline(axis_line, points[on_axis_pts])
 
-    # ---- panicle base: the first non-leaf branching beyond the last leaf's collar
+    # ---- panicle base: the first non-leaf branching beyond the last leaf's collar, and past halfway
+    # (where no leaf was found, on a noisy cloud, a spur near the base is no panicle)
     s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
-    start_index = int(np.searchsorted(axis_s, s_last_leaf + params.collar_fit_mm / 2))
+    start_index = int(np.searchsorted(axis_s, max(s_last_leaf + params.collar_fit_mm / 2, s_half)))
     candidates = sorted(((i, kid, path, nodes) for i, kid, nodes, path, length in others
                          if i >= start_index and length >= params.min_panicle_branch_mm),
                         key=lambda c: (c[0], c[1]))
@@ -411,7 +413,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
                                  axis_s[panicle_index]))
         else:
             s_pb = float(axis_s[panicle_index])
-        reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, axis_s[-1] / 2)]))
+        reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, s_half)]))
         idx_near, s_near, r_near = points_near_axis(points, axis_line, s_last_leaf, s_pb + params.node_window_mm, reach)
         s_pb = panicle_base_s(s_near, r_near, chromaticity(colors[idx_near]), s_last_leaf + params.collar_fit_mm,
                               s_pb, params, flags["panicle"])
