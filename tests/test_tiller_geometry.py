@@ -453,3 +453,27 @@ def test_without_leaves_the_panicle_base_is_past_halfway_not_a_pair_of_spurs_nea
     truth = traits_from_landmarks(scene.landmarks)
     for name in ("panicle_length_cm", "stem_length_cm", "first_internode_length_cm"):
         assert result.traits[name].value == pytest.approx(truth[name], rel=0.05), name
+
+
+def test_two_branches_where_the_panicle_is_missing_make_the_panicle_and_the_leaf_numbering_doubtful():
+    """The panicle cut off and two 60 mm stubs left on the peduncle, 40 and 50 mm above its end
+    (blades hanging past it, in a real cloud): they pass for a panicle's first branching, but a panicle has many
+    branches, so its traits are flagged panicle_few_branches and the leaves, numbered from it,
+    leaf_numbering_uncertain. The whole tiller's ten branches raise neither (see
+    test_a_clean_hand_built_tiller_has_no_flags)."""
+    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    keep = scene.organ != "panicle"
+    base, panicle_base = scene.landmarks["stem_base"], scene.landmarks["panicle_base"]
+    down = (panicle_base - base) / np.linalg.norm(panicle_base - base)
+    side = np.cross(down, [0.0, 0.0, 1.0]) / np.linalg.norm(np.cross(down, [0.0, 0.0, 1.0]))
+    rng = np.random.default_rng(0)
+    stubs = np.vstack([panicle_base - (40.0 + 10.0 * k) * down
+                       + np.outer(rng.uniform(0.0, 60.0, 300), np.cos(np.radians(a)) * down + np.sin(np.radians(a)) * side)
+                       + rng.normal(0.0, 0.6, (300, 3)) for k, a in enumerate((30.0, -30.0))])
+    points = np.vstack([scene.points_mm[keep], stubs])
+    colors = np.vstack([scene.colors[keep], np.tile(scene.colors[keep][:1], (len(stubs), 1))])
+    result = measure_auto(points, colors / 255.0, tiller_params(), "panicle cut off, two stubs")
+    for name in ("panicle_length_cm", "stem_length_cm", "tiller_length_cm", "first_internode_length_cm"):
+        assert "panicle_few_branches" in result.traits[name].flags, name
+    for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"):
+        assert "leaf_numbering_uncertain" in result.traits[name].flags, name

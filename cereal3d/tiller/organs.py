@@ -404,6 +404,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     if panicle_index is None:
         flags["panicle"].append("panicle_not_found")
     else:
+        # a panicle has many branches; two may be the stubs of blades hanging past a panicle that is
+        # missing (cut off, or not reconstructed)
+        if first_path is not None and sum(axis_s[c[0]] >= s_first for c in candidates) <= params.min_panicle_branches:
+            flags["panicle"].append("panicle_few_branches")
         if first_path is not None:
             fit = level_centroids(skel, first_nodes, skel.level[first_path[0]], params.collar_fit_mm / 2 / params.slice_mm)
             _, s_pb, _, _ = branch_origin(axis_line, fit)
@@ -455,7 +459,7 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             flags[f"{name}_tip"].append("leaf_broken")
     for name in LEAVES[len(leaves):]:
         flags[name].append("leaf_not_found")
-    if panicle_index is None:  # leaves are numbered from the panicle
+    if panicle_index is None or "panicle_few_branches" in flags["panicle"]:  # leaves are numbered from the panicle
         for name in LEAVES[:len(leaves)]:
             flags[name].append("leaf_numbering_uncertain")
 
