@@ -477,3 +477,25 @@ def test_two_branches_where_the_panicle_is_missing_make_the_panicle_and_the_leaf
         assert "panicle_few_branches" in result.traits[name].flags, name
     for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"):
         assert "leaf_numbering_uncertain" in result.traits[name].flags, name
+
+
+def test_a_panicle_told_by_its_width_alone_makes_the_leaf_numbering_doubtful():
+    """The panicle replaced by a 24 mm wide, 120 mm long tube of points at the peduncle's end (no
+    branching): the axis is wide enough there to be taken for a panicle (panicle_base_ambiguous),
+    but it might be anything bulky, so the leaves numbered from it are leaf_numbering_uncertain."""
+    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    keep = scene.organ != "panicle"
+    base, panicle_base = scene.landmarks["stem_base"], scene.landmarks["panicle_base"]
+    down = (panicle_base - base) / np.linalg.norm(panicle_base - base)
+    e1 = np.cross(down, [0.0, 0.0, 1.0]) / np.linalg.norm(np.cross(down, [0.0, 0.0, 1.0]))
+    e2 = np.cross(down, e1)
+    rng = np.random.default_rng(0)
+    along, around = rng.uniform(0.0, 120.0, 6000), rng.uniform(0.0, 2 * np.pi, 6000)
+    tube = (panicle_base + np.outer(along, down) + 12.0 * (np.outer(np.cos(around), e1) + np.outer(np.sin(around), e2))
+            + rng.normal(0.0, 0.5, (6000, 3)))
+    points = np.vstack([scene.points_mm[keep], tube])
+    colors = np.vstack([scene.colors[keep], np.tile(scene.colors[keep][:1], (len(tube), 1))])
+    result = measure_auto(points, colors / 255.0, tiller_params(), "bulky end, no branches")
+    assert "panicle_base_ambiguous" in result.traits["panicle_length_cm"].flags
+    for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"):
+        assert "leaf_numbering_uncertain" in result.traits[name].flags, name

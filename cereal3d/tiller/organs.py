@@ -459,7 +459,9 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             flags[f"{name}_tip"].append("leaf_broken")
     for name in LEAVES[len(leaves):]:
         flags[name].append("leaf_not_found")
-    if panicle_index is None or "panicle_few_branches" in flags["panicle"]:  # leaves are numbered from the panicle
+    # leaves are numbered from the panicle: none, one told by its width alone (no branching seen), or
+    # one of few branches may be no panicle
+    if panicle_index is None or first_path is None or "panicle_few_branches" in flags["panicle"]:
         for name in LEAVES[:len(leaves)]:
             flags[name].append("leaf_numbering_uncertain")
 
