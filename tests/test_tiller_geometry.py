@@ -499,3 +499,24 @@ def test_a_panicle_told_by_its_width_alone_makes_the_leaf_numbering_doubtful():
     assert "panicle_base_ambiguous" in result.traits["panicle_length_cm"].flags
     for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"):
         assert "leaf_numbering_uncertain" in result.traits[name].flags, name
+
+
+def _distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    t = np.clip((points - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+    return np.linalg.norm(points - (a + np.outer(t, b - a)), axis=1)
+
+
+def test_a_flag_leaf_collar_far_below_the_panicle_makes_the_leaf_numbering_doubtful():
+    """The flag leaf's blade lost (as in a noisy cloud, or merged into the panicle): leaf 2, whose
+    collar is 330 mm below the panicle base, is the first leaf found. No panicle is exserted that
+    far above its flag leaf's collar, so the leaves are flagged leaf_numbering_uncertain."""
+    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    marks = scene.landmarks
+    near = {leaf: _distance_to_segment(scene.points_mm, marks[f"{leaf}_collar"], marks[f"{leaf}_tip"])
+            for leaf in ("flag_leaf", "leaf2", "leaf3")}
+    flag_blade = (scene.organ == "blade") & (near["flag_leaf"] < np.minimum(near["leaf2"], near["leaf3"]))
+    keep = ~flag_blade
+    result = measure_auto(scene.points_mm[keep], scene.colors[keep] / 255.0, tiller_params(), "flag blade lost")
+    assert result.traits["flag_leaf_angle_deg"].value == pytest.approx(35.0, abs=3.0)  # leaf 2's
+    for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg"):
+        assert "leaf_numbering_uncertain" in result.traits[name].flags, name

@@ -460,8 +460,10 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     for name in LEAVES[len(leaves):]:
         flags[name].append("leaf_not_found")
     # leaves are numbered from the panicle: none, one told by its width alone (no branching seen), or
-    # one of few branches may be no panicle
-    if panicle_index is None or first_path is None or "panicle_few_branches" in flags["panicle"]:
+    # one of few branches may be no panicle; and a flag leaf collar farther below the panicle than
+    # a peduncle is exserted may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the panicle)
+    lost_flag_leaf = bool(leaves) and s_stem_end - leaves[0].junction_s_mm > params.max_exsertion_mm
+    if panicle_index is None or first_path is None or "panicle_few_branches" in flags["panicle"] or lost_flag_leaf:
         for name in LEAVES[:len(leaves)]:
             flags[name].append("leaf_numbering_uncertain")
 
