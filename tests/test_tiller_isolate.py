@@ -161,3 +161,22 @@ def test_a_grey_stretch_of_the_stem_bridges_the_tiller_but_a_clamp_with_its_arm_
     skel = _node_skeleton(np.concatenate([stem, jaws, arm]))
     assert not bridges_tiller(skel, graph, np.arange(30, 62), np.arange(30), 1e9, params)
     assert bridges_tiller(skel, graph, np.arange(30, 32), np.arange(30), 1e9, params)  # the jaws alone
+
+
+def test_a_stem_end_as_thick_as_the_clamp_taken_with_it_flags_the_stem_length():
+    """The top 150 mm of the stem made as thick as the clamp (its points five times over, 4 mm
+    apart: a noisy cloud's stem beside its clamp) goes with the clamp, and the stem base found is
+    150 mm down the stem: the coloured run that goes on from the base into the dropped support
+    flags stem_base_in_support (on the stem and tiller lengths, which come out short). Without
+    the thickening there is no such flag."""
+    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    base = scene.landmarks["stem_base"]
+    top = (scene.organ == "stem") & (np.linalg.norm(scene.points_mm - base, axis=1) < 150.0)
+    thick = np.repeat(scene.points_mm[top], 5, axis=0) + np.random.default_rng(0).normal(0.0, 4.0, (5 * top.sum(), 3))
+    points = np.vstack([scene.points_mm, thick])
+    colors = np.vstack([scene.colors, np.repeat(scene.colors[top], 5, axis=0)]) / 255.0
+    iso = isolate_tiller(points, colors, tiller_params(), "thick stem end")
+    assert "stem_base_in_support" in iso.flags
+    assert np.linalg.norm(iso.base_mm - base) > 100.0
+    clean = isolate_tiller(scene.points_mm, scene.colors / 255.0, tiller_params(), "scene")
+    assert "stem_base_in_support" not in clean.flags

@@ -440,6 +440,29 @@ def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndar
     return allowed_idx[np.isin(lab, np.unique(lab[seed_pos]))]
 
 
+def _plant_run_beyond_base(skel: Skeleton, tiller: np.ndarray, coloured_support: np.ndarray, base: np.ndarray,
+                           params: TillerParams) -> float:
+    """How far a run of coloured (plant, not grey metal) nodes of the dropped support goes on from
+    the stem base along the stem's line (within `base_line_tol_mm` of it, no gap wider than
+    `thin_gap_mm`): a few millimetres where the stem enters the clamp, far more where the end of a
+    stem as thick as the clamp in a noisy cloud was taken with it."""
+    near = skel.positions[tiller][np.linalg.norm(skel.positions[tiller] - base, axis=1) <= 3 * params.end_radius_mm]
+    if len(coloured_support) == 0 or len(near) < 3:
+        return 0.0
+    centre = near.mean(axis=0)
+    inwards = np.linalg.svd(near - centre, full_matrices=False)[2][0]
+    inwards = inwards if (centre - base) @ inwards > 0 else -inwards
+    rel = skel.positions[coloured_support] - base
+    beyond = -(rel @ inwards)
+    across = np.linalg.norm(rel + np.outer(beyond, inwards), axis=1)
+    run = 0.0
+    for ahead in np.sort(beyond[(beyond > 0) & (across <= params.base_line_tol_mm)]):
+        if ahead - run > params.thin_gap_mm:
+            break
+        run = float(ahead)
+    return run
+
+
 def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
                       neutral: np.ndarray | None, params: TillerParams) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """The stem-base end of the thin structure and the support (clamp, pole) nodes to drop.
@@ -485,6 +508,8 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
         if gap.min() > params.end_radius_mm:
             flags.append("clamp_not_found")
         base_pos = skel.positions[nearest]
+        if _plant_run_beyond_base(skel, tiller, support[~neutral[support]], base_pos, params) > params.end_radius_mm:
+            flags.append("stem_base_in_support")
         return base_pos, support, flags
     else:
         has_thick = [len(n) > 0 for n in near_end]

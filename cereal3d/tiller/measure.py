@@ -34,6 +34,7 @@ TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
 #: was cropped to the tiller, are kept in traits.json's qc only).
 ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
     "clamp_not_found": ("stem_length_cm", "tiller_length_cm"),
+    "stem_base_in_support": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_end_uncertain": TRAITS,
     "tiller_fragmented": TRAITS,
 }
