@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, TRAITS, Landmarks, traits_from_landmarks
+from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
 from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
 from cereal3d.tiller.organs import Organs, find_organs
 from cereal3d.tiller.params import TillerParams
@@ -40,15 +40,11 @@ ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
 }
 
 
-#: The length traits an organ longer than the stem casts doubt on: the organs were not told apart.
-LENGTH_TRAITS = tuple(name for name in TRAITS if name.endswith("_cm"))
-
-
 def implausible(values: dict[str, float], params: TillerParams) -> dict[str, list[str]]:
     """Flags, per trait, for values no cereal tiller has: a panicle or a flag leaf longer than
     `max_organ_to_stem` times the stem (on a cloud too noisy or incomplete for its organs to be
     told apart, the skeleton takes part of the stem, or a support, for a leaf or the panicle; every
-    length is then in doubt), and a leaf angle above `max_leaf_angle_deg` (a blade's first stretch
+    length, LENGTH_TRAITS, is then in doubt), and a leaf angle above `max_leaf_angle_deg` (a blade's first stretch
     pointing back to the stem base)."""
     flags: dict[str, list[str]] = {name: [] for name in TRAITS}
     stem = values.get("stem_length_cm")
@@ -98,10 +94,10 @@ def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerPa
     return level_set_skeleton(points, graph, sources, params.slice_mm)
 
 
-def traits_with_flags(landmarks: Landmarks, method: str, group_flags: dict[str, list[str]],
+def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[str, list[str]],
                       extra_flags: dict[str, list[str]] | None = None) -> dict[str, Trait]:
-    """Every trait, with the flags of the landmark groups it depends on; missing ones as None."""
-    values = traits_from_landmarks(landmarks)
+    """Every trait (`values` from traits_from_landmarks), with the flags of the landmark groups it
+    depends on; missing ones as None."""
     traits = {}
     for name in TRAITS:
         flags = sorted({f for g in TRAIT_GROUPS[name] for f in group_flags.get(g, [])}
@@ -142,9 +138,10 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for leaf in LEAVES:
         if f"{leaf}_tip" in organs.landmarks and _broken_off(organs.landmarks, leaf, iso.dropped_mm, params):
             organs.flags[f"{leaf}_tip"].append("leaf_broken")
-    for name, flags in implausible(traits_from_landmarks(organs.landmarks), params).items():
+    values = traits_from_landmarks(organs.landmarks)
+    for name, flags in implausible(values, params).items():
         extra[name].extend(flags)
-    traits = traits_with_flags(organs.landmarks, "auto", organs.flags, extra)
+    traits = traits_with_flags(values, "auto", organs.flags, extra)
     qc = {
         "n_points_input": iso.n_input,
         "n_points_tiller": int(len(iso.points_mm)),
@@ -169,7 +166,7 @@ def measure_landmarks(landmarks: Landmarks) -> dict[str, Trait]:
         **{trait: [f"{leaf}_collar", f"{leaf}_blade", f"{leaf}_stem"] for leaf, trait in ANGLE_TRAITS.items()},
     }
     missing = {name: [f"landmark_missing:{n}" for n in names if n not in landmarks] for name, names in needs.items()}
-    return traits_with_flags(landmarks, "landmarks", {}, missing)
+    return traits_with_flags(traits_from_landmarks(landmarks), "landmarks", {}, missing)
 
 
 def combine(auto: dict[str, Trait] | None, picked: dict[str, Trait] | None, from_picks: set[str],

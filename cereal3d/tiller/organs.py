@@ -404,11 +404,11 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     if panicle_index is None:
         flags["panicle"].append("panicle_not_found")
     else:
-        # a panicle has many branches; two may be the stubs of blades hanging past a panicle that is
-        # missing (cut off, or not reconstructed)
-        if first_path is not None and sum(axis_s[c[0]] >= s_first for c in candidates) <= params.min_panicle_branches:
-            flags["panicle"].append("panicle_few_branches")
         if first_path is not None:
+            # a panicle has many branches; two may be the stubs of blades hanging past a panicle
+            # that is missing (cut off, or not reconstructed)
+            if sum(axis_s[c[0]] >= s_first for c in candidates) <= params.min_panicle_branches:
+                flags["panicle"].append("panicle_few_branches")
             fit = level_centroids(skel, first_nodes, skel.level[first_path[0]], params.collar_fit_mm / 2 / params.slice_mm)
             _, s_pb, _, _ = branch_origin(axis_line, fit)
             # a branch at a small angle meets the axis far back, ill-defined: it separates from the
