@@ -446,7 +446,8 @@ def _plant_run_beyond_base(skel: Skeleton, tiller: np.ndarray, coloured_support:
     the stem base along the stem's line (within `base_line_tol_mm` of it, no gap wider than
     `thin_gap_mm`): a few millimetres where the stem enters the clamp, far more where the end of a
     stem as thick as the clamp in a noisy cloud was taken with it."""
-    near = skel.positions[tiller][np.linalg.norm(skel.positions[tiller] - base, axis=1) <= 3 * params.end_radius_mm]
+    tiller_pos = skel.positions[tiller]
+    near = tiller_pos[np.linalg.norm(tiller_pos - base, axis=1) <= 3 * params.end_radius_mm]
     if len(coloured_support) == 0 or len(near) < 3:
         return 0.0
     centre = near.mean(axis=0)
