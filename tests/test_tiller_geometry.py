@@ -45,6 +45,13 @@ BENT = TillerSpec(
 
 
 @pytest.fixture(scope="module")
+def upright_scene():
+    """The default hand-built scene, not moved to a random frame (y is up), for tests that cut or
+    edit it."""
+    return make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+
+
+@pytest.fixture(scope="module")
 def bent_tiller():
     scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=BENT))
     return measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "bent tiller")
@@ -145,9 +152,9 @@ def test_result_does_not_depend_on_the_rigid_frame():
     assert values[1] == pytest.approx(1.0, abs=0.024)
 
 
-def test_a_cloud_cut_above_the_panicle_flags_what_it_cannot_measure():
+def test_a_cloud_cut_above_the_panicle_flags_what_it_cannot_measure(upright_scene):
     """The lower part missing (panicle and leaf tips): no panicle traits, leaf numbering flagged."""
-    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    scene = upright_scene
     keep = scene.points_mm[:, 1] > -500.0  # y is up; the stem base is at y = 0
     result = measure_auto(scene.points_mm[keep], scene.colors[keep] / 255.0, tiller_params(), "cut")
     for name in ("panicle_length_cm", "stem_length_cm", "tiller_length_cm", "first_internode_length_cm"):
@@ -455,13 +462,13 @@ def test_without_leaves_the_panicle_base_is_past_halfway_not_a_pair_of_spurs_nea
         assert result.traits[name].value == pytest.approx(truth[name], rel=0.05), name
 
 
-def test_two_branches_where_the_panicle_is_missing_make_the_panicle_and_the_leaf_numbering_doubtful():
+def test_two_branches_where_the_panicle_is_missing_make_the_panicle_and_the_leaf_numbering_doubtful(upright_scene):
     """The panicle cut off and two 60 mm stubs left on the peduncle, 40 and 50 mm above its end
     (blades hanging past it, in a real cloud): they pass for a panicle's first branching, but a panicle has many
     branches, so its traits are flagged panicle_few_branches and the leaves, numbered from it,
     leaf_numbering_uncertain. The whole tiller's ten branches raise neither (see
     test_a_clean_hand_built_tiller_has_no_flags)."""
-    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    scene = upright_scene
     keep = scene.organ != "panicle"
     base, panicle_base = scene.landmarks["stem_base"], scene.landmarks["panicle_base"]
     down = (panicle_base - base) / np.linalg.norm(panicle_base - base)
@@ -479,11 +486,11 @@ def test_two_branches_where_the_panicle_is_missing_make_the_panicle_and_the_leaf
         assert "leaf_numbering_uncertain" in result.traits[name].flags, name
 
 
-def test_a_panicle_told_by_its_width_alone_makes_the_leaf_numbering_doubtful():
+def test_a_panicle_told_by_its_width_alone_makes_the_leaf_numbering_doubtful(upright_scene):
     """The panicle replaced by a 24 mm wide, 120 mm long tube of points at the peduncle's end (no
     branching): the axis is wide enough there to be taken for a panicle (panicle_base_ambiguous),
     but it might be anything bulky, so the leaves numbered from it are leaf_numbering_uncertain."""
-    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    scene = upright_scene
     keep = scene.organ != "panicle"
     base, panicle_base = scene.landmarks["stem_base"], scene.landmarks["panicle_base"]
     down = (panicle_base - base) / np.linalg.norm(panicle_base - base)
@@ -506,11 +513,11 @@ def _distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np
     return np.linalg.norm(points - (a + np.outer(t, b - a)), axis=1)
 
 
-def test_a_flag_leaf_collar_far_below_the_panicle_makes_the_leaf_numbering_doubtful():
+def test_a_flag_leaf_collar_far_below_the_panicle_makes_the_leaf_numbering_doubtful(upright_scene):
     """The flag leaf's blade lost (as in a noisy cloud, or merged into the panicle): leaf 2, whose
     collar is 330 mm below the panicle base, is the first leaf found. No panicle is exserted that
     far above its flag leaf's collar, so the leaves are flagged leaf_numbering_uncertain."""
-    scene = make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+    scene = upright_scene
     marks = scene.landmarks
     near = {leaf: _distance_to_segment(scene.points_mm, marks[f"{leaf}_collar"], marks[f"{leaf}_tip"])
             for leaf in ("flag_leaf", "leaf2", "leaf3")}
