@@ -25,6 +25,7 @@ import numpy as np
 
 from cereal3d.dense.planesweep import DepthMap
 from cereal3d.dense.views import View
+from cereal3d.grid import occupied_cells
 
 
 @dataclass(frozen=True)
@@ -145,8 +146,7 @@ def finest_points(xyz: np.ndarray, footprint: np.ndarray, view: np.ndarray, cell
     that cell's finest footprint: a close-up that caught a stray few points of a stem, which
     distant views reconstructed well, would otherwise drop the stem there.
     """
-    _, inverse = np.unique(np.floor(xyz / cell).astype(np.int64), axis=0, return_inverse=True)
-    inverse = inverse.ravel()
+    inverse = occupied_cells(xyz, cell).inverse
     _, in_group, group_count = np.unique(inverse * (int(view.max()) + 1) + view, return_inverse=True,
                                          return_counts=True)
     sees = group_count[in_group.ravel()] >= min_points
@@ -170,15 +170,11 @@ def merge_on_voxels(parts: list[ViewPoints], p: FusionParams) -> DenseCloud:
     keep = finest_points(xyz, footprint, view, p.footprint_cell_px * median, p.max_footprint_ratio,
                          p.footprint_min_points)
     xyz, rgb, normals = xyz[keep], rgb[keep], normals[keep]
-    cell = p.voxel_px * median
-    keys = np.floor(xyz / cell).astype(np.int64)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
+    voxels = occupied_cells(xyz, p.voxel_px * median)
 
     def mean(values: np.ndarray) -> np.ndarray:
-        out = np.zeros((len(counts), values.shape[1]))
-        np.add.at(out, inverse, values)
-        return out / counts[:, None]
+        sums = [np.bincount(voxels.inverse, column, len(voxels)) for column in values.T]
+        return np.column_stack(sums) / voxels.counts[:, None]
 
     merged_normals = mean(normals)
     norm = np.linalg.norm(merged_normals, axis=1, keepdims=True)

@@ -19,6 +19,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from cereal3d.errors import InputError
+from cereal3d.grid import occupied_cells
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.skeleton import Skeleton, components, knn_graph, level_set_skeleton
 
@@ -84,9 +85,8 @@ def bulky_points(points: np.ndarray, params: TillerParams) -> np.ndarray:
     wide and deep. Unlike level-set widths this does not depend on where the geodesics come from.
     """
     step = params.thick_radius_mm / 3
-    keys = np.floor(points / step).astype(np.int64)
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    centres = points[first]
+    cells = occupied_cells(points, step)
+    centres = points[cells.first]
     tree = cKDTree(points)
     bulky = np.zeros(len(centres), bool)
     for i, nb in enumerate(tree.query_ball_point(centres, params.thick_radius_mm)):
@@ -94,7 +94,7 @@ def bulky_points(points: np.ndarray, params: TillerParams) -> np.ndarray:
             continue
         w = np.sqrt(12.0 * np.clip(np.linalg.eigvalsh(np.cov(points[nb].T)), 0, None))  # ascending
         bulky[i] = (w[1] >= params.bulky_width_mm) and (w[0] >= params.thick_depth_mm)
-    return bulky[inverse.ravel()]
+    return bulky[cells.inverse]
 
 
 def colour_usable(colors: np.ndarray, params: TillerParams) -> bool:
