@@ -98,12 +98,14 @@ def run_cpu_mvs(
             )
         return result
 
-    with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
-        depth_maps = list(pool.map(sweep, range(len(views))))
     partners = [sorted(set(sources[i]) | {j for j in range(len(views)) if i in sources[j]})
                 for i in range(len(views))]
-    parts = [consistent_points(i, views, depth_maps, partners[i], params.fusion)
-             for i in range(len(views))]
+    with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
+        depth_maps = list(pool.map(sweep, range(len(views))))
+        parts = list(pool.map(
+            lambda i: consistent_points(i, views, depth_maps, partners[i], params.fusion),
+            range(len(views)),
+        ))
     cloud = merge_on_voxels(parts, params.fusion)
     reports = []
     for view, dm, src, part in zip(views, depth_maps, sources, parts):
