@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,7 @@ CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 @pytest.fixture(scope="module")
 def demo_gwas(tmp_path_factory):
     """The demo population exactly as the default config makes it (20,000 SNPs, demo seed) through
-    QC, kinship and every trait's LMM with the default gwas settings (about 30 s on 2 free cores)."""
+    QC, kinship and every trait's LMM with the default gwas settings, two traits at a time."""
     cfg, gwas = copy.deepcopy(CONFIG["demo"]["population"]), CONFIG["gwas"]
     population = simulate_population(PopulationConfig.from_config(cfg), CONFIG["demo"]["seed"])
     out = tmp_path_factory.mktemp("demo_gwas")
@@ -36,12 +37,15 @@ def demo_gwas(tmp_path_factory):
     if n_pcs:
         pcs = kinship_principal_components(np.loadtxt(run.output("cXX.txt")), n_pcs)
         covariates = np.column_stack([np.ones(kept.n_individuals), pcs])
-    results = {}
-    for trait in population.measured_traits.columns[1:]:
+
+    def association(trait: str) -> pd.DataFrame:
         fit = gemma.lmm(out / "qc", run.output("cXX.txt"), population.measured_traits[trait].to_numpy(float),
                         out / trait, gwas["lmm"]["test"], gwas["maf"], gwas["max_missing"], covariates)
-        results[trait] = pd.read_csv(fit.assoc, sep="\t")
-    return population, results
+        return pd.read_csv(fit.assoc, sep="\t")
+
+    traits = list(population.measured_traits.columns[1:])
+    with ThreadPoolExecutor(max_workers=2) as pool:  # GEMMA runs on one BLAS thread
+        return population, dict(zip(traits, pool.map(association, traits)))
 
 
 def bonferroni(assoc: pd.DataFrame) -> float:

@@ -1,11 +1,14 @@
-"""Promises of the synthetic tiller capture (issue 3, tiller-scene half)."""
+"""Promises of the synthetic tiller capture (issue 3, tiller-scene half).
+
+That COLMAP registers every image of it, at the true camera centres, is asserted on the same
+shared capture in tests/test_sfm.py.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import filecmp
 import json
-import os
 from pathlib import Path
 
 import cv2
@@ -281,81 +284,3 @@ def test_video_of_a_continuous_path_is_written_when_asked(tmp_path):
     step = np.abs(frames[1].astype(float) - frames[0]).mean()
     assert 0 < step < np.abs(frames[-1].astype(float) - frames[0]).mean()
 
-
-# ---------------------------------------------------------------- SfM on the renders
-
-
-def _umeyama_residual(src: np.ndarray, dst: np.ndarray) -> float:
-    """RMS distance after the best similarity transform of src onto dst."""
-    ms, md = src.mean(0), dst.mean(0)
-    a, b = src - ms, dst - md
-    u, s, vt = np.linalg.svd(b.T @ a / len(src))
-    d = np.diag([1, 1, np.sign(np.linalg.det(u @ vt))])
-    rot = u @ d @ vt
-    scale = np.trace(np.diag(s) @ d) / a.var(0).sum()
-    return float(np.sqrt(np.mean(np.sum((scale * a @ rot.T - b) ** 2, axis=1))))
-
-
-@pytest.mark.slow
-def test_pycolmap_registers_every_image_of_the_small_capture_into_one_model(
-    small_capture, tmp_path
-):
-    import pycolmap
-
-    images = tmp_path / "images"
-    (images / "phone").mkdir(parents=True)
-    (images / "depth").mkdir()
-    names = []
-    for path in sorted((small_capture / "images").glob("*.jpg")):
-        os.symlink(path, images / "phone" / path.name)
-        names.append(f"phone/{path.name}")
-    for path in sorted((small_capture / "depth").glob("*.color.jpg")):
-        os.symlink(path, images / "depth" / path.name)
-        names.append(f"depth/{path.name}")
-    database = tmp_path / "database.db"
-    extraction = pycolmap.FeatureExtractionOptions()
-    extraction.sift.max_num_features = 2048
-    phone = [n for n in names if n.startswith("phone/")]
-    pycolmap.extract_features(
-        database,
-        images,
-        image_names=phone,
-        camera_mode=pycolmap.CameraMode.SINGLE,
-        extraction_options=extraction,
-    )
-    # The depth camera's colour frame carries no EXIF; its factory intrinsics come from calibration.json.
-    calibration = json.loads((small_capture / "depth" / "calibration.json").read_text())
-    reader = pycolmap.ImageReaderOptions()
-    reader.camera_model = "PINHOLE"
-    reader.camera_params = ",".join(str(calibration[k]) for k in ("fx", "fy", "cx", "cy"))
-    pycolmap.extract_features(
-        database,
-        images,
-        image_names=[n for n in names if n.startswith("depth/")],
-        camera_mode=pycolmap.CameraMode.SINGLE,
-        reader_options=reader,
-        extraction_options=extraction,
-    )
-    pycolmap.match_sequential(
-        database,
-        pairing_options=pycolmap.SequentialPairingOptions(overlap=6, quadratic_overlap=False),
-    )
-    options = pycolmap.IncrementalPipelineOptions()
-    options.random_seed = 0
-    # A single frontal view of a wall cannot pin its own focal length: keep the factory calibration.
-    database_handle = pycolmap.Database.open(database)
-    options.constant_cameras = {
-        im.camera_id for im in database_handle.read_all_images() if im.name.startswith("depth/")
-    }
-    database_handle.close()
-    models = pycolmap.incremental_mapping(database, images, tmp_path / "sparse", options)
-    assert len(models) >= 1
-    best = max(models.values(), key=lambda m: m.num_reg_images())
-    registered = {image.name for image in best.images.values() if image.has_pose}
-    assert registered == set(names)
-    # The registered poses are the true ones up to a similarity (checks cameras.json's convention).
-    cameras = _truth(small_capture, "cameras.json")
-    sfm_centres = np.array([best.find_image_with_name(n).projection_center() for n in names])
-    true_centres = np.array([PinholeCamera.from_dict(cameras[n]).centre for n in names])
-    spread = np.sqrt(((true_centres - true_centres.mean(0)) ** 2).sum(1).mean())
-    assert _umeyama_residual(sfm_centres, true_centres) < 0.01 * spread
