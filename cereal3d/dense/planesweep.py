@@ -165,13 +165,16 @@ class ReferenceWindows:
 
 
 def top_k_mean(nccs, k: int, shape: tuple[int, int]) -> np.ndarray:
-    """Per pixel, the mean of the k best of the NCC maps (the others may be occluded)."""
+    """Per pixel, the mean of the k best of the NCC maps (the others may be occluded). The maps
+    are consumed (overwritten): the work is done in place, since on a megapixel region allocating
+    each intermediate costs about as much as computing it."""
     top = [np.full(shape, -1.0, np.float32) for _ in range(k)]
+    lower = np.empty(shape, np.float32)
     for ncc in nccs:
-        for j in range(k):  # keep the k best per pixel, in descending order
-            high = np.maximum(top[j], ncc)
-            ncc = np.minimum(top[j], ncc)
-            top[j] = high
+        for best in top:  # keep the k best per pixel, in descending order
+            np.minimum(best, ncc, out=lower)
+            np.maximum(best, ncc, out=best)
+            ncc, lower = lower, ncc
     return sum(top) / np.float32(k)
 
 
@@ -189,11 +192,11 @@ class RunningBest:
 
     def update(self, score: np.ndarray) -> None:
         i = self.count
-        self.right = np.where(self.index == i - 1, score, self.right)
+        np.copyto(self.right, score, where=self.index == i - 1)
         better = score > self.best
-        self.left = np.where(better, self.previous, self.left)
-        self.index = np.where(better, i, self.index)
-        self.best = np.where(better, score, self.best)
+        np.copyto(self.left, self.previous, where=better)
+        np.copyto(self.index, i, where=better)
+        np.copyto(self.best, score, where=better)
         self.previous = score
         self.count += 1
 
