@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 from cereal3d.errors import InputError
 from cereal3d.grid import occupied_cells
 from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.skeleton import Skeleton, components, knn_graph, level_set_skeleton
 
 
@@ -450,9 +451,7 @@ def _plant_run_beyond_base(skel: Skeleton, tiller: np.ndarray, coloured_support:
     near = tiller_pos[np.linalg.norm(tiller_pos - base, axis=1) <= 3 * params.end_radius_mm]
     if len(coloured_support) == 0 or len(near) < 3:
         return 0.0
-    centre = near.mean(axis=0)
-    inwards = np.linalg.svd(near - centre, full_matrices=False)[2][0]
-    inwards = inwards if (centre - base) @ inwards > 0 else -inwards
+    _, inwards = principal_axis(near, towards=near.mean(axis=0) - base)
     rel = skel.positions[coloured_support] - base
     beyond = -(rel @ inwards)
     across = np.linalg.norm(rel + np.outer(beyond, inwards), axis=1)
@@ -484,8 +483,7 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
     thin_nodes, grey = _absorb_grey_stretches(skel, node_graph, thin_nodes, grey, thin, params)
     pos = skel.positions[thin_nodes]
     weight = skel.n_points[thin_nodes].astype(float)
-    centre = np.average(pos, axis=0, weights=weight)
-    axis = np.linalg.svd((pos - centre) * np.sqrt(weight)[:, None], full_matrices=False)[2][0]
+    centre, axis = principal_axis(pos, weights=weight)
     t = (pos - centre) @ axis
     ends = [thin_nodes[np.argmin(t)], thin_nodes[np.argmax(t)]]
     touching = node_graph[thin_nodes][:, thick_idx]

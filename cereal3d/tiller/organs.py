@@ -18,6 +18,7 @@ from scipy.spatial import cKDTree
 
 from cereal3d.landmarks import LEAVES, Landmarks
 from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.polyline import arc_length, point_along, point_at_s, points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, luminance, node_bands, nodes_at_sheath_starts,
                                      panicle_base_s)
@@ -118,8 +119,7 @@ def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
         below = axis_line[start:][(ahead >= params.collar_fit_mm / 2) & (ahead <= 3.0 * params.collar_fit_mm)]
         if len(below) < 3:
             break
-        centre = below.mean(axis=0)
-        direction = np.linalg.svd(below - centre, full_matrices=False)[2][0]
+        centre, direction = principal_axis(below)
         if np.linalg.norm(np.cross(axis_line[start - 1] - centre, direction)) > params.base_line_tol_mm:
             break
         start -= 1
@@ -244,10 +244,7 @@ def branch_origin(axis_line: np.ndarray, branch_pts: np.ndarray) -> tuple[np.nda
 
     `branch_pts` are the branch's midline points from its junction outwards.
     """
-    centre = branch_pts.mean(axis=0)
-    direction = np.linalg.svd(branch_pts - centre, full_matrices=False)[2][0]
-    if direction @ (branch_pts[-1] - branch_pts[0]) < 0:
-        direction = -direction
+    centre, direction = principal_axis(branch_pts, towards=branch_pts[-1] - branch_pts[0])
     # closest approach between the branch line and each axis segment
     best = (np.inf, 0.0, axis_line[0])
     s0 = arc_length(axis_line)
