@@ -25,10 +25,6 @@ import numpy as np
 
 from cereal3d.dense.views import View
 
-# Sources are warped in 16-bit fixed point, grey x 128 (8-bit grey fits exactly, and bilinear
-# samples keep 7 more bits): OpenCV's int16 warp is about three times faster than its float32 one
-# and places samples to 1/32 px, well inside the one-pixel plane step.
-FIXED_POINT_SCALE = 128.0
 
 @dataclass(frozen=True)
 class SweepParams:
@@ -254,19 +250,17 @@ def sweep_depth_map(
     )
     windows = ReferenceWindows.of(ref.gray()[y0:y1, x0:x1], p)
     src_grays = [s.gray() for s in sources]
-    src_fixed = [np.round(g * FIXED_POINT_SCALE).astype(np.int16) for g in src_grays]
     k = min(p.top_k_sources, len(sources))
 
     sweep = RunningBest((h, w))
     for inv_depth in inv_depths:
         nccs = []
-        for src, fixed in zip(sources, src_fixed):
+        for src, src_gray in zip(sources, src_grays):
             H = plane_homography(ref, src, 1.0 / inv_depth, (x0, y0))
             warped = cv2.warpPerspective(
-                fixed, H, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
-                borderMode=cv2.BORDER_CONSTANT, borderValue=0,
+                src_gray, H, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                borderMode=cv2.BORDER_CONSTANT, borderValue=0.0,
             )
-            warped = warped.astype(np.float32) * np.float32(1.0 / FIXED_POINT_SCALE)
             nccs.append(windows.ncc(warped, source_coverage(H, src, (w, h), p.window_radius_px) > 0))
         sweep.update(top_k_mean(nccs, k, (h, w)))
     step = inv_depths[1] - inv_depths[0]
