@@ -162,8 +162,7 @@ class ReferenceWindows:
 
 def top_k_mean(nccs, k: int, shape: tuple[int, int]) -> np.ndarray:
     """Per pixel, the mean of the k best of the NCC maps (the others may be occluded). The maps
-    are consumed (overwritten): the work is done in place, since on a megapixel region allocating
-    each intermediate costs about as much as computing it."""
+    are consumed (overwritten), so no new megapixel array is made per comparison."""
     top = [np.full(shape, -1.0, np.float32) for _ in range(k)]
     lower = np.empty(shape, np.float32)
     for ncc in nccs:
