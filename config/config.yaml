@@ -312,7 +312,7 @@ tiller:
                                 # differ by this x the points' chromaticity spread about them (else: widening)
     sheath_colour_sharpness: 0.5 # ... and at least this share of the change happens within node_window_mm
     node_min_internode_mm: 30.0 # nodes closer than this are one node
-    max_sheath_mm: 300.0        # node_1 farther below the flag collar than this is flagged
+    max_sheath_mm: 300.0        # longest sheath: nodes sought this far below each collar (+ 2 node_window_mm); node_1 farther down is flagged
     max_exsertion_mm: 250.0     # the flag collar farther than this below the panicle base: maybe leaf 2's, leaf numbering flagged
     max_organ_to_stem: 1.0      # a panicle or flag leaf longer than this times the stem: implausible, flagged
     max_leaf_angle_deg: 90.0    # a leaf angle above this (the blade's first stretch pointing back to the base): flagged

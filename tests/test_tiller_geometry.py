@@ -342,6 +342,21 @@ def test_the_node_is_the_sheath_start_not_the_widening_where_the_blade_leaves_at
     assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == {"nodes": [], "node_1": []}
 
 
+def test_a_sheath_nearly_as_long_as_the_longest_allowed_still_starts_at_its_node():
+    """Collar at s = 400 mm and the sheath from s = 115 (285 mm, against max_sheath_mm 300): the
+    stem below the node, its lower stretch, lies mostly beyond the longest sheath's reach. The
+    search must still see enough of it to put the node at 115, not at the later, noisier
+    widening at s = 250 (radius 2.5 -> 2.8 mm)."""
+    rng = np.random.default_rng(5)
+    s = np.sort(rng.uniform(0.0, 400.0, 8000))
+    radius = np.where(s < 115.0, 2.0, 2.5) + np.where(s > 250.0, 0.3, 0.0) + rng.normal(0.0, 0.3, len(s))
+    chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
+    flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
+    params = replace(tiller_params(), max_sheath_mm=300.0)
+    nodes = nodes_at_sheath_starts([], [400.0], s, radius, chroma, params, flags)
+    assert nodes == [pytest.approx(115.0, abs=5.0)]
+
+
 def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_internode():
     """The same stem, its radii scattered by 1.5 mm (three times the sheath's widening) and with a
     second widening of the same size 80 mm above the first: two places fit about as well, so

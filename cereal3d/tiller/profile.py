@@ -78,15 +78,18 @@ def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
 def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
                            chroma: np.ndarray, params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
-    leaf down), and above the next collar down, the node is where the stem's colour changes to the
-    sheath's when it clearly does; otherwise the candidate band nearest the place where the stem
-    widens into the sheath, or the widening itself when no band is near. Bands inside a sheath
-    are not nodes. Flags go to flags["nodes"], and node 1's doubt, which the first internode alone
+    leaf down; a sheath is at most `max_sheath_mm` long), and above the next collar down, the node
+    is where the stem's colour changes to the sheath's when it clearly does; otherwise the
+    candidate band nearest the place where the stem widens into the sheath, or the widening itself
+    when no band is near. Bands inside a sheath are not nodes. Flags go to flags["nodes"], and node 1's doubt, which the first internode alone
     depends on, to flags["node_1"]."""
     nodes, remaining = [], sorted(candidates, reverse=True)
     upper = np.inf
     for k, collar in enumerate(collars):
-        lo = max(collar - params.max_sheath_mm, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
+        # the longest sheath, plus two windows of the stem below it: a sheath nearly that long
+        # still has a lower stretch to be told from
+        reach = params.max_sheath_mm + 2 * params.node_window_mm
+        lo = max(collar - reach, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
         node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
         if node is None:
