@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cereal3d.landmarks import traits_from_landmarks
+from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.measure import implausible
 from cereal3d.tiller.organs import (Leaf, join_split_blades, main_axis, panicle_start_s, panicle_tip, stem_start,
@@ -128,6 +128,27 @@ def test_a_flag_leaf_lying_against_the_panicle_flags_the_traits_its_contact_make
     traits = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "erect flag leaf").traits
     touched = {name for name, trait in traits.items() if "leaf_touches_panicle" in trait.flags}
     assert touched == {"flag_leaf_length_cm", "flag_leaf_angle_deg", "panicle_length_cm", "tiller_length_cm"}
+
+
+def test_a_hole_in_the_peduncle_beside_a_blade_touching_the_panicle_changes_no_trait():
+    """The erect flag leaf above touches the panicle, and a hole (4 mm around a point 70 % of the
+    way from its collar to the panicle base) cuts the peduncle: the cloud is still one piece
+    through the blade. The axis must cross the hole, not follow the blade: every length within
+    1 % of the whole cloud's, stem and first internode within 3 % of the truth."""
+    base = TillerSpec()
+    flag = LeafSpec(sheath_mm=200.0, blade_mm=290.0, width_mm=16.0, angle_deg=6.0, azimuth_deg=0.0,
+                    droop_deg_per_100mm=0.0, twist_deg=0.0)
+    scene = make_scene(np.random.default_rng(5), SceneSpec(tiller=replace(base, leaves=(flag, *base.leaves[1:]))))
+    marks = scene.landmarks
+    centre = marks["flag_leaf_collar"] + 0.7 * (marks["panicle_base"] - marks["flag_leaf_collar"])
+    holed = np.linalg.norm(scene.points_mm - centre, axis=1) > 4.0
+    whole = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "whole").traits
+    cut = measure_auto(scene.points_mm[holed], scene.colors[holed] / 255.0, tiller_params(), "holed").traits
+    truth = traits_from_landmarks(marks)
+    for name in LENGTH_TRAITS:
+        assert cut[name].value == pytest.approx(whole[name].value, rel=0.01), name
+    for name in ("stem_length_cm", "first_internode_length_cm"):
+        assert cut[name].value == pytest.approx(truth[name], rel=0.03) and not cut[name].flags, name
 
 
 def test_organs_touch_where_a_point_of_one_is_within_a_graph_edge_of_the_other():
