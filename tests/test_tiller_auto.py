@@ -84,6 +84,26 @@ def test_a_degraded_cloud_gives_flags_or_values_never_a_crash():
         assert trait.value is None or np.isfinite(trait.value)
 
 
+ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "first_internode_length_cm": 33.9,
+                   "stem_length_cm": 110.9, "flag_leaf_angle_deg": 10.0, "second_leaf_angle_deg": 42.8,
+                   "third_leaf_angle_deg": 46.1}
+
+
+@pytest.mark.parametrize("seed", [4, 8])
+def test_an_erect_flag_leaf_the_axis_may_follow_leaves_no_silent_wrong_length(seed):
+    """The demo's D01 tiller: a 31 cm flag leaf at 10 degrees, which runs into the panicle. In
+    these two draws the skeleton's axis follows the blade instead of the peduncle; every length
+    more than 3 % off (and every angle more than 5 degrees off) must carry a flag."""
+    settings = small_capture_config()
+    cloud = simulated_scene_cloud(np.random.default_rng(seed), ERECT_FLAG_LEAF, settings["capture"])
+    result = measure_auto(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
+    truth = traits_from_landmarks(cloud.landmarks)
+    assert "axis_along_blade" in result.traits["stem_length_cm"].flags
+    for name, trait in result.traits.items():
+        off = abs(trait.value - truth[name]) > (5.0 if name.endswith("_deg") else 0.03 * truth[name])
+        assert trait.flags or not off, name
+
+
 def test_landmarks_mode_on_the_true_picks_reproduces_the_truth(small_capture):
     picks = read_picked_points(small_capture / "truth" / "landmarks.pp")
     truth = json.loads((small_capture / "truth" / "truth.json").read_text())["traits"]

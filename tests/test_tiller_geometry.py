@@ -12,7 +12,7 @@ import yaml
 from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.measure import implausible
-from cereal3d.tiller.organs import (Leaf, join_split_blades, main_axis, panicle_start_s, panicle_tip, stem_start,
+from cereal3d.tiller.organs import (Leaf, blade_like_run_mm, join_split_blades, main_axis, panicle_start_s, panicle_tip, stem_start,
                                     tip_under_leaf, touches)
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
@@ -232,6 +232,26 @@ def _chain_skeleton(points: np.ndarray) -> Skeleton:
     geodesic = np.r_[0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     return Skeleton(points, np.r_[-1, np.arange(n - 1)], np.arange(n), geodesic, np.ones(n, int),
                     np.ones((n, 3)), np.arange(n), geodesic)
+
+
+def test_an_axis_that_looks_like_a_blade_for_long_is_measured_but_a_short_flat_stretch_is_not():
+    """An axis of slices every 3 mm: round (5 x 4.5 mm) except from s = 150 to 270 mm, flat and
+    wide like a blade (14 x 3 mm). The blade-like run is that stretch (slices are taken over
+    collar_fit_mm, by their median); there is none before it starts, and a 30 mm flat stretch (a
+    blade not yet split off past its collar) stays well under max_blade_like_axis_mm."""
+    points = np.column_stack([np.zeros(150), np.zeros(150), 3.0 * np.arange(150)])
+    s = points[:, 2]
+    params = tiller_params()
+    for lo, hi, expected in [(150.0, 270.0, 120.0), (150.0, 180.0, None)]:
+        widths = np.tile([5.0, 4.5, 4.5], (150, 1))
+        widths[(s >= lo) & (s < hi)] = [14.0, 3.0, 3.0]
+        skel = replace(_chain_skeleton(points), widths_mm=widths)
+        run = blade_like_run_mm(skel, list(range(150)), s, 440.0, params)
+        if expected is None:
+            assert run < params.max_blade_like_axis_mm / 2
+        else:
+            assert run == pytest.approx(expected, abs=2 * params.slice_mm)
+            assert blade_like_run_mm(skel, list(range(150)), s, 120.0, params) == 0.0
 
 
 def _fork_skeleton(arms: list[tuple[float, int]]) -> Skeleton:

@@ -86,8 +86,7 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             # a branch carrying most of the fork's points is the stem going on, even where a sheath
             # or a blade not yet split off makes it look flat; a blade carries only itself
             carries_most = size[kid] >= 0.5 * sum(size[k] for k in kids)
-            flat = (not carries_most and _flatness(skel, ahead) >= params.blade_flatness
-                    and np.median(skel.widths_mm[ahead, 0]) >= params.blade_min_width_mm)
+            flat = not carries_most and _blade_like(skel, ahead, params)
             stub = size[kid] < STUB_FRACTION * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
             scores.append(cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid])
         top = max(scores)
@@ -149,16 +148,35 @@ def _flatness(skel: Skeleton, nodes: list[int] | np.ndarray) -> float:
     return float(np.median(w[:, 0] / np.maximum(w[:, 1], 1e-3)))
 
 
+def _blade_like(skel: Skeleton, nodes: list[int] | np.ndarray, params: TillerParams) -> bool:
+    """Whether these slices are a blade's: flat, and wide (a spikelet is flat but narrow)."""
+    return bool(_flatness(skel, nodes) >= params.blade_flatness
+                and np.median(skel.widths_mm[np.asarray(nodes), 0]) >= params.blade_min_width_mm)
+
+
+def blade_like_run_mm(skel: Skeleton, axis: list[int], axis_s: np.ndarray, s_end: float,
+                      params: TillerParams) -> float:
+    """The longest stretch of the axis before `s_end` along which its slices, taken over
+    `collar_fit_mm`, look like a blade's. Past a collar the stem looks so only until the blade has
+    split off it; much longer, and the axis has followed a blade instead of the peduncle."""
+    look = max(2, int(round(params.collar_fit_mm / params.slice_mm)))
+    longest, start = 0.0, None
+    for i in range(int(np.searchsorted(axis_s, s_end))):
+        if _blade_like(skel, axis[i:i + look], params):
+            start = i if start is None else start
+            longest = max(longest, float(axis_s[i] - axis_s[start]))
+        else:
+            start = None
+    return longest
+
+
 def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerParams) -> bool:
     """A side branch is a leaf when it is long and flat and wide (a blade), or when it is longer
     than `long_leaf_mm` whatever its section: multi-view stereo often keeps only a strip of a
     smooth blade, and no spikelet or panicle branch is that long."""
     if length_mm < params.min_leaf_mm or len(path) < 4:
         return False
-    if length_mm >= params.long_leaf_mm:
-        return True
-    return bool(_flatness(skel, path) >= params.blade_flatness
-                and np.median(skel.widths_mm[path, 0]) >= params.blade_min_width_mm)
+    return length_mm >= params.long_leaf_mm or _blade_like(skel, path, params)
 
 
 def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
@@ -437,6 +455,11 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
             flags["panicle_tip"].append("leaf_touches_panicle")
             flags[LEAVES[0]].append("leaf_touches_panicle")
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
+    if blade_like_run_mm(skel, axis, axis_s, s_stem_end, params) > params.max_blade_like_axis_mm:
+        # a blade touching the panicle carried the geodesics to it, and the axis went along the
+        # blade: the panicle base, the nodes above the collar and the flag leaf found are in doubt
+        flags["panicle"].append("axis_along_blade")
+        flags[LEAVES[0]].append("axis_along_blade")
 
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
     for rank, leaf in enumerate(leaves):

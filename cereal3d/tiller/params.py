@@ -68,6 +68,7 @@ class TillerParams:
     sheath_colour_sharpness: float
     max_sheath_mm: float
     max_exsertion_mm: float
+    max_blade_like_axis_mm: float
     max_organ_to_stem: float
     max_leaf_angle_deg: float
     clamp_grip_mm: float
