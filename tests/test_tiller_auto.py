@@ -12,6 +12,9 @@ import pytest
 from cereal3d.io import write_tsv
 from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
+from cereal3d.tiller.isolate import isolate_tiller
+from cereal3d.tiller.measure import skeleton_from_base
+from cereal3d.tiller.organs import organs_along_axis, main_axis
 from cereal3d.tiller.export import traits_table, write_traits_json
 from cereal3d.simulate.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config
@@ -89,16 +92,24 @@ ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "firs
                    "third_leaf_angle_deg": 46.1}
 
 
-@pytest.mark.parametrize("seed", [4, 8])
-def test_an_erect_flag_leaf_the_axis_may_follow_leaves_no_silent_wrong_length(seed):
+@pytest.mark.parametrize("seed", [4, 9])
+def test_an_erect_flag_leaf_the_axis_first_follows_is_found_again_on_a_second_look(seed):
     """The demo's D01 tiller: a 31 cm flag leaf at 10 degrees, which runs into the panicle. In
-    these two draws the skeleton's axis follows the blade instead of the peduncle; every length
-    more than 3 % off (and every angle more than 5 degrees off) must carry a flag."""
+    these two draws the skeleton's first axis follows the blade instead of the peduncle
+    (axis_along_blade); the second look, preferring round branches, finds the peduncle: stem,
+    first internode and tiller length within 3 % of the truth, and every value more than 3 % (or
+    5 degrees) off carries a flag."""
     settings = small_capture_config()
     cloud = simulated_scene_cloud(np.random.default_rng(seed), ERECT_FLAG_LEAF, settings["capture"])
+    iso = isolate_tiller(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
+    skel = skeleton_from_base(iso.points_mm, iso.base_mm, tiller_params())
+    first_look = organs_along_axis(main_axis(skel, skel.children(), tiller_params()), iso.points_mm, iso.colors, skel,
+                               tiller_params())
+    assert "axis_along_blade" in first_look.flags["panicle"]
     result = measure_auto(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
     truth = traits_from_landmarks(cloud.landmarks)
-    assert "axis_along_blade" in result.traits["stem_length_cm"].flags
+    for name in ("stem_length_cm", "first_internode_length_cm", "tiller_length_cm"):
+        assert result.traits[name].value == pytest.approx(truth[name], rel=0.03), name
     for name, trait in result.traits.items():
         off = abs(trait.value - truth[name]) > (5.0 if name.endswith("_deg") else 0.03 * truth[name])
         assert trait.flags or not off, name

@@ -64,10 +64,13 @@ class Organs:
     flags: dict[str, list[str]] = field(default_factory=dict)  # per landmark group
 
 
-def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -> list[int]:
+def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams, round_first: bool = False
+              ) -> list[int]:
     """Nodes from the root along the stem and on through the panicle: straightest round child
     (flatness is not held against a child that carries most of the fork's points), and of children
-    about as straight, the one carrying most points."""
+    about as straight, the one carrying most points. With `round_first`, flatness is held against
+    a child whenever a sibling is round and no stub: for a second look where the axis went along a
+    blade that touches the panicle, through which the geodesics reach most of the panicle."""
     size = subtree_sizes(skel, children)
     root = int(np.argmin(np.where(skel.parent < 0, skel.geodesic_mm, np.inf) - skel.n_points * 1e-9))
     path = [root]
@@ -78,17 +81,19 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams) -
             path.append(kids[0])
             continue
         back = skel.positions[path[-1]] - skel.positions[path[max(0, len(path) - 1 - look)]]
+        aheads = [_straight_path(skel, kid, children, size, back, look) for kid in kids]
+        blade = [_blade_like(skel, ahead, params) for ahead in aheads]
+        stub = [size[kid] < STUB_FRACTION * max(size[k] for k in kids) for kid in kids]  # a spur or a blade tip
+        round_sibling = [any(not b and not st for b, st, k in zip(blade, stub, kids) if k != kid) for kid in kids]
         scores = []
-        for kid in kids:
-            ahead = _straight_path(skel, kid, children, size, back, look)
+        for j, (kid, ahead) in enumerate(zip(kids, aheads)):
             forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
             cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
             # a branch carrying most of the fork's points is the stem going on, even where a sheath
             # or a blade not yet split off makes it look flat; a blade carries only itself
             carries_most = size[kid] >= 0.5 * sum(size[k] for k in kids)
-            flat = not carries_most and _blade_like(skel, ahead, params)
-            stub = size[kid] < STUB_FRACTION * max(size[k] for k in kids)  # a spur or a blade tip, not the axis
-            scores.append(cos - 0.6 * flat - 2.0 * stub if len(path) > 1 else size[kid])
+            flat = blade[j] and (not carries_most or (round_first and round_sibling[j]))
+            scores.append(cos - 0.6 * flat - 2.0 * stub[j] if len(path) > 1 else size[kid])
         top = max(scores)
         # as straight as each other: past a collar the stem carries the panicle, a blade only itself
         tied = [k for k, sc in zip(kids, scores) if sc >= top - params.axis_tie_cos]
@@ -345,10 +350,26 @@ def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.nda
 
 
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
-    """Landmarks (names as in cereal3d.landmarks), organ label per point, skeleton, and flags."""
+    """Landmarks (names as in cereal3d.landmarks), organ label per point, skeleton, and flags.
+
+    Where the axis went along a blade (flag axis_along_blade), the organs are found again on an
+    axis that prefers round branches to flat ones at every fork, and kept when that axis does not
+    look like a blade and reaches a panicle."""
+    organs = organs_along_axis(main_axis(skel, skel.children(), params), points, colors, skel, params)
+    if "axis_along_blade" not in organs.flags["panicle"]:
+        return organs
+    again = organs_along_axis(main_axis(skel, skel.children(), params, round_first=True), points, colors, skel, params,
+                          round_first=True)
+    doubts = {"axis_along_blade", "panicle_not_found"}
+    return organs if doubts & set(again.flags["panicle"]) else again
+
+
+def organs_along_axis(axis: list[int], points: np.ndarray, colors: np.ndarray, skel: Skeleton,
+                  params: TillerParams, round_first: bool = False) -> Organs:
+    """The organs, given the skeleton's main axis (find_organs) and whether it preferred round
+    branches (`round_first`, main_axis)."""
     children = skel.children()
     far = farthest_descendant(skel, children)
-    axis = main_axis(skel, children, params)
     axis_line = smooth_axis(skel, axis, params)
     start = stem_start(axis_line, params)
     axis, axis_line = axis[start:], axis_line[start:]
@@ -445,8 +466,12 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
         panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
         panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
-        landmarks["panicle_tip"] = panicle_tip(panicle_pts, landmarks["panicle_base"], params)
         leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
+        # on the second look the geodesics reached part of the panicle through the flag blade, whose
+        # subtree holds it: the panicle's far end is sought among the blade's points too
+        reach_pts = np.vstack([panicle_pts, points[np.isin(skel.point_node, leaves[0].nodes)]]) \
+            if round_first and leaves else panicle_pts
+        landmarks["panicle_tip"] = panicle_tip(reach_pts, landmarks["panicle_base"], params)
         if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")
         if leaves and touches(points[np.isin(skel.point_node, leaves[0].nodes)], panicle_pts, params.link_mm):
