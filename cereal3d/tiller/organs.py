@@ -355,17 +355,18 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     Where the axis went along a blade (flag axis_along_blade), the organs are found again on an
     axis that prefers round branches to flat ones at every fork, and kept when that axis does not
     look like a blade and reaches a panicle."""
-    organs = organs_along_axis(main_axis(skel, skel.children(), params), points, colors, skel, params)
+    children = skel.children()
+    organs = organs_along_axis(main_axis(skel, children, params), points, colors, skel, params)
     if "axis_along_blade" not in organs.flags["panicle"]:
         return organs
-    again = organs_along_axis(main_axis(skel, skel.children(), params, round_first=True), points, colors, skel, params,
-                          round_first=True)
+    again = organs_along_axis(main_axis(skel, children, params, round_first=True), points, colors, skel,
+                              params, round_first=True)
     doubts = {"axis_along_blade", "panicle_not_found"}
     return organs if doubts & set(again.flags["panicle"]) else again
 
 
 def organs_along_axis(axis: list[int], points: np.ndarray, colors: np.ndarray, skel: Skeleton,
-                  params: TillerParams, round_first: bool = False) -> Organs:
+                      params: TillerParams, round_first: bool = False) -> Organs:
     """The organs, given the skeleton's main axis (find_organs) and whether it preferred round
     branches (`round_first`, main_axis)."""
     children = skel.children()
@@ -469,8 +470,9 @@ def organs_along_axis(axis: list[int], points: np.ndarray, colors: np.ndarray, s
         leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
         # on the second look the geodesics reached part of the panicle through the flag blade, whose
         # subtree holds it: the panicle's far end is sought among the blade's points too
-        reach_pts = np.vstack([panicle_pts, points[np.isin(skel.point_node, leaves[0].nodes)]]) \
-            if round_first and leaves else panicle_pts
+        reach_pts = panicle_pts
+        if round_first and leaves:
+            reach_pts = np.vstack([panicle_pts, points[np.isin(skel.point_node, leaves[0].nodes)]])
         landmarks["panicle_tip"] = panicle_tip(reach_pts, landmarks["panicle_base"], params)
         if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")

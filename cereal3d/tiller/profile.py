@@ -81,8 +81,8 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.
     leaf down; a sheath is at most `max_sheath_mm` long), and above the next collar down, the node
     is where the stem's colour changes to the sheath's when it clearly does; otherwise the
     candidate band nearest the place where the stem widens into the sheath, or the widening itself
-    when no band is near. Bands inside a sheath are not nodes. Flags go to flags["nodes"], and node 1's doubt, which the first internode alone
-    depends on, to flags["node_1"]."""
+    when no band is near. Bands inside a sheath are not nodes. Flags go to flags["nodes"], and
+    node 1's doubt, which the first internode alone depends on, to flags["node_1"]."""
     nodes, remaining = [], sorted(candidates, reverse=True)
     upper = np.inf
     for k, collar in enumerate(collars):
