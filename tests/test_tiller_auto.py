@@ -103,8 +103,9 @@ def test_an_erect_flag_leaf_the_axis_first_follows_is_found_again_on_a_second_lo
     cloud = simulated_scene_cloud(np.random.default_rng(seed), ERECT_FLAG_LEAF, settings["capture"])
     iso = isolate_tiller(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
     skel = skeleton_from_base(iso.points_mm, iso.base_mm, tiller_params())
-    first_look = organs_along_axis(main_axis(skel, skel.children(), tiller_params()), iso.points_mm, iso.colors, skel,
-                               tiller_params())
+    children = skel.children()
+    first_look = organs_along_axis(main_axis(skel, children, tiller_params()), children, iso.points_mm, iso.colors,
+                                   skel, tiller_params())
     assert "axis_along_blade" in first_look.flags["panicle"]
     result = measure_auto(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
     truth = traits_from_landmarks(cloud.landmarks)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cereal3d.tiller.holes import hole_bridges, with_bridges
-from cereal3d.tiller.skeleton import knn_graph, level_set_skeleton
+from cereal3d.tiller.holes import hole_bridges
+from cereal3d.tiller.skeleton import knn_graph, level_set_skeleton, with_edges
 
 BRIDGE_MM, LINK_MM, SLICE_MM, LOOK_NODES = 12.0, 4.0, 3.0, 5
 
@@ -49,7 +49,7 @@ def test_a_hole_the_leaf_goes_round_is_bridged_and_the_stem_followed_straight_on
     a, b, length = bridges[0]
     assert sorted([points[a, 2], points[b, 2]]) == [pytest.approx(200.0, abs=1.5), pytest.approx(208.0, abs=1.5)]
     assert length == pytest.approx(np.linalg.norm(points[a] - points[b]))
-    bridged = level_set_skeleton(points, with_bridges(graph, bridges), sources, SLICE_MM)
+    bridged = level_set_skeleton(points, with_edges(graph, bridges), sources, SLICE_MM)
     assert bridged.point_geodesic_mm[above] == pytest.approx(210.0, abs=5.0)
 
 

@@ -12,7 +12,6 @@ the organ straight on.
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix, csr_matrix
 from scipy.spatial import cKDTree
 
 from cereal3d.tiller.skeleton import Skeleton
@@ -61,10 +60,3 @@ def hole_bridges(points: np.ndarray, skel: Skeleton, bridge_mm: float, look_node
             bridges.append(best)
     return bridges
 
-
-def with_bridges(graph: csr_matrix, bridges: list[tuple[int, int, float]]) -> csr_matrix:
-    """The graph with the bridges added as edges both ways."""
-    rows = [a for a, _, _ in bridges] + [b for _, b, _ in bridges]
-    cols = [b for _, b, _ in bridges] + [a for a, _, _ in bridges]
-    weights = [w for _, _, w in bridges] * 2
-    return (graph + coo_matrix((weights, (rows, cols)), shape=graph.shape).tocsr()).tocsr()

@@ -22,7 +22,7 @@ from cereal3d.errors import InputError
 from cereal3d.grid import occupied_cells
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.principal_axis import principal_axis
-from cereal3d.tiller.skeleton import Skeleton, components, knn_graph, level_set_skeleton
+from cereal3d.tiller.skeleton import Skeleton, components, knn_graph, level_set_skeleton, with_edges
 
 
 _FILL_TRIM_PERCENT = 2.0  # the plane's extent is taken between these percentiles of its points
@@ -297,7 +297,7 @@ def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: floa
     trees = [cKDTree(points[p]) for p in pieces]
     lo = np.array([points[p].min(axis=0) for p in pieces])
     hi = np.array([points[p].max(axis=0) for p in pieces])
-    rows, cols, weights = [], [], []
+    edges = []
     for a in range(len(pieces)):
         for b in range(a + 1, len(pieces)):
             if np.any(lo[a] - hi[b] > bridge_mm) or np.any(lo[b] - hi[a] > bridge_mm):
@@ -305,13 +305,8 @@ def bridge_gaps(points: np.ndarray, graph, params: TillerParams, bridge_mm: floa
             d, j = trees[b].query(points[pieces[a]], distance_upper_bound=bridge_mm)
             i = int(np.argmin(d))
             if np.isfinite(d[i]):
-                rows.append(pieces[a][i])
-                cols.append(pieces[b][j[i]])
-                weights.append(max(float(d[i]), 1e-6))
-    if not rows:
-        return graph
-    extra = coo_matrix((weights + weights, (rows + cols, cols + rows)), shape=graph.shape).tocsr()
-    return (graph + extra).tocsr()
+                edges.append((int(pieces[a][i]), int(pieces[b][j[i]]), max(float(d[i]), 1e-6)))
+    return with_edges(graph, edges)
 
 
 def _extremity(points: np.ndarray, graph) -> int:

@@ -14,11 +14,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
-from cereal3d.tiller.holes import hole_bridges, with_bridges
+from cereal3d.tiller.holes import hole_bridges
 from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
 from cereal3d.tiller.organs import Organs, find_organs
 from cereal3d.tiller.params import TillerParams
-from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton
+from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton, with_edges
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
@@ -94,10 +94,10 @@ def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerPa
     d = np.linalg.norm(points - base_mm, axis=1)
     sources = np.flatnonzero(d <= d.min() + params.link_mm)
     skel = level_set_skeleton(points, graph, sources, params.slice_mm)
-    bridges = hole_bridges(points, skel, params.bridge_mm, max(2, int(round(params.collar_fit_mm / params.slice_mm))))
+    bridges = hole_bridges(points, skel, params.bridge_mm, params.look_slices)
     if not bridges:
         return skel
-    return level_set_skeleton(points, with_bridges(graph, bridges), sources, params.slice_mm)
+    return level_set_skeleton(points, with_edges(graph, bridges), sources, params.slice_mm)
 
 
 def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[str, list[str]],

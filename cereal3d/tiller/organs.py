@@ -74,7 +74,7 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams, r
     size = subtree_sizes(skel, children)
     root = int(np.argmin(np.where(skel.parent < 0, skel.geodesic_mm, np.inf) - skel.n_points * 1e-9))
     path = [root]
-    look = max(2, int(round(params.collar_fit_mm / params.slice_mm)))
+    look = params.look_slices
     while children[path[-1]]:
         kids = children[path[-1]]
         if len(kids) == 1:
@@ -164,7 +164,7 @@ def blade_like_run_mm(skel: Skeleton, axis: list[int], axis_s: np.ndarray, s_end
     """The longest stretch of the axis before `s_end` along which its slices, taken over
     `collar_fit_mm`, look like a blade's. Past a collar the stem looks so only until the blade has
     split off it; much longer, and the axis has followed a blade instead of the peduncle."""
-    look = max(2, int(round(params.collar_fit_mm / params.slice_mm)))
+    look = params.look_slices
     longest, start = 0.0, None
     for i in range(int(np.searchsorted(axis_s, s_end))):
         if _blade_like(skel, axis[i:i + look], params):
@@ -356,20 +356,19 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     axis that prefers round branches to flat ones at every fork, and kept when that axis does not
     look like a blade and reaches a panicle."""
     children = skel.children()
-    organs = organs_along_axis(main_axis(skel, children, params), points, colors, skel, params)
+    organs = organs_along_axis(main_axis(skel, children, params), children, points, colors, skel, params)
     if "axis_along_blade" not in organs.flags["panicle"]:
         return organs
-    again = organs_along_axis(main_axis(skel, children, params, round_first=True), points, colors, skel,
-                              params, round_first=True)
+    again = organs_along_axis(main_axis(skel, children, params, round_first=True), children, points, colors,
+                              skel, params, round_first=True)
     doubts = {"axis_along_blade", "panicle_not_found"}
     return organs if doubts & set(again.flags["panicle"]) else again
 
 
-def organs_along_axis(axis: list[int], points: np.ndarray, colors: np.ndarray, skel: Skeleton,
-                      params: TillerParams, round_first: bool = False) -> Organs:
+def organs_along_axis(axis: list[int], children: list[list[int]], points: np.ndarray, colors: np.ndarray,
+                      skel: Skeleton, params: TillerParams, round_first: bool = False) -> Organs:
     """The organs, given the skeleton's main axis (find_organs) and whether it preferred round
     branches (`round_first`, main_axis)."""
-    children = skel.children()
     far = farthest_descendant(skel, children)
     axis_line = smooth_axis(skel, axis, params)
     start = stem_start(axis_line, params)

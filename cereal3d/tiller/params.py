@@ -75,6 +75,12 @@ class TillerParams:
     base_search_mm: float
     base_line_tol_mm: float
 
+    @property
+    def look_slices(self) -> int:
+        """Skeleton slices over `collar_fit_mm` (at least two): how far a branch's direction or
+        section is judged."""
+        return max(2, int(round(self.collar_fit_mm / self.slice_mm)))
+
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> TillerParams:
         """Take the fields of this dataclass from config["tiller"]["auto"] (other keys ignored)."""

@@ -31,6 +31,15 @@ def knn_graph(points: np.ndarray, k: int, max_edge_mm: float) -> csr_matrix:
     return directed.maximum(directed.T).tocsr()
 
 
+def with_edges(graph: csr_matrix, edges: list[tuple[int, int, float]]) -> csr_matrix:
+    """The graph with extra edges (point, point, length), added both ways."""
+    if not edges:
+        return graph
+    a, b, w = (list(column) for column in zip(*edges))
+    extra = coo_matrix((w + w, (a + b, b + a)), shape=graph.shape).tocsr()
+    return (graph + extra).tocsr()
+
+
 def components(graph: csr_matrix) -> np.ndarray:
     """Connected-component label per point, largest component first (label 0)."""
     _, labels = connected_components(graph, directed=False)
