@@ -315,6 +315,8 @@ tiller:
     max_sheath_mm: 300.0        # longest sheath: nodes sought this far below each collar (+ 2 node_window_mm); node_1 farther down is flagged
     max_exsertion_mm: 250.0     # the flag collar farther than this below the panicle base: maybe leaf 2's, leaf numbering flagged
     max_blade_like_axis_mm: 100.0  # the axis flat and wide like a blade for longer than this before the panicle base: it followed the flag blade, flagged
+    trace_step_mm: 25.0         # a flag blade touching the panicle is followed along its own course in steps of at most this ...
+    trace_max_turn_deg: 20.0    # ... each within this of the direction of its last collar_fit_mm
     max_organ_to_stem: 1.0      # a panicle or flag leaf longer than this times the stem: implausible, flagged
     max_leaf_angle_deg: 90.0    # a leaf angle above this (the blade's first stretch pointing back to the base): flagged
     clamp_grip_mm: 12.0         # stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at the base

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from cereal3d.landmarks import LEAVES, Landmarks
+from cereal3d.tiller.blade_trace import traced_blade
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.polyline import arc_length, point_along, point_at_s, points_near_axis, project_on_polyline
@@ -430,6 +431,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
                         key=lambda c: (c[0], c[1]))
     s_first = panicle_start_s([axis_s[c[0]] for c in candidates], params)
     panicle_index, first_path, first_nodes = None, None, None
+    flag_blade = None  # indices of the flag blade's points where it was followed along its course
     if np.isfinite(s_first):
         panicle_index, _, first_path, first_nodes = next(c for c in candidates if axis_s[c[0]] == s_first)
     wide = np.flatnonzero(skel.widths_mm[axis, 0] > params.panicle_width_mm)
@@ -465,21 +467,33 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         peduncle = np.array([n for n, s_ in zip(axis, axis_s) if s_ < s_pb], int)
         panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
-        panicle_pts = points[np.isin(skel.point_node, panicle_nodes)]
-        leaf_pts = points[np.isin(skel.point_node, leaf_nodes)]
+        in_panicle = np.isin(skel.point_node, panicle_nodes)
+        in_leaves = np.isin(skel.point_node, leaf_nodes)
+        if leaves and touches(points[np.isin(skel.point_node, leaves[0].nodes)], points[in_panicle], params.link_mm):
+            # a flag leaf touching the panicle: which side of the contact is blade and which is
+            # panicle the skeleton cannot tell, nor, past the collar, blade from stem; the blade
+            # followed along its own course (blade_trace) tells more
+            flags["panicle_tip"].append("leaf_touches_panicle")
+            flags[LEAVES[0]].append("leaf_touches_panicle")
+            flag_blade = traced_blade(points, skel, leaves[0].path, leaves[0].nodes, leaves[0].collar_mm,
+                                      np.array(axis), params)
+        if flag_blade is not None:
+            # what the skeleton's flag leaf ran on into past its first stretch, off the blade's
+            # course, is panicle
+            first_end = skel.geodesic_mm[leaves[0].path[0]] + params.collar_fit_mm
+            ran_on = np.isin(skel.point_node, leaves[0].nodes) & (skel.point_geodesic_mm > first_end)
+            in_panicle |= ran_on
+            in_leaves &= ~ran_on
+            in_panicle[flag_blade], in_leaves[flag_blade] = False, True
+        panicle_pts, leaf_pts = points[in_panicle], points[in_leaves]
         # on the second look the geodesics reached part of the panicle through the flag blade, whose
         # subtree holds it: the panicle's far end is sought among the blade's points too
         reach_pts = panicle_pts
-        if round_first and leaves:
+        if round_first and leaves and flag_blade is None:
             reach_pts = np.vstack([panicle_pts, points[np.isin(skel.point_node, leaves[0].nodes)]])
         landmarks["panicle_tip"] = panicle_tip(reach_pts, landmarks["panicle_base"], params)
         if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")
-        if leaves and touches(points[np.isin(skel.point_node, leaves[0].nodes)], panicle_pts, params.link_mm):
-            # a flag leaf touching the panicle: which side of the contact is blade and which is
-            # panicle the skeleton cannot tell, nor, past the collar, blade from stem
-            flags["panicle_tip"].append("leaf_touches_panicle")
-            flags[LEAVES[0]].append("leaf_touches_panicle")
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
     if blade_like_run_mm(skel, axis, axis_s, s_stem_end, params) > params.max_blade_like_axis_mm:
         # a blade touching the panicle carried the geodesics to it, and the axis went along the
@@ -493,7 +507,8 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         node_organ[leaf.nodes] = ORGANS[name][0]
         if name == "other_leaf":
             continue
-        leaf_pts = points[np.isin(skel.point_node, leaf.nodes)]
+        traced = rank == 0 and flag_blade is not None
+        leaf_pts = points[flag_blade] if traced else points[np.isin(skel.point_node, leaf.nodes)]
         landmarks[f"{name}_collar"] = leaf.collar_mm
         landmarks[f"{name}_blade"] = leaf.collar_mm + params.angle_arm_mm * leaf.direction
         above = axis_line[axis_s > leaf.junction_s_mm]
@@ -538,6 +553,9 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         flags["nodes"].append("nodes_incomplete")
 
     point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
+    if flag_blade is not None:
+        point_organ[in_panicle] = ORGANS["panicle"][0]
+        point_organ[flag_blade] = ORGANS[LEAVES[0]][0]
     for k, leaf in enumerate(leaves[:3], start=1):
         s_node = landmarks.get(f"node_{k}")
         if s_node is not None:

@@ -69,6 +69,8 @@ class TillerParams:
     max_sheath_mm: float
     max_exsertion_mm: float
     max_blade_like_axis_mm: float
+    trace_step_mm: float
+    trace_max_turn_deg: float
     max_organ_to_stem: float
     max_leaf_angle_deg: float
     clamp_grip_mm: float
