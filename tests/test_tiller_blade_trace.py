@@ -1,4 +1,5 @@
-"""A flag blade that runs through the panicle, followed along its own course (cereal3d.tiller.blade_trace)."""
+"""A flag blade that runs through the panicle, followed along its own course (cereal3d.tiller.blade_trace),
+and the collar of a leaf at a small angle."""
 
 from __future__ import annotations
 
@@ -9,9 +10,13 @@ from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.simulate.tiller_clouds import simulated_scene_cloud
 from cereal3d.tiller import measure_auto
 from cereal3d.tiller.blade_trace import trace_course
+from cereal3d.tiller.isolate import isolate_tiller
+from cereal3d.tiller.measure import skeleton_from_base
+from cereal3d.tiller.organs import find_organs
 from cereal3d.tiller.polyline import project_on_polyline
 from cereal3d.tiller.skeleton import Skeleton
 from conftest import small_capture_config
+from test_tiller_auto import ERECT_FLAG_LEAF
 from test_tiller_geometry import tiller_params
 
 #: Drawn around the small capture's traits (a bench draw): a 27 cm flag leaf at 20 degrees whose
@@ -71,3 +76,18 @@ def test_a_flag_blade_lost_in_the_panicle_is_followed_to_its_tip(seed):
     for name in ("flag_leaf_length_cm", "panicle_length_cm"):
         assert traits[name].value == pytest.approx(truth[name], rel=0.03), name
     assert "leaf_touches_panicle" in traits["flag_leaf_length_cm"].flags
+
+
+@pytest.mark.parametrize("seed", [1, 3])
+def test_the_collar_of_a_flag_leaf_at_10_degrees_is_found_within_5_mm(seed):
+    """D01's tiller, a flag leaf at 10 degrees. Where the blade's first stretch crosses the axis
+    lies 10 to 13 mm before its collar in these draws, and where its level sets split off 10 to
+    14 mm past it; halfway, the collar is within 5 mm along the stem."""
+    cloud = simulated_scene_cloud(np.random.default_rng(seed), ERECT_FLAG_LEAF, small_capture_config()["capture"])
+    params = tiller_params()
+    iso = isolate_tiller(cloud.points_mm, cloud.colors / 255.0, params, "erect flag leaf")
+    organs = find_organs(iso.points_mm, iso.colors, skeleton_from_base(iso.points_mm, iso.base_mm, params), params)
+    truth = cloud.landmarks
+    up = truth["flag_leaf_stem"] - truth["flag_leaf_collar"]
+    along = (organs.landmarks["flag_leaf_collar"] - truth["flag_leaf_collar"]) @ (up / np.linalg.norm(up))
+    assert abs(along) < 5.0

@@ -287,6 +287,20 @@ def branch_origin(axis_line: np.ndarray, branch_pts: np.ndarray) -> tuple[np.nda
     return best[2], float(best[1]), best[0], direction
 
 
+def collar_s(s_cross: float, s_split: float) -> float:
+    """Arc length of a leaf's collar: halfway between where its first stretch's line crosses the
+    axis (`s_cross`) and where its level sets split from the stem's (`s_split`, the skeleton's
+    junction).
+
+    A blade leaves its collar on the sheath's surface, so its line crosses the axis before the
+    collar by its distance from the axis there (a stem radius, more or less as the blade is
+    cupped or multi-view stereo kept only its edges) over tan(angle); the level sets part past
+    the collar where the gap between blade and stem has grown to a few millimetres, that gap
+    over tan(angle). The two are alike, so their errors cancel halfway: at 40 degrees both are
+    2 or 3 mm, but for a flag leaf at 10 degrees each is a centimetre or more."""
+    return (min(s_cross, s_split) + s_split) / 2
+
+
 def level_centroids(skel: Skeleton, nodes: np.ndarray, first_level: int, n_levels: float) -> np.ndarray:
     """Point-weighted centroid of a branch's nodes in each of its first slices (a midline that
     does not zigzag where a slice breaks into pieces); at least two slices."""
@@ -343,11 +357,12 @@ def touches(points_a: np.ndarray, points_b: np.ndarray, reach_mm: float) -> bool
     return bool(np.isfinite(distance).any())
 
 
-def _extreme_point(points: np.ndarray, origin: np.ndarray, n: int = 5) -> np.ndarray:
-    """The mean of the `n` points farthest from `origin` (the organ's far end)."""
-    d = np.linalg.norm(points - origin, axis=1)
-    far = np.argsort(d)[-n:]
-    return points[far].mean(axis=0)
+def _farthest_point(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """The point farthest from `origin`: a blade's tip. A blade tapers to a point that multi-view
+    stereo loses the last millimetres of, so any averaging over the farthest points only shortens
+    it more (the mean of the five farthest put tips 1 to 3 mm farther in); a stray point beyond
+    the tip by more than `link_mm` is a piece of its own, dropped when the tiller is isolated."""
+    return points[int(np.argmax(np.linalg.norm(points - origin, axis=1)))]
 
 
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
@@ -396,8 +411,8 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     for i, kid, nodes, path, length in side:
         if _is_leaf(skel, path, length, params):
             fit = level_centroids(skel, nodes, skel.level[kid], params.collar_fit_mm / params.slice_mm)
-            _, s_collar, _, direction = branch_origin(axis_line, fit)
-            s_collar = min(s_collar, axis_s[i])
+            _, s_cross, _, direction = branch_origin(axis_line, fit)
+            s_collar = collar_s(s_cross, float(axis_s[i]))
             leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
         else:
             others.append((i, kid, nodes, path, length))
@@ -513,7 +528,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         landmarks[f"{name}_blade"] = leaf.collar_mm + params.angle_arm_mm * leaf.direction
         above = axis_line[axis_s > leaf.junction_s_mm]
         landmarks[f"{name}_stem"] = point_along(np.vstack([leaf.collar_mm, above]), leaf.collar_mm, params.angle_arm_mm)
-        landmarks[f"{name}_tip"] = _extreme_point(leaf_pts, leaf.collar_mm)
+        landmarks[f"{name}_tip"] = _farthest_point(leaf_pts, leaf.collar_mm)
         if leaf.junction_s_mm > s_stem_end:
             flags[name].append("leaf_beyond_panicle_base")
         if np.any(np.diff(skel.geodesic_mm[leaf.path]) > 2 * params.link_mm):  # the midrib jumps a hole
