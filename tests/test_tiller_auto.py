@@ -96,9 +96,11 @@ ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "firs
 def test_an_erect_flag_leaf_the_axis_first_follows_is_found_again_on_a_second_look(seed):
     """The demo's D01 tiller: a 31 cm flag leaf at 10 degrees, which runs into the panicle. In
     these two draws the skeleton's first axis follows the blade instead of the peduncle
-    (axis_along_blade); the second look, preferring round branches, finds the peduncle: stem,
-    first internode and tiller length within 3 % of the truth, and every value more than 3 % (or
-    5 degrees) off carries a flag."""
+    (axis_along_blade); the second look, preferring round branches, finds the peduncle, and the
+    blade followed along its course (its skeleton branch holds part of the panicle) ends where
+    the blade does: stem, first internode, flag leaf, panicle and tiller length within 3 % of the
+    truth (the panicle was 5.4 % long in the first draw before the blade was followed), and every
+    value more than 3 % (or 5 degrees) off carries a flag."""
     settings = small_capture_config()
     cloud = simulated_scene_cloud(np.random.default_rng(seed), ERECT_FLAG_LEAF, settings["capture"])
     iso = isolate_tiller(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
@@ -109,7 +111,8 @@ def test_an_erect_flag_leaf_the_axis_first_follows_is_found_again_on_a_second_lo
     assert "axis_along_blade" in first_look.flags["panicle"]
     result = measure_auto(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
     truth = traits_from_landmarks(cloud.landmarks)
-    for name in ("stem_length_cm", "first_internode_length_cm", "tiller_length_cm"):
+    for name in ("stem_length_cm", "first_internode_length_cm", "flag_leaf_length_cm", "panicle_length_cm",
+                 "tiller_length_cm"):
         assert result.traits[name].value == pytest.approx(truth[name], rel=0.03), name
     for name, trait in result.traits.items():
         off = abs(trait.value - truth[name]) > (5.0 if name.endswith("_deg") else 0.03 * truth[name])

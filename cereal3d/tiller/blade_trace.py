@@ -73,11 +73,13 @@ def blade_breadth_mm(skel: Skeleton, first: np.ndarray) -> float:
 
 
 def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, nodes: np.ndarray, collar: np.ndarray,
-                 excluded: np.ndarray, params: TillerParams) -> np.ndarray | None:
+                 excluded: np.ndarray, params: TillerParams, holds_panicle: bool = False) -> np.ndarray | None:
     """Indices of the points of a blade followed along its course from the first `collar_fit_mm`
     of its skeleton `path`, when that reaches farther from the `collar` than the leaf the skeleton
     gave (its `nodes`); None when it does not (the skeleton's leaf was whole, or the course was
-    lost at a gap). Points of `excluded` nodes (the stem axis, the rachis) are not taken."""
+    lost at a gap). Points of `excluded` nodes (the stem axis, the rachis) are not taken. Where
+    the skeleton's leaf `holds_panicle` (the second look, whose geodesics reached part of the
+    panicle through the blade), its reach says nothing, and the course is taken whatever its own."""
     geodesic = skel.geodesic_mm[path]
     first = path[geodesic <= geodesic[0] + params.collar_fit_mm]
     if len(first) < 2:
@@ -89,4 +91,4 @@ def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, nodes: np
     if len(blade) == 0 or len(own) == 0:
         return None
     reach = np.linalg.norm(points[blade] - collar, axis=1).max()
-    return blade if reach > np.linalg.norm(own - collar, axis=1).max() else None
+    return blade if holds_panicle or reach > np.linalg.norm(own - collar, axis=1).max() else None

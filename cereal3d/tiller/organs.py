@@ -491,7 +491,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
             flags["panicle_tip"].append("leaf_touches_panicle")
             flags[LEAVES[0]].append("leaf_touches_panicle")
             flag_blade = traced_blade(points, skel, leaves[0].path, leaves[0].nodes, leaves[0].collar_mm,
-                                      np.array(axis), params)
+                                      np.array(axis), params, holds_panicle=round_first)
         if flag_blade is not None:
             # what the skeleton's flag leaf ran on into past its first stretch, off the blade's
             # course, is panicle
