@@ -502,7 +502,8 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
             in_panicle[flag_blade], in_leaves[flag_blade] = False, True
         panicle_pts, leaf_pts = points[in_panicle], points[in_leaves]
         # on the second look the geodesics reached part of the panicle through the flag blade, whose
-        # subtree holds it: the panicle's far end is sought among the blade's points too
+        # subtree holds it: unless following the blade gave that part back to the panicle, the
+        # panicle's far end is sought among the blade's points too
         reach_pts = panicle_pts
         if round_first and leaves and flag_blade is None:
             reach_pts = np.vstack([panicle_pts, points[np.isin(skel.point_node, leaves[0].nodes)]])
