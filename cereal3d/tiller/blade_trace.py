@@ -72,11 +72,11 @@ def blade_breadth_mm(skel: Skeleton, first: np.ndarray) -> float:
     return float(np.median(skel.widths_mm[first, 0]))
 
 
-def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, nodes: np.ndarray, collar: np.ndarray,
+def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, own: np.ndarray, collar: np.ndarray,
                  excluded: np.ndarray, params: TillerParams, holds_panicle: bool = False) -> np.ndarray | None:
     """Indices of the points of a blade followed along its course from the first `collar_fit_mm`
     of its skeleton `path`, when that reaches farther from the `collar` than the leaf the skeleton
-    gave (its `nodes`); None when it does not (the skeleton's leaf was whole, or the course was
+    gave (its points, `own`); None when it does not (the skeleton's leaf was whole, or the course was
     lost at a gap). Points of `excluded` nodes (the stem axis, the rachis) are not taken. Where
     the skeleton's leaf `holds_panicle` (the second look, whose geodesics reached part of the
     panicle through the blade), its reach says nothing, and the course is taken whatever its own."""
@@ -87,7 +87,6 @@ def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, nodes: np
     course = trace_course(skel, first, excluded, params)
     off_axis = np.flatnonzero(~np.isin(skel.point_node, excluded))
     blade = off_axis[points_along_course(points[off_axis], course, blade_breadth_mm(skel, first))]
-    own = points[np.isin(skel.point_node, nodes)]
     if len(blade) == 0 or len(own) == 0:
         return None
     reach = np.linalg.norm(points[blade] - collar, axis=1).max()

@@ -484,19 +484,20 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
         in_panicle = np.isin(skel.point_node, panicle_nodes)
         in_leaves = np.isin(skel.point_node, leaf_nodes)
-        if leaves and touches(points[np.isin(skel.point_node, leaves[0].nodes)], points[in_panicle], params.link_mm):
+        in_flag = np.isin(skel.point_node, leaves[0].nodes) if leaves else np.zeros(len(points), bool)
+        if leaves and touches(points[in_flag], points[in_panicle], params.link_mm):
             # a flag leaf touching the panicle: which side of the contact is blade and which is
             # panicle the skeleton cannot tell, nor, past the collar, blade from stem; the blade
             # followed along its own course (blade_trace) tells more
             flags["panicle_tip"].append("leaf_touches_panicle")
             flags[LEAVES[0]].append("leaf_touches_panicle")
-            flag_blade = traced_blade(points, skel, leaves[0].path, leaves[0].nodes, leaves[0].collar_mm,
+            flag_blade = traced_blade(points, skel, leaves[0].path, points[in_flag], leaves[0].collar_mm,
                                       np.array(axis), params, holds_panicle=round_first)
         if flag_blade is not None:
             # what the skeleton's flag leaf ran on into past its first stretch, off the blade's
             # course, is panicle
             first_end = skel.geodesic_mm[leaves[0].path[0]] + params.collar_fit_mm
-            ran_on = np.isin(skel.point_node, leaves[0].nodes) & (skel.point_geodesic_mm > first_end)
+            ran_on = in_flag & (skel.point_geodesic_mm > first_end)
             in_panicle |= ran_on
             in_leaves &= ~ran_on
             in_panicle[flag_blade], in_leaves[flag_blade] = False, True
@@ -506,7 +507,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         # panicle's far end is sought among the blade's points too
         reach_pts = panicle_pts
         if round_first and leaves and flag_blade is None:
-            reach_pts = np.vstack([panicle_pts, points[np.isin(skel.point_node, leaves[0].nodes)]])
+            reach_pts = np.vstack([panicle_pts, points[in_flag]])
         landmarks["panicle_tip"] = panicle_tip(reach_pts, landmarks["panicle_base"], params)
         if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
             flags["panicle_tip"].append("panicle_tip_uncertain")
