@@ -125,8 +125,12 @@ def neutral_nodes(skeleton: Skeleton, colors: np.ndarray | None, params: TillerP
     sensor noise in its colours, has hardly any."""
     if colors is None:
         return None
-    colourful = (colors.max(axis=1) - colors.min(axis=1)) >= 2 * params.support_max_chroma
-    return node_mean(skeleton, colourful.astype(float)) < params.support_max_colour_share
+    return node_mean(skeleton, plant_coloured(colors, params).astype(float)) < params.support_max_colour_share
+
+
+def plant_coloured(colors: np.ndarray, params: TillerParams) -> np.ndarray:
+    """Points of a clear colour (chroma at least twice `support_max_chroma`): plant, not grey metal."""
+    return (colors.max(axis=1) - colors.min(axis=1)) >= 2 * params.support_max_chroma
 
 
 def thin_nodes(skeleton: Skeleton, params: TillerParams, bulky: np.ndarray, neutral: np.ndarray | None) -> np.ndarray:
@@ -250,10 +254,13 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
                          "capture one tiller at a time, or crop the model to one tiller in CloudCompare")
     idx, skel, sub, thin, neutral = skeletons[main.component]
     node_graph = _node_graph(skel, sub)
-    base_end, support_nodes, base_flags = _base_and_support(skel, node_graph, main.nodes, thin, neutral, params)
+    plant = plant_coloured(cols[idx], params) if use_colour else None
+    base_end, support_nodes, stem_end, base_flags = _base_and_support(skel, node_graph, main.nodes, thin, neutral,
+                                                                      pts[idx], plant, params)
     flags.extend(base_flags)
     keep_nodes = _grow_without(node_graph, main.nodes, support_nodes)
     in_tiller = np.isin(skel.point_node, keep_nodes)
+    in_tiller[stem_end] = True
     tiller_idx = idx[in_tiller]
     if _spans_pieces(pieces[tiller_idx], params.min_component_points):
         flags.append("tiller_fragmented")
@@ -436,35 +443,42 @@ def _grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndar
     return allowed_idx[np.isin(lab, np.unique(lab[seed_pos]))]
 
 
-def _plant_run_beyond_base(skel: Skeleton, tiller: np.ndarray, coloured_support: np.ndarray, base: np.ndarray,
-                           params: TillerParams) -> float:
-    """How far a run of coloured (plant, not grey metal) nodes of the dropped support goes on from
+def stem_end_in_support(points: np.ndarray, plant: np.ndarray, in_support: np.ndarray, tiller_nodes_mm: np.ndarray,
+                        base: np.ndarray, params: TillerParams) -> tuple[float, np.ndarray]:
+    """How far the plant-coloured points of the dropped support (`plant` & `in_support`) go on from
     the stem base along the stem's line (within `base_line_tol_mm` of it, no gap wider than
-    `thin_gap_mm`): a few millimetres where the stem enters the clamp, far more where the end of a
-    stem as thick as the clamp in a noisy cloud was taken with it."""
-    tiller_pos = skel.positions[tiller]
-    near = tiller_pos[np.linalg.norm(tiller_pos - base, axis=1) <= 3 * params.end_radius_mm]
-    if len(coloured_support) == 0 or len(near) < 3:
-        return 0.0
+    `link_mm`), and those points (indices).
+
+    Where the stem enters the clamp, the level sets that hold both are wide and go with the
+    clamp, and with them the stem's last few millimetres: those are given back to the tiller.
+    A run far longer is the end of a stem as thick as the clamp in a noisy cloud, taken with it."""
+    near = tiller_nodes_mm[np.linalg.norm(tiller_nodes_mm - base, axis=1) <= 3 * params.end_radius_mm]
+    candidates = np.flatnonzero(plant & in_support)
+    if len(candidates) == 0 or len(near) < 3:
+        return 0.0, np.zeros(0, int)
     _, inwards = principal_axis(near, towards=near.mean(axis=0) - base)
-    rel = skel.positions[coloured_support] - base
+    rel = points[candidates] - base
     beyond = -(rel @ inwards)
     across = np.linalg.norm(rel + np.outer(beyond, inwards), axis=1)
-    run = 0.0
-    for ahead in np.sort(beyond[(beyond > 0) & (across <= params.base_line_tol_mm)]):
-        if ahead - run > params.thin_gap_mm:
-            break
-        run = float(ahead)
-    return run
+    on_line = (beyond > 0) & (across <= params.base_line_tol_mm)
+    candidates, beyond = candidates[on_line], beyond[on_line]
+    order = np.argsort(beyond)
+    gaps = np.diff(np.concatenate([[0.0], beyond[order]]))
+    n_run = int(np.argmax(gaps > params.link_mm)) if np.any(gaps > params.link_mm) else len(order)
+    run = float(beyond[order][n_run - 1]) if n_run else 0.0
+    return run, candidates[order[:n_run]]
 
 
 def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
-                      neutral: np.ndarray | None, params: TillerParams) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """The stem-base end of the thin structure and the support (clamp, pole) nodes to drop.
+                      neutral: np.ndarray | None, points: np.ndarray, plant: np.ndarray | None,
+                      params: TillerParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """The stem-base end of the thin structure, the support (clamp, pole) nodes to drop, the points
+    of theirs that are the stem's end all the same (indices), and flags.
 
     The thin structure's two ends along its main direction are candidates. The clamp is thick
     material touching the thin structure right at one end; without it, the base is the sparse end
-    (the leaves and the panicle hang towards the other end).
+    (the leaves and the panicle hang towards the other end). Only a grey clamp tells the stem's
+    end inside it by colour (`plant`: per point, None without colour).
     """
     flags: list[str] = []
     thick_idx = np.flatnonzero(~thin)
@@ -502,9 +516,12 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
         if gap.min() > params.end_radius_mm:
             flags.append("clamp_not_found")
         base_pos = skel.positions[nearest]
-        if _plant_run_beyond_base(skel, tiller, support[~neutral[support]], base_pos, params) > params.end_radius_mm:
+        run, stem_end = stem_end_in_support(points, plant, np.isin(skel.point_node, support), skel.positions[tiller],
+                                            base_pos, params)
+        if run > params.end_radius_mm:
             flags.append("stem_base_in_support")
-        return base_pos, support, flags
+            return base_pos, support, np.zeros(0, int), flags
+        return base_pos, support, stem_end, flags
     else:
         has_thick = [len(n) > 0 for n in near_end]
         beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
@@ -521,4 +538,4 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
         support = thick_idx[np.isin(thick_label, near_end[base])]
     if base != mass_vote:
         flags.append("stem_base_end_uncertain")
-    return skel.positions[ends[base]], support, flags
+    return skel.positions[ends[base]], support, np.zeros(0, int), flags
