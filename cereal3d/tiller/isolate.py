@@ -447,11 +447,12 @@ def stem_end_in_support(points: np.ndarray, plant: np.ndarray, in_support: np.nd
                         base: np.ndarray, params: TillerParams) -> tuple[float, np.ndarray]:
     """How far the plant-coloured points of the dropped support (`plant` & `in_support`) go on from
     the stem base along the stem's line (within `base_line_tol_mm` of it, no gap wider than
-    `link_mm`), and those points (indices).
+    `thin_gap_mm`), and those of them that go on without a gap wider than `link_mm` (indices).
 
     Where the stem enters the clamp, the level sets that hold both are wide and go with the
-    clamp, and with them the stem's last few millimetres: those are given back to the tiller.
-    A run far longer is the end of a stem as thick as the clamp in a noisy cloud, taken with it."""
+    clamp, and with them the stem's last few millimetres: the unbroken run is given back to the
+    tiller. A run far longer is the end of a stem as thick as the clamp in a noisy cloud, taken
+    with it."""
     near = tiller_nodes_mm[np.linalg.norm(tiller_nodes_mm - base, axis=1) <= 3 * params.end_radius_mm]
     candidates = np.flatnonzero(plant & in_support)
     if len(candidates) == 0 or len(near) < 3:
@@ -461,12 +462,16 @@ def stem_end_in_support(points: np.ndarray, plant: np.ndarray, in_support: np.nd
     beyond = -(rel @ inwards)
     across = np.linalg.norm(rel + np.outer(beyond, inwards), axis=1)
     on_line = (beyond > 0) & (across <= params.base_line_tol_mm)
-    candidates, beyond = candidates[on_line], beyond[on_line]
-    order = np.argsort(beyond)
-    gaps = np.diff(np.concatenate([[0.0], beyond[order]]))
-    n_run = int(np.argmax(gaps > params.link_mm)) if np.any(gaps > params.link_mm) else len(order)
-    run = float(beyond[order][n_run - 1]) if n_run else 0.0
-    return run, candidates[order[:n_run]]
+    order = np.argsort(beyond[on_line])
+    candidates, beyond = candidates[on_line][order], beyond[on_line][order]
+    n_run = _run_length(beyond, params.thin_gap_mm)
+    return (float(beyond[n_run - 1]) if n_run else 0.0), candidates[:_run_length(beyond, params.link_mm)]
+
+
+def _run_length(ahead: np.ndarray, max_gap: float) -> int:
+    """How many of the sorted distances `ahead` follow on from 0 with no gap wider than `max_gap`."""
+    gaps = np.diff(np.concatenate([[0.0], ahead])) > max_gap
+    return int(np.argmax(gaps)) if np.any(gaps) else len(ahead)
 
 
 def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
