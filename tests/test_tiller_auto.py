@@ -87,7 +87,8 @@ def test_the_traits_do_not_hang_on_where_the_level_sets_are_cut(simulated_cloud,
     c = simulated_cloud
     iso = isolate_tiller(c.points_mm, c.colors / 255.0, params, "simulated")
     near_base = iso.points_mm[np.linalg.norm(iso.points_mm - iso.base_mm, axis=1) < 60.0]
-    inwards = (near_base.mean(axis=0) - iso.base_mm) / np.linalg.norm(near_base.mean(axis=0) - iso.base_mm)
+    inwards = near_base.mean(axis=0) - iso.base_mm
+    inwards /= np.linalg.norm(inwards)
     traits = []
     for root in (iso.base_mm, iso.base_mm + shift_mm * inwards):
         skel = skeleton_from_base(iso.points_mm, root, params)

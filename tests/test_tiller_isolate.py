@@ -186,10 +186,11 @@ def test_a_stem_end_as_thick_as_the_clamp_taken_with_it_flags_the_stem_length():
 def test_the_stem_is_kept_up_to_the_clamp(seed):
     """Where the stem enters the clamp, the level sets that hold both are wide and go with the
     clamp: its plant-coloured points on the stem's line are given back, so the tiller reaches the
-    clamp within 1 mm of where the stem's own points end (2 to 8 mm short before, on these draws)."""
+    clamp within 1 mm of where the stem's own points end (4.6 to 8.4 mm short before, on these draws)."""
     scene = make_scene(np.random.default_rng(seed), SceneSpec())
     marks = scene.landmarks
-    down = (marks["panicle_base"] - marks["stem_base"]) / np.linalg.norm(marks["panicle_base"] - marks["stem_base"])
+    down = marks["panicle_base"] - marks["stem_base"]
+    down /= np.linalg.norm(down)
     iso = isolate_tiller(scene.points_mm, scene.colors / 255.0, tiller_params(), "scene")
     stem_end = np.min((scene.points_mm[scene.organ == "stem"] - marks["stem_base"]) @ down)
     assert np.min((iso.points_mm - marks["stem_base"]) @ down) <= stem_end + 1.0
