@@ -322,6 +322,9 @@ tiller:
     clamp_grip_mm: 12.0         # stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at the base
     base_search_mm: 150.0       # the stem's straight run is sought this far along the axis from its root ...
     base_line_tol_mm: 7.0       # ... and followed back to the clamp while within this of its line
+    slicing_check_phases_mm: [1.0, 2.0]  # the skeleton built again with its slices cut this much later ([] = no check) ...
+    slicing_tolerance_rel: 0.03 # ... a length it moves by more than this (relative) ...
+    slicing_tolerance_deg: 5.0  # ... or an angle by more than this is flagged slicing_unstable
 
 # ---------------------------------------------------------------- validation
 validation:

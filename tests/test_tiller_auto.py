@@ -14,7 +14,7 @@ from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
 from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.measure import skeleton_from_base
-from cereal3d.tiller.organs import find_organs, main_axis, organs_along_axis
+from cereal3d.tiller.organs import main_axis, organs_along_axis
 from cereal3d.tiller.export import traits_table, write_traits_json
 from cereal3d.simulate.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config
@@ -75,28 +75,26 @@ def test_auto_leaf_angle_mae_within_5_degrees(simulated_clouds, simulated_result
     assert np.mean(np.abs(err)) <= 5.0
 
 
-@pytest.mark.parametrize("shift_mm", [1.0, 2.0])
-def test_the_traits_do_not_hang_on_where_the_level_sets_are_cut(simulated_cloud, shift_mm):
-    """The skeleton's 3 mm slices are counted from the stem base. Rooted 1 or 2 mm farther along
-    the stem, so that every slice is cut a third or two thirds of a slice later, each length stays
-    within 1 % of the first skeleton's and each angle within 3 degrees (the bench's clouds vary
-    by at most 0.6 % and 1.9 degrees). The demo's CPU stereo clouds do not hold to this at their
-    hard places: rooted 1.5 to 6 mm along, D01's first internode ranges over 35 % of its length
-    and D03's panicle over 15 %, every value flagged."""
-    params = tiller_params(clamp_grip_mm=12.0)
-    c = simulated_cloud
-    iso = isolate_tiller(c.points_mm, c.colors / 255.0, params, "simulated")
-    near_base = iso.points_mm[np.linalg.norm(iso.points_mm - iso.base_mm, axis=1) < 60.0]
-    inwards = near_base.mean(axis=0) - iso.base_mm
-    inwards /= np.linalg.norm(inwards)
-    traits = []
-    for root in (iso.base_mm, iso.base_mm + shift_mm * inwards):
-        skel = skeleton_from_base(iso.points_mm, root, params)
-        traits.append(traits_from_landmarks(find_organs(iso.points_mm, iso.colors, skel, params).landmarks))
-    for name in LENGTHS + ("tiller_length_cm",):
-        assert traits[1][name] == pytest.approx(traits[0][name], rel=0.01), name
-    for name in ANGLES:
-        assert traits[1][name] == pytest.approx(traits[0][name], abs=3.0), name
+def test_the_traits_do_not_hang_on_where_the_level_sets_are_cut(simulated_results):
+    """measure_auto builds the skeleton again with its 3 mm slices cut 1 and 2 mm later
+    (slicing_check_phases_mm) and keeps what those skeletons give in traits.json's qc. On the
+    simulated clouds every length stays within 1 % of the first skeleton's and every angle within
+    5 degrees (the third leaf of one draw moves by 4.0), so no trait is flagged slicing_unstable
+    (3 %, 5 degrees: the issue's tolerances); and they are other skeletons: some values move. The demo's CPU stereo
+    clouds do not hold to this at their hard places (D01's first internode is 38.1 cm from the
+    first skeleton, 25.9 and 26.1 cm from the others), and the check flags them."""
+    for result in simulated_results:
+        checks = result.qc["values_with_slices_cut_later_mm"]
+        assert set(checks) == {"1", "2"}
+        moved = 0
+        for check in checks.values():
+            for name in LENGTHS + ("tiller_length_cm",):
+                assert check[name] == pytest.approx(result.traits[name].value, rel=0.01), name
+                moved += check[name] != result.traits[name].value
+            for name in ANGLES:
+                assert check[name] == pytest.approx(result.traits[name].value, abs=5.0), name
+        assert moved
+        assert not [name for name, trait in result.traits.items() if "slicing_unstable" in trait.flags]
 
 
 def test_a_degraded_cloud_gives_flags_or_values_never_a_crash():

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cereal3d.errors import InputError
 from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
 from cereal3d.tiller.holes import hole_bridges
 from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
@@ -87,17 +88,47 @@ class AutoResult:
     qc: dict = field(default_factory=dict)
 
 
-def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerParams) -> Skeleton:
-    """Level-set skeleton rooted at the points nearest the stem base; built again across the holes
-    the first one shows (cereal3d.tiller.holes), when it shows any."""
+def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerParams,
+                       phase_mm: float = 0.0) -> Skeleton:
+    """Level-set skeleton rooted at the points nearest the stem base, its slices cut `phase_mm`
+    later than from the root; built again across the holes the first one shows
+    (cereal3d.tiller.holes), when it shows any."""
     graph, _ = tiller_graph(points, params)
     d = np.linalg.norm(points - base_mm, axis=1)
     sources = np.flatnonzero(d <= d.min() + params.link_mm)
-    skel = level_set_skeleton(points, graph, sources, params.slice_mm)
+    skel = level_set_skeleton(points, graph, sources, params.slice_mm, phase_mm)
     bridges = hole_bridges(points, skel, params.bridge_mm, params.look_slices)
     if not bridges:
         return skel
-    return level_set_skeleton(points, with_edges(graph, bridges), sources, params.slice_mm)
+    return level_set_skeleton(points, with_edges(graph, bridges), sources, params.slice_mm, phase_mm)
+
+
+def values_with_slices_cut_later(iso: Isolation, params: TillerParams) -> dict[str, dict[str, float]]:
+    """The traits again, per phase of `slicing_check_phases_mm` (mm, keyed as written), from the
+    skeleton with its slices cut that much later: the same cloud, another skeleton. An organ search
+    that fails on one of them gives no values for it."""
+    checks = {}
+    for phase in params.slicing_check_phases_mm:
+        skel = skeleton_from_base(iso.points_mm, iso.base_mm, params, phase)
+        try:
+            checks[f"{phase:g}"] = traits_from_landmarks(find_organs(iso.points_mm, iso.colors, skel, params).landmarks)
+        except InputError:
+            checks[f"{phase:g}"] = {}
+    return checks
+
+
+def slicing_unstable(values: dict[str, float], checks: dict[str, dict[str, float]],
+                     params: TillerParams) -> list[str]:
+    """The traits whose value a skeleton with its slices cut later (values_with_slices_cut_later)
+    moves by more than `slicing_tolerance_rel` (lengths, relative) or `slicing_tolerance_deg`
+    (angles), or does not give: where a third of a slice decides the value, a noisy cloud, not
+    the tiller, made it."""
+    unstable = []
+    for name, value in values.items():
+        tolerance = params.slicing_tolerance_deg if name.endswith("_deg") else params.slicing_tolerance_rel * abs(value)
+        if any(abs(check.get(name, np.inf) - value) > tolerance for check in checks.values()):
+            unstable.append(name)
+    return unstable
 
 
 def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[str, list[str]],
@@ -147,6 +178,9 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     values = traits_from_landmarks(organs.landmarks)
     for name, flags in implausible(values, params).items():
         extra[name].extend(flags)
+    checks = values_with_slices_cut_later(iso, params)
+    for name in slicing_unstable(values, checks, params):
+        extra[name].append("slicing_unstable")
     traits = traits_with_flags(values, "auto", organs.flags, extra)
     qc = {
         "n_points_input": iso.n_input,
@@ -156,6 +190,7 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
         "n_points_support": iso.n_support,
         "wall_found": iso.wall is not None,
         "isolation_flags": list(iso.flags),
+        "values_with_slices_cut_later_mm": checks,
         "seconds": round(time.perf_counter() - start, 2),
     }
     return AutoResult(traits, organs.landmarks, iso.points_mm, organs.point_organ, organs.skeleton_edges, qc)
@@ -204,8 +239,6 @@ def measure_sample(points_mm: np.ndarray, colors: np.ndarray, picks: Landmarks |
     With picks for every trait, a failure of the automatic mode is recorded, not raised: the picks
     alone give the traits. Without picks, the automatic mode's InputError is the sample's error.
     """
-    from cereal3d.errors import InputError
-
     picked = measure_landmarks(picks) if picks is not None else None
     needs_auto = picks is None or not set(TRAITS) <= from_picks
     auto, auto_error = None, None

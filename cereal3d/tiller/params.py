@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Any
 
+from cereal3d.errors import InputError
+
 
 @dataclass(frozen=True)
 class TillerParams:
@@ -76,6 +78,17 @@ class TillerParams:
     clamp_grip_mm: float
     base_search_mm: float
     base_line_tol_mm: float
+    # QC
+    slicing_check_phases_mm: tuple[float, ...]
+    slicing_tolerance_rel: float
+    slicing_tolerance_deg: float
+
+    def __post_init__(self) -> None:
+        if not all(0 < phase < self.slice_mm for phase in self.slicing_check_phases_mm):
+            raise InputError("config tiller.auto.slicing_check_phases_mm",
+                             f"{list(self.slicing_check_phases_mm)} holds a phase not between 0 and slice_mm "
+                             f"({self.slice_mm:g} mm)", "give phases within one slice, e.g. a third and two "
+                             "thirds of slice_mm, or [] for no check")
 
     @property
     def look_slices(self) -> int:
@@ -86,4 +99,4 @@ class TillerParams:
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> TillerParams:
         """Take the fields of this dataclass from config["tiller"]["auto"] (other keys ignored)."""
-        return cls(**{f.name: section[f.name] for f in fields(cls)})
+        return cls(**{f.name: tuple(v) if isinstance(v := section[f.name], list) else v for f in fields(cls)})

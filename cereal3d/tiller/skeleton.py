@@ -77,11 +77,14 @@ class Skeleton:
 
 
 def level_set_skeleton(points: np.ndarray, graph: csr_matrix, sources: np.ndarray,
-                       slice_mm: float) -> Skeleton:
-    """Level-set skeleton of the points reachable from `sources` (point indices) on `graph`."""
+                       slice_mm: float, phase_mm: float = 0.0) -> Skeleton:
+    """Level-set skeleton of the points reachable from `sources` (point indices) on `graph`, its
+    slices cut at geodesic distances phase_mm + k * slice_mm (0 <= phase_mm < slice_mm; the
+    pieces below the first cut are level 0)."""
     dist, pred, _ = dijkstra(graph, directed=False, indices=sources, min_only=True, return_predecessors=True)
     reached = np.isfinite(dist)
-    level = np.where(reached, np.floor(np.where(reached, dist, 0) / slice_mm), -1).astype(int)
+    cut = np.floor((np.where(reached, dist, 0) - phase_mm) / slice_mm) + (phase_mm > 0)
+    level = np.where(reached, cut, -1).astype(int)
     coo = graph.tocoo()
     same = (level[coo.row] == level[coo.col]) & (level[coo.row] >= 0)
     intra = csr_matrix((np.ones(same.sum()), (coo.row[same], coo.col[same])), shape=graph.shape)
