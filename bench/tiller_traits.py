@@ -59,6 +59,19 @@ def clouds(n: int, seed: int, models: Path | None, truth_root: Path):
                 yield ply.stem, np.asarray(cloud.points), colors, read_json(truth)["traits"]
 
 
+def slicing_moves(result) -> dict[str, float]:
+    """Per trait, the most that a skeleton with its slices cut later moved it (% for lengths,
+    degrees for angles; inf where one gave no value)."""
+    moves = {}
+    for trait, value in ((t, result.traits[t].value) for t in TRAITS):
+        if value is None:
+            continue
+        others = [check.get(trait, np.inf) for check in result.qc["values_with_slices_cut_later_mm"].values()]
+        scale = 1.0 if trait.endswith("_deg") else abs(value) / 100
+        moves[trait] = max((abs(o - value) / scale for o in others), default=0.0)
+    return moves
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tillers", type=int, default=6)
@@ -68,11 +81,14 @@ def main() -> None:
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     params = TillerParams.from_config(cfg["tiller"]["auto"])
     truth_root = ROOT / cfg["validation"]["truth_root"]
-    rows, seconds = [], []
+    rows, seconds, check_seconds, moves = [], [], [], {trait: [] for trait in TRAITS}
     for name, points, colors, truth in clouds(args.tillers, args.seed, args.models, truth_root):
         start = time.perf_counter()
         result = measure_auto(points, colors, params, name)
         seconds.append(time.perf_counter() - start)
+        check_seconds.append(result.qc["slicing_check_seconds"])
+        for trait, move in slicing_moves(result).items():
+            moves[trait].append(move)
         flagged = sum(bool(t.flags) for t in result.traits.values())
         print(f"{name}: {len(points)} points, {seconds[-1]:.1f} s, {flagged} flagged traits", flush=True)
         for trait in TRAITS:
@@ -82,8 +98,12 @@ def main() -> None:
     metrics = agreement_table(pd.DataFrame(rows))
     median = statistics.median(seconds)
     print(f"\nmedian {median:.1f} s per tiller (max {max(seconds):.1f} s) = {median / TARGET_S:.2f} x the "
-          f"{TARGET_S:.0f} s target; {len(seconds)} tillers")
+          f"{TARGET_S:.0f} s target; {len(seconds)} tillers; of it the check against the slicing "
+          f"(slicing_check_phases_mm) median {statistics.median(check_seconds):.1f} s")
     print(metrics[["trait", "subset", "n", "rrmse_pct", "mape_pct", "mae", "r2"]].round(3).to_string(index=False))
+    print("largest move under the check against the slicing (% for lengths, degrees for angles; flagged past "
+          f"{100 * params.slicing_tolerance_rel:g} % / {params.slicing_tolerance_deg:g} deg):")
+    print("  " + ", ".join(f"{trait} {max(v):.2f}" for trait, v in moves.items() if v))
 
 
 if __name__ == "__main__":

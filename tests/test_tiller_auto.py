@@ -18,7 +18,7 @@ from cereal3d.tiller.organs import main_axis, organs_along_axis
 from cereal3d.tiller.export import traits_table, write_traits_json
 from cereal3d.simulate.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config
-from test_tiller_geometry import tiller_params
+from test_tiller_geometry import CONFIG_AUTO, tiller_params
 
 LENGTHS = ("flag_leaf_length_cm", "panicle_length_cm", "first_internode_length_cm", "stem_length_cm")
 ANGLES = ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg")
@@ -40,7 +40,8 @@ def simulated_cloud(simulated_clouds):
 
 @pytest.fixture(scope="module")
 def simulated_results(simulated_clouds):
-    params = tiller_params(clamp_grip_mm=12.0)  # the demo rig holds 12 mm of stem in the clamp
+    # the demo rig holds 12 mm of stem in the clamp; the config's check against the slicing
+    params = tiller_params(clamp_grip_mm=12.0, slicing_check_phases_mm=tuple(CONFIG_AUTO["slicing_check_phases_mm"]))
     return [measure_auto(c.points_mm, c.colors / 255.0, params, "simulated") for c in simulated_clouds]
 
 

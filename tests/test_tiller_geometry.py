@@ -23,10 +23,16 @@ from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, mak
 ROOT = Path(__file__).resolve().parents[1]
 
 
+CONFIG_AUTO = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["tiller"]["auto"]
+
+
 def tiller_params(**overrides) -> TillerParams:
-    """The config defaults (config/config.yaml tiller.auto); the hand-built scenes have no clamp grip."""
-    auto = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["tiller"]["auto"]
-    return replace(TillerParams.from_config(auto), **{"clamp_grip_mm": 0.0, **overrides})
+    """The config defaults (config/config.yaml tiller.auto), but the hand-built scenes have no
+    clamp grip, and the check against the slicing is off: it only adds flags, and would double
+    the time of each measure. Its own tests (test_tiller_slicing, the simulated clouds of
+    test_tiller_auto) and the workflow's run it."""
+    return replace(TillerParams.from_config(CONFIG_AUTO),
+                   **{"clamp_grip_mm": 0.0, "slicing_check_phases_mm": (), **overrides})
 
 
 BENT = TillerSpec(
@@ -62,9 +68,11 @@ def test_bent_stem_length_is_the_sum_of_its_internodes(bent_tiller):
     assert bent_tiller.traits["first_internode_length_cm"].value == pytest.approx(30.0, rel=0.03)
 
 
-def test_straight_leaves_at_known_angles_are_measured_within_3_degrees(bent_tiller):
+def test_straight_leaves_at_known_angles_are_measured_within_1_degree(bent_tiller):
+    """The stem's direction at the collar is the axis's line across it (stem_direction_at); with
+    the chord to the axis one arm on, these came out up to 1.9 degrees wide."""
     for trait, leaf in zip(("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"), BENT.leaves):
-        assert bent_tiller.traits[trait].value == pytest.approx(leaf.angle_deg, abs=3.0), trait
+        assert bent_tiller.traits[trait].value == pytest.approx(leaf.angle_deg, abs=1.0), trait
 
 
 def test_straight_flag_leaf_length_is_its_blade_length(bent_tiller):

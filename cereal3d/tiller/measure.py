@@ -178,7 +178,9 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     values = traits_from_landmarks(organs.landmarks)
     for name, flags in implausible(values, params).items():
         extra[name].extend(flags)
+    check_start = time.perf_counter()
     checks = values_with_slices_cut_later(iso, params)
+    check_seconds = time.perf_counter() - check_start
     for name in slicing_unstable(values, checks, params):
         extra[name].append("slicing_unstable")
     traits = traits_with_flags(values, "auto", organs.flags, extra)
@@ -192,6 +194,7 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
         "isolation_flags": list(iso.flags),
         "values_with_slices_cut_later_mm": checks,
         "seconds": round(time.perf_counter() - start, 2),
+        "slicing_check_seconds": round(check_seconds, 2),
     }
     return AutoResult(traits, organs.landmarks, iso.points_mm, organs.point_organ, organs.skeleton_edges, qc)
 
