@@ -80,10 +80,11 @@ def test_the_traits_do_not_hang_on_where_the_level_sets_are_cut(simulated_result
     """measure_auto builds the skeleton again with its 3 mm slices cut 1 and 2 mm later
     (slicing_check_phases_mm) and keeps what those skeletons give in traits.json's qc. On the
     simulated clouds every length stays within 1 % of the first skeleton's and every angle within
-    5 degrees (the third leaf of one draw moves by 4.0), so no trait is flagged slicing_unstable
-    (3 %, 5 degrees: the issue's tolerances); and they are other skeletons: some values move. The demo's CPU stereo
-    clouds do not hold to this at their hard places (D01's first internode is 38.1 cm from the
-    first skeleton, 25.9 and 26.1 cm from the others), and the check flags them."""
+    1.5 degrees (0.8 at most; the third leaf of one draw moved by 4.0 before the stem's direction
+    at the collar was fitted across it), so no trait is flagged slicing_unstable (past 3 % or
+    5 degrees, the issue's tolerances); and they are other skeletons: some values move. The demo's
+    CPU stereo clouds do not hold to this at their hard places (D01's first internode is 38.1 cm
+    from the first skeleton, 25.9 and 26.1 cm from the others), and the check flags them."""
     for result in simulated_results:
         checks = result.qc["values_with_slices_cut_later_mm"]
         assert set(checks) == {"1", "2"}
@@ -93,7 +94,7 @@ def test_the_traits_do_not_hang_on_where_the_level_sets_are_cut(simulated_result
                 assert check[name] == pytest.approx(result.traits[name].value, rel=0.01), name
                 moved += check[name] != result.traits[name].value
             for name in ANGLES:
-                assert check[name] == pytest.approx(result.traits[name].value, abs=5.0), name
+                assert check[name] == pytest.approx(result.traits[name].value, abs=1.5), name
         assert moved
         assert not [name for name, trait in result.traits.items() if "slicing_unstable" in trait.flags]
 
