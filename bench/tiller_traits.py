@@ -28,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from cereal3d.io import read_json  # noqa: E402
 from cereal3d.landmarks import TRAITS, traits_from_landmarks  # noqa: E402
 from cereal3d.tiller import TillerParams, measure_auto  # noqa: E402
+from cereal3d.tiller.measure import moves_under_slicing  # noqa: E402
 from cereal3d.simulate.tiller_clouds import simulated_scene_cloud  # noqa: E402
 from cereal3d.validate import agreement_table  # noqa: E402
 
@@ -59,19 +60,6 @@ def clouds(n: int, seed: int, models: Path | None, truth_root: Path):
                 yield ply.stem, np.asarray(cloud.points), colors, read_json(truth)["traits"]
 
 
-def slicing_moves(result) -> dict[str, float]:
-    """Per trait, the most that a skeleton with its slices cut later moved it (% for lengths,
-    degrees for angles; inf where one gave no value)."""
-    moves = {}
-    for trait, value in ((t, result.traits[t].value) for t in TRAITS):
-        if value is None:
-            continue
-        others = [check.get(trait, np.inf) for check in result.qc["values_with_slices_cut_later_mm"].values()]
-        scale = 1.0 if trait.endswith("_deg") else abs(value) / 100
-        moves[trait] = max((abs(o - value) / scale for o in others), default=0.0)
-    return moves
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tillers", type=int, default=6)
@@ -87,8 +75,9 @@ def main() -> None:
         result = measure_auto(points, colors, params, name)
         seconds.append(time.perf_counter() - start)
         check_seconds.append(result.qc["slicing_check_seconds"])
-        for trait, move in slicing_moves(result).items():
-            moves[trait].append(move)
+        values = {trait: t.value for trait, t in result.traits.items() if t.value is not None}
+        for trait, move in moves_under_slicing(values, result.qc["values_with_slices_cut_later_mm"]).items():
+            moves[trait].append(move if trait.endswith("_deg") else 100 * move)
         flagged = sum(bool(t.flags) for t in result.traits.values())
         print(f"{name}: {len(points)} points, {seconds[-1]:.1f} s, {flagged} flagged traits", flush=True)
         for trait in TRAITS:

@@ -117,18 +117,24 @@ def values_with_slices_cut_later(iso: Isolation, params: TillerParams) -> dict[s
     return checks
 
 
+def moves_under_slicing(values: dict[str, float], checks: dict[str, dict[str, float]]) -> dict[str, float]:
+    """Per trait, the most that a skeleton with its slices cut later (values_with_slices_cut_later)
+    moves it: relative for lengths, degrees for angles; inf where one of them gives no value."""
+    moves = {}
+    for name, value in values.items():
+        scale = 1.0 if name.endswith("_deg") else max(abs(value), 1e-9)
+        moves[name] = max((abs(check.get(name, np.inf) - value) / scale for check in checks.values()), default=0.0)
+    return moves
+
+
 def slicing_unstable(values: dict[str, float], checks: dict[str, dict[str, float]],
                      params: TillerParams) -> list[str]:
-    """The traits whose value a skeleton with its slices cut later (values_with_slices_cut_later)
-    moves by more than `slicing_tolerance_rel` (lengths, relative) or `slicing_tolerance_deg`
-    (angles), or does not give: where a third of a slice decides the value, a noisy cloud, not
-    the tiller, made it."""
-    unstable = []
-    for name, value in values.items():
-        tolerance = params.slicing_tolerance_deg if name.endswith("_deg") else params.slicing_tolerance_rel * abs(value)
-        if any(abs(check.get(name, np.inf) - value) > tolerance for check in checks.values()):
-            unstable.append(name)
-    return unstable
+    """The traits that a skeleton with its slices cut later moves by more than
+    `slicing_tolerance_rel` (lengths, relative) or `slicing_tolerance_deg` (angles), or that it
+    does not give: where a third of a slice decides the value, a noisy cloud, not the tiller,
+    made it."""
+    return [name for name, move in moves_under_slicing(values, checks).items()
+            if move > (params.slicing_tolerance_deg if name.endswith("_deg") else params.slicing_tolerance_rel)]
 
 
 def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[str, list[str]],
