@@ -182,6 +182,28 @@ def test_a_stem_end_as_thick_as_the_clamp_taken_with_it_flags_the_stem_length():
     assert "stem_base_in_support" not in clean.flags
 
 
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_grey_stretch_of_stem_taken_for_the_clamp_flags_the_stem_length(seed):
+    """A stretch of the stem 60 to 140 mm from its base made grey (a noisy cloud's stem can turn
+    grey and thick in pieces) is the grey part nearest the stem's end, so it is taken for the
+    clamp and the stem base is found 140 mm down the stem. The 60 mm of thin stem cut off beyond
+    it, in line with the stem, flags stem_beyond_clamp; the same scene in its own colours has no
+    such flag."""
+    scene = make_scene(np.random.default_rng(seed), SceneSpec(rigid_transform=False))
+    base = scene.landmarks["stem_base"]
+    down = scene.landmarks["panicle_base"] - base
+    down /= np.linalg.norm(down)
+    along = (scene.points_mm - base) @ down
+    grey = (scene.organ == "stem") & (along > 60.0) & (along < 140.0)
+    colors = scene.colors / 255.0
+    iso = isolate_tiller(scene.points_mm, np.where(grey[:, None], 0.43, colors), tiller_params(), "grey stretch")
+    assert (iso.base_mm - base) @ down > 100.0
+    assert "stem_beyond_clamp" in iso.flags
+    clean = isolate_tiller(scene.points_mm, colors, tiller_params(), "scene")
+    assert (clean.base_mm - base) @ down < 10.0
+    assert "stem_beyond_clamp" not in clean.flags
+
+
 @pytest.mark.parametrize("seed", [1, 2, 4])
 def test_the_stem_is_kept_up_to_the_clamp(seed):
     """Where the stem enters the clamp, the level sets that hold both are wide and go with the

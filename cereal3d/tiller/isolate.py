@@ -453,19 +453,40 @@ def stem_end_in_support(points: np.ndarray, plant: np.ndarray, in_support: np.nd
     clamp, and with them the stem's last few millimetres: the unbroken run is given back to the
     tiller. A run far longer is the end of a stem as thick as the clamp in a noisy cloud, taken
     with it."""
-    near = tiller_nodes_mm[np.linalg.norm(tiller_nodes_mm - base, axis=1) <= 3 * params.end_radius_mm]
     candidates = np.flatnonzero(plant & in_support)
-    if len(candidates) == 0 or len(near) < 3:
-        return 0.0, np.zeros(0, int)
-    _, inwards = principal_axis(near, towards=near.mean(axis=0) - base)
-    rel = points[candidates] - base
-    beyond = -(rel @ inwards)
-    across = np.linalg.norm(rel + np.outer(beyond, inwards), axis=1)
-    on_line = (beyond > 0) & (across <= params.base_line_tol_mm)
+    beyond, on_line = past_base_on_line(points[candidates], tiller_nodes_mm, base, params)
     order = np.argsort(beyond[on_line])
     candidates, beyond = candidates[on_line][order], beyond[on_line][order]
     n_run = _run_length(beyond, params.thin_gap_mm)
     return (float(beyond[n_run - 1]) if n_run else 0.0), candidates[:_run_length(beyond, params.link_mm)]
+
+
+def past_base_on_line(positions: np.ndarray, tiller_nodes_mm: np.ndarray, base: np.ndarray,
+                      params: TillerParams) -> tuple[np.ndarray, np.ndarray]:
+    """How far each position lies past the stem base along the stem's line (the principal axis of
+    the tiller's nodes within 3 x `end_radius_mm` of the base, pointing out of the tiller), and
+    whether it lies past the base within `base_line_tol_mm` of that line. Nothing is on the line
+    where fewer than three nodes give it."""
+    near = tiller_nodes_mm[np.linalg.norm(tiller_nodes_mm - base, axis=1) <= 3 * params.end_radius_mm]
+    if len(positions) == 0 or len(near) < 3:
+        return np.zeros(len(positions)), np.zeros(len(positions), bool)
+    _, inwards = principal_axis(near, towards=near.mean(axis=0) - base)
+    rel = positions - base
+    beyond = -(rel @ inwards)
+    across = np.linalg.norm(rel + np.outer(beyond, inwards), axis=1)
+    return beyond, (beyond > 0) & (across <= params.base_line_tol_mm)
+
+
+def thin_length_past_clamp(skel: Skeleton, cut_off: np.ndarray, tiller_nodes_mm: np.ndarray, base: np.ndarray,
+                           params: TillerParams) -> float:
+    """Length of the thin skeleton cut off from the tiller with the support (`cut_off` nodes) that
+    lies on the stem's line past the stem base (past_base_on_line).
+
+    Past a real clamp there is the frame, grey and thick, not more stem. In a noisy cloud a
+    stretch of stem can turn grey and thick in pieces; the grey piece nearest the stem's end is
+    then taken for the clamp, and the stem beyond it, thin and in line, is cut off."""
+    _, on_line = past_base_on_line(skel.positions[cut_off], tiller_nodes_mm, base, params)
+    return _tree_length(skel, cut_off[on_line])
 
 
 def _run_length(ahead: np.ndarray, max_gap: float) -> int:
@@ -514,13 +535,16 @@ def _base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: 
         # thin structure (a grey blob beside a leaf is not where the tiller hangs from)
         end_gap = [float(cKDTree(skel.positions[part]).query(skel.positions[ends])[0].min()) for part in grey]
         clamp = grey[int(np.argmin(end_gap))]
-        tiller = _grow_without(node_graph, thin_nodes, support)
-        tiller = tiller[thin[tiller]]
+        kept = _grow_without(node_graph, thin_nodes, support)
+        tiller = kept[thin[kept]]
         gap = cKDTree(skel.positions[clamp]).query(skel.positions[tiller])[0]
         nearest = tiller[int(np.argmin(gap))]
         if gap.min() > params.end_radius_mm:
             flags.append("clamp_not_found")
         base_pos = skel.positions[nearest]
+        cut_off = np.setdiff1d(np.flatnonzero(thin), kept)
+        if thin_length_past_clamp(skel, cut_off, skel.positions[tiller], base_pos, params) > params.end_radius_mm:
+            flags.append("stem_beyond_clamp")
         run, stem_end = stem_end_in_support(points, plant, np.isin(skel.point_node, support), skel.positions[tiller],
                                             base_pos, params)
         if run > params.end_radius_mm:

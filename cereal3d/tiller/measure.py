@@ -37,6 +37,7 @@ TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
 ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
     "clamp_not_found": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_in_support": ("stem_length_cm", "tiller_length_cm"),
+    "stem_beyond_clamp": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_end_uncertain": TRAITS,
     "tiller_fragmented": TRAITS,
 }
