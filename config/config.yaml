@@ -302,6 +302,7 @@ tiller:
     panicle_cover_percentile: 90.0 # a leaf within the panicle's breadth (this percentile of its points'
                                 # distances from the base-tip line) that hangs on past its tip ...
     panicle_cover_min_points: 20 # ... with this many points there may hide the tip (panicle_tip_uncertain)
+    panicle_base_cues_mm: 15.0  # the peduncle's colour change and its narrowing this far apart: panicle_base_ambiguous
     node_band_mm: 4.0           # width of a node band
     node_window_mm: 20.0        # stem on each side a node is compared with
     node_darkness: 0.12         # a node is this much darker than the stem either side ...

@@ -451,6 +451,23 @@ def test_the_panicle_base_is_where_the_colour_changes_even_when_its_first_branch
     assert flags == ["panicle_base_ambiguous"]
 
 
+def test_a_colour_change_far_from_the_peduncles_narrowing_flags_the_panicle_base():
+    """The peduncle narrows to the rachis at s = 140 mm. Where its colour changes there too, the
+    base is at 140, unflagged; where the colour changes at 100 instead (as on a thinned cloud),
+    the colour change is used but the two cues, 40 mm apart (more than panicle_base_cues_mm),
+    flag the base."""
+    params = tiller_params()
+    pale = np.array([0.5, 0.55, 0.25])
+    s, radius, chroma_140 = _peduncle(np.random.default_rng(7), 140.0, 0.6, pale)
+    s_again, _, chroma_100 = _peduncle(np.random.default_rng(7), 100.0, 1.0, pale)
+    assert np.array_equal(s, s_again)
+    flags: list[str] = []
+    assert panicle_base_s(s, radius, chroma_140, 10.0, 160.0, params, flags) == pytest.approx(140.0, abs=2.0)
+    assert flags == []
+    assert panicle_base_s(s, radius, chroma_100, 10.0, 160.0, params, flags) == pytest.approx(100.0, abs=3.0)
+    assert flags == ["panicle_base_ambiguous"]
+
+
 def test_points_near_the_axis_are_taken_from_the_whole_cloud_within_reach():
     """A straight axis along x; points 1 mm and 5 mm off it: only those within 2 mm and between the
     arc lengths asked for, with their arc lengths and distances."""

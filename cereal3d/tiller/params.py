@@ -59,6 +59,7 @@ class TillerParams:
     panicle_tip_percentile: float
     panicle_cover_percentile: float
     panicle_cover_min_points: int
+    panicle_base_cues_mm: float
     node_window_mm: float
     node_min_internode_mm: float
     node_band_mm: float

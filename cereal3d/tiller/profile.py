@@ -233,11 +233,15 @@ def panicle_base_s(s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, s_lo: 
     clearly does before `s_branch` + `node_band_mm` (on a tiller whose flag leaf touches the
     panicle, its lowest branches may join the leaf in the skeleton, and the first branching seen
     comes late). Otherwise where the peduncle narrows to the rachis within `collar_fit_mm` before
-    the first branching. Otherwise the first branching, flagged panicle_base_ambiguous."""
+    the first branching. Otherwise the first branching, flagged panicle_base_ambiguous; so is the
+    colour change where the narrowing is found too, farther than `panicle_base_cues_mm` from it
+    (each cue alone can be wrong: on a thinned cloud the colours changed 6 cm before the neck)."""
     change = colour_change_s(s, chroma, s_lo, s_branch + params.node_window_mm, params)
-    if change is not None and change <= s_branch + params.node_band_mm:
-        return change
     neck = radius_step(s, radius, max(s_lo, s_branch - params.collar_fit_mm), s_branch + params.node_band_mm, params)
+    if change is not None and change <= s_branch + params.node_band_mm:
+        if neck is not None and abs(change - neck) > params.panicle_base_cues_mm:
+            flags.append("panicle_base_ambiguous")
+        return change
     if neck is None:
         flags.append("panicle_base_ambiguous")
         return s_branch
