@@ -38,8 +38,11 @@ def test_two_tillers_in_one_scene_are_a_clear_error(upright_scene):
     second = scene.points_mm[plant] + [350.0, 0.0, 0.0]
     points = np.concatenate([scene.points_mm, second])
     colors = np.concatenate([scene.colors, scene.colors[plant]]) / 255.0
-    with pytest.raises(InputError, match="separate tiller-like structures"):
+    with pytest.raises(InputError, match="separate tiller-like structures") as error:
         isolate_tiller(points, colors, tiller_params(), "two tillers")
+    gap = float(error.value.problem.split(" mm apart")[0].rsplit(" ", 1)[1])
+    assert gap == pytest.approx(cKDTree(scene.points_mm[plant]).query(second)[0].min(), abs=20.0)
+    assert "fragment_gap_mm" in error.value.remedy
 
 
 def test_a_scene_without_a_tiller_is_a_clear_error(upright_scene):

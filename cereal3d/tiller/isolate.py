@@ -249,9 +249,14 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     rivals = [s for s in structures[1:] if s.component != main.component and s.length_mm >= params.min_tiller_mm
               and s.length_mm >= params.second_tiller_fraction * main.length_mm]
     if rivals:
+        main_tree = cKDTree(pts[skeletons[main.component][0]])
+        gap = min(float(main_tree.query(pts[skeletons[s.component][0]])[0].min()) for s in rivals)
         raise InputError(what, f"the scene holds {1 + len(rivals)} separate tiller-like structures "
-                               f"({', '.join(f'{s.length_mm:.0f} mm' for s in [main, *rivals])})",
-                         "capture one tiller at a time, or crop the model to one tiller in CloudCompare")
+                               f"({', '.join(f'{s.length_mm:.0f} mm' for s in [main, *rivals])} of thin skeleton), "
+                               f"{gap:.0f} mm apart at the nearest",
+                         "capture one tiller at a time, or crop the model to one tiller in CloudCompare; "
+                         "if they are pieces of one tiller, the dense model has a hole wider than "
+                         "tiller.auto.fragment_gap_mm there: reconstruct it again, or raise that setting")
     idx, skel, sub, thin, neutral = skeletons[main.component]
     node_graph = _node_graph(skel, sub)
     plant = plant_coloured(cols[idx], params) if use_colour else None
