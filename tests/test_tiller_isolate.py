@@ -8,6 +8,8 @@ from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
 from cereal3d.errors import InputError
+from cereal3d.landmarks import traits_from_landmarks
+from cereal3d.tiller import measure_auto
 from cereal3d.tiller.isolate import bridges_tiller, isolate_tiller
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
@@ -185,13 +187,9 @@ def test_a_stem_end_as_thick_as_the_clamp_taken_with_it_flags_the_stem_length():
     assert "stem_base_in_support" not in clean.flags
 
 
-@pytest.mark.parametrize("seed", [1, 2])
-def test_a_grey_stretch_of_stem_taken_for_the_clamp_flags_the_stem_length(seed):
-    """A stretch of the stem 60 to 140 mm from its base made grey (a noisy cloud's stem can turn
-    grey and thick in pieces) is the grey part nearest the stem's end, so it is taken for the
-    clamp and the stem base is found 140 mm down the stem. The 60 mm of thin stem cut off beyond
-    it, in line with the stem, flags stem_beyond_clamp; the same scene in its own colours has no
-    such flag."""
+def _scene_with_grey_stem(seed: int):
+    """An upright scene whose stem is grey from 60 to 140 mm below its base (a noisy cloud's stem
+    can turn grey and thick in pieces); also its own colours, the stem base and the stem's direction."""
     scene = make_scene(np.random.default_rng(seed), SceneSpec(rigid_transform=False))
     base = scene.landmarks["stem_base"]
     down = scene.landmarks["panicle_base"] - base
@@ -199,12 +197,34 @@ def test_a_grey_stretch_of_stem_taken_for_the_clamp_flags_the_stem_length(seed):
     along = (scene.points_mm - base) @ down
     grey = (scene.organ == "stem") & (along > 60.0) & (along < 140.0)
     colors = scene.colors / 255.0
-    iso = isolate_tiller(scene.points_mm, np.where(grey[:, None], 0.43, colors), tiller_params(), "grey stretch")
+    return scene, np.where(grey[:, None], 0.43, colors), colors, base, down
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_grey_stretch_of_stem_taken_for_the_clamp_flags_the_stem_length(seed):
+    """The grey stretch of _scene_with_grey_stem is the grey part nearest the stem's end, so it is
+    taken for the clamp and the stem base is found 140 mm down the stem. The 60 mm of thin stem
+    cut off beyond it, in line with the stem, flags stem_beyond_clamp; the same scene in its own
+    colours has no such flag."""
+    scene, grey_colors, colors, base, down = _scene_with_grey_stem(seed)
+    iso = isolate_tiller(scene.points_mm, grey_colors, tiller_params(), "grey stretch")
     assert (iso.base_mm - base) @ down > 100.0
     assert "stem_beyond_clamp" in iso.flags
     clean = isolate_tiller(scene.points_mm, colors, tiller_params(), "scene")
     assert (clean.base_mm - base) @ down < 10.0
     assert "stem_beyond_clamp" not in clean.flags
+
+
+def test_a_stem_cut_off_beyond_the_clamp_flags_only_the_lengths_from_the_stem_base():
+    """Through measure_auto, on the scene of the test above: the stem and the tiller come out about
+    14 cm short, and those two lengths, and no other trait, carry stem_beyond_clamp."""
+    scene, grey_colors, _, _, _ = _scene_with_grey_stem(1)
+    result = measure_auto(scene.points_mm, grey_colors, tiller_params(), "grey stretch")
+    truth = traits_from_landmarks(scene.landmarks)
+    flagged = {name for name, trait in result.traits.items() if "stem_beyond_clamp" in trait.flags}
+    assert flagged == {"stem_length_cm", "tiller_length_cm"}
+    for name in flagged:
+        assert truth[name] - result.traits[name].value == pytest.approx(14.0, abs=1.5)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 4])
