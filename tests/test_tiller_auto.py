@@ -111,6 +111,25 @@ def test_a_degraded_cloud_gives_flags_or_values_never_a_crash():
         assert trait.value is None or np.isfinite(trait.value)
 
 
+def test_a_cloud_cropped_to_the_tiller_is_measured_with_its_stem_base_from_shape(simulated_cloud):
+    """A user may crop the model to the tiller in CloudCompare: no wall, clamp, frame or strays.
+    The wall and the clamp are not found (qc), the stem base is the sparse end of the tiller,
+    and the traits stay within 2 % and 2 degrees of the truth (within 1.0 % and 0.8 degrees on
+    this draw and two others, as close as with the rig in the cloud); only the stem and tiller
+    lengths, which start at the stem base, carry clamp_not_found."""
+    rig = np.isin(simulated_cloud.organ, ["marker_wall", "floor", "clamp", "frame_bar", "frame_pole", "outlier"])
+    result = measure_auto(simulated_cloud.points_mm[~rig], simulated_cloud.colors[~rig] / 255.0,
+                          tiller_params(clamp_grip_mm=12.0), "cropped")
+    assert {"wall_not_found", "clamp_not_found"} <= set(result.qc["isolation_flags"])
+    truth = traits_from_landmarks(simulated_cloud.landmarks)
+    for name in LENGTHS + ("tiller_length_cm",):
+        assert result.traits[name].value == pytest.approx(truth[name], rel=0.02), name
+    for name in ANGLES:
+        assert result.traits[name].value == pytest.approx(truth[name], abs=2.0), name
+    flagged = {name: trait.flags for name, trait in result.traits.items() if trait.flags}
+    assert flagged == {"stem_length_cm": ("clamp_not_found",), "tiller_length_cm": ("clamp_not_found",)}
+
+
 ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "first_internode_length_cm": 33.9,
                    "stem_length_cm": 110.9, "flag_leaf_angle_deg": 10.0, "second_leaf_angle_deg": 42.8,
                    "third_leaf_angle_deg": 46.1}
