@@ -12,6 +12,7 @@ stem's colour or radius along the axis (cereal3d.tiller.profile).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -55,6 +56,15 @@ class Leaf:
     collar_mm: np.ndarray
     direction: np.ndarray  # unit direction of the blade's first stretch
     length_mm: float
+
+
+class Branch(NamedTuple):
+    """A side branch off the main axis."""
+    axis_index: int  # where along the axis it leaves
+    kid: int  # its first skeleton node
+    nodes: np.ndarray  # its subtree
+    path: np.ndarray  # skeleton nodes from its first to its farthest
+    length_mm: float  # geodesic length from the axis to its farthest node
 
 
 @dataclass(frozen=True)
@@ -395,22 +405,12 @@ def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: 
     return organs if doubts & set(again.flags["panicle"]) else again
 
 
-def organs_along_axis(axis: list[int], children: list[list[int]], points: np.ndarray, colors: np.ndarray,
-                      skel: Skeleton, params: TillerParams, round_first: bool = False) -> Organs:
-    """The organs, given the skeleton's main axis (find_organs) and whether it preferred round
-    branches (`round_first`, main_axis)."""
+def side_branches(skel: Skeleton, axis: list[int], children: list[list[int]]) -> list[Branch]:
+    """Every branch leaving the main axis, with its path to its farthest node (the midrib of a leaf)."""
     far = farthest_descendant(skel, children)
-    axis_line = smooth_axis(skel, axis, params)
-    start = stem_start(axis_line, params)
-    axis, axis_line = axis[start:], axis_line[start:]
-    axis_s = arc_length(axis_line)
     on_axis = np.zeros(len(skel.parent), bool)
     on_axis[axis] = True
-    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [], "node_1": [],
-                                   **{leaf: [] for leaf in LEAVES}, **{f"{leaf}_tip": [] for leaf in LEAVES}}
-    node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
-
-    side: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []  # axis index, kid, nodes, path, length
+    branches = []
     for i, node in enumerate(axis):
         for kid in children[node]:
             if on_axis[kid]:
@@ -418,35 +418,85 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
             tip = int(far[kid])
             path = np.array(skel.path_to_root(tip)[::-1])
             path = path[np.flatnonzero(path == kid)[0]:]
-            side.append((i, kid, _descendants(kid, children), path, skel.geodesic_mm[tip] - skel.geodesic_mm[node]))
+            branches.append(Branch(i, kid, _descendants(kid, children), path,
+                                   skel.geodesic_mm[tip] - skel.geodesic_mm[node]))
+    return branches
 
+
+def _leaves_and_others(branches: list[Branch], skel: Skeleton, axis_line: np.ndarray, axis_s: np.ndarray,
+                       params: TillerParams) -> tuple[list[Leaf], list[Branch]]:
+    """The side branches that are leaves, each with its collar and blade direction, and the others."""
     leaves: list[Leaf] = []
-    others = []
-    for i, kid, nodes, path, length in side:
-        if _is_leaf(skel, path, length, params):
-            fit = level_centroids(skel, nodes, skel.level[kid], params.collar_fit_mm / params.slice_mm)
+    others: list[Branch] = []
+    for branch in branches:
+        if _is_leaf(skel, branch.path, branch.length_mm, params):
+            fit = level_centroids(skel, branch.nodes, skel.level[branch.kid], params.collar_fit_mm / params.slice_mm)
             _, s_cross, _, direction = branch_origin(axis_line, fit)
-            s_collar = collar_s(s_cross, float(axis_s[i]))
-            leaves.append(Leaf(nodes, path, s_collar, point_at_s(axis_line, s_collar), direction, length))
+            s_collar = collar_s(s_cross, float(axis_s[branch.axis_index]))
+            leaves.append(Leaf(branch.nodes, branch.path, s_collar, point_at_s(axis_line, s_collar), direction,
+                               branch.length_mm))
         else:
-            others.append((i, kid, nodes, path, length))
-    # the panicle hangs at the axis's far end and is shorter than the stem: it starts past halfway
-    s_half = axis_s[-1] / 2
-    long_others = [axis_s[i] for i, _, _, _, length in others
-                   if length >= params.min_panicle_branch_mm and axis_s[i] >= s_half]
-    s_panicle = panicle_start_s(long_others, params)
-    leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
-    leaves = _one_leaf_per_collar(leaves, params)
+            others.append(branch)
+    return leaves, others
 
-    landmarks: Landmarks = {}
-    # ---- stem base: extend the axis to the cloud's end, plus what the clamp hides
+
+def stem_base(points: np.ndarray, axis_line: np.ndarray, params: TillerParams) -> np.ndarray:
+    """The stem base: the axis extended to the cloud's end along the stem's first stretch, plus
+    what the clamp hides (`clamp_grip_mm`)."""
     base_dir = point_along(axis_line, axis_line[0], params.collar_fit_mm) - axis_line[0]
     base_dir /= max(np.linalg.norm(base_dir), 1e-9)
     rel = points - axis_line[0]
     near_base = rel[(np.linalg.norm(rel, axis=1) <= params.collar_fit_mm / 2)
                     & (np.linalg.norm(np.cross(rel, base_dir), axis=1) <= params.base_line_tol_mm)]
     overshoot = min(0.0, float(np.percentile(near_base @ base_dir, 1))) if len(near_base) else 0.0
-    landmarks["stem_base"] = axis_line[0] + (overshoot - params.clamp_grip_mm) * base_dir
+    return axis_line[0] + (overshoot - params.clamp_grip_mm) * base_dir
+
+
+def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars: list[float], s_stem_end: float,
+                 params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
+    """Arc lengths of the nodes, from the stem's points along the axis (arc lengths, distances
+    from it, colours) and the leaves' collars: the dark bands or swellings, below the flag collar
+    and off the collars, placed at each leaf's sheath start (nodes_at_sheath_starts). Only the
+    points near the axis count (within NEAR_AXIS_RADII typical radii: farther is a leaf alongside).
+    Flags go to flags["nodes"] and flags["node_1"]."""
+    close = radius <= NEAR_AXIS_RADII * (float(np.median(radius)) if len(radius) else 0.0)
+    s, radius, colors = s[close], radius[close], colors[close]
+    bands = node_bands(s, luminance(colors), radius, s_stem_end, params)
+    s_flag = collars[0] if collars else s_stem_end
+    bands = [b for b in bands
+             if b < s_flag - params.node_band_mm and all(abs(b - c) > params.node_band_mm for c in collars)]
+    s_nodes = nodes_at_sheath_starts(bands, collars[:len(LEAVES)], s, radius, chromaticity(colors), params, flags)
+    if not s_nodes:
+        flags["nodes"].append("node_not_found")
+    elif collars and s_flag - max(s_nodes) > params.max_sheath_mm:
+        flags["nodes"].append("node_1_uncertain")
+    if len(s_nodes) < min(len(collars), 3):
+        flags["nodes"].append("nodes_incomplete")
+    return s_nodes
+
+
+def organs_along_axis(axis: list[int], children: list[list[int]], points: np.ndarray, colors: np.ndarray,
+                      skel: Skeleton, params: TillerParams, round_first: bool = False) -> Organs:
+    """The organs, given the skeleton's main axis (find_organs) and whether it preferred round
+    branches (`round_first`, main_axis)."""
+    axis_line = smooth_axis(skel, axis, params)
+    start = stem_start(axis_line, params)
+    axis, axis_line = axis[start:], axis_line[start:]
+    axis_s = arc_length(axis_line)
+    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [], "node_1": [],
+                                   **{leaf: [] for leaf in LEAVES}, **{f"{leaf}_tip": [] for leaf in LEAVES}}
+    node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
+
+    leaves, others = _leaves_and_others(side_branches(skel, axis, children), skel, axis_line, axis_s, params)
+    # the panicle hangs at the axis's far end and is shorter than the stem: it starts past halfway
+    s_half = axis_s[-1] / 2
+    long_others = [axis_s[b.axis_index] for b in others
+                   if b.length_mm >= params.min_panicle_branch_mm and axis_s[b.axis_index] >= s_half]
+    s_panicle = panicle_start_s(long_others, params)
+    leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
+    leaves = _one_leaf_per_collar(leaves, params)
+
+    landmarks: Landmarks = {"stem_base": stem_base(points, axis_line, params)}
 
     on_axis_pts = np.flatnonzero(np.isin(skel.point_node, axis))
     s_on, r_on = project_on_polyline(axis_line, points[on_axis_pts])
@@ -455,14 +505,15 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     # (where no leaf was found, on a noisy cloud, a spur near the base is no panicle)
     s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
     start_index = int(np.searchsorted(axis_s, max(s_last_leaf + params.collar_fit_mm / 2, s_half)))
-    candidates = sorted(((i, kid, path, nodes) for i, kid, nodes, path, length in others
-                         if i >= start_index and length >= params.min_panicle_branch_mm),
-                        key=lambda c: (c[0], c[1]))
-    s_first = panicle_start_s([axis_s[c[0]] for c in candidates], params)
+    candidates = sorted((b for b in others
+                         if b.axis_index >= start_index and b.length_mm >= params.min_panicle_branch_mm),
+                        key=lambda b: (b.axis_index, b.kid))
+    s_first = panicle_start_s([axis_s[b.axis_index] for b in candidates], params)
     panicle_index, first_path, first_nodes = None, None, None
     flag_blade = None  # indices of the flag blade's points where it was followed along its course
     if np.isfinite(s_first):
-        panicle_index, _, first_path, first_nodes = next(c for c in candidates if axis_s[c[0]] == s_first)
+        first_branch = next(b for b in candidates if axis_s[b.axis_index] == s_first)
+        panicle_index, first_path, first_nodes = first_branch.axis_index, first_branch.path, first_branch.nodes
     wide = np.flatnonzero(skel.widths_mm[axis, 0] > params.panicle_width_mm)
     wide = wide[wide >= start_index]
     if panicle_index is None and len(wide):
@@ -474,7 +525,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         if first_path is not None:
             # a panicle has many branches; two may be the stubs of blades hanging past a panicle
             # that is missing (cut off, or not reconstructed)
-            if sum(axis_s[c[0]] >= s_first for c in candidates) <= params.min_panicle_branches:
+            if sum(axis_s[b.axis_index] >= s_first for b in candidates) <= params.min_panicle_branches:
                 flags["panicle"].append("panicle_few_branches")
             fit = level_centroids(skel, first_nodes, skel.level[first_path[0]], params.collar_fit_mm / 2 / params.slice_mm)
             _, s_pb, _, _ = branch_origin(axis_line, fit)
@@ -565,23 +616,10 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
     stem_idx = on_axis_pts[on_stem]
     s_pts, r_pts = s_on[on_stem], r_on[on_stem]
-    r_typical = float(np.median(r_pts)) if len(r_pts) else 0.0
-    close = r_pts <= NEAR_AXIS_RADII * r_typical
-    s_nodes = node_bands(s_pts[close], luminance(colors[stem_idx][close]), r_pts[close], s_stem_end, params)
-    collars = [leaf.junction_s_mm for leaf in leaves]
-    s_flag = collars[0] if collars else s_stem_end
-    s_nodes = [s for s in s_nodes if s < s_flag - params.node_band_mm
-               and all(abs(s - c) > params.node_band_mm for c in collars)]
-    s_nodes = nodes_at_sheath_starts(s_nodes, collars[:len(LEAVES)], s_pts[close], r_pts[close],
-                                     chromaticity(colors[stem_idx][close]), params, flags)
+    s_nodes = stem_nodes_s(s_pts, r_pts, colors[stem_idx], [leaf.junction_s_mm for leaf in leaves], s_stem_end,
+                           params, flags)
     for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
-    if not s_nodes:
-        flags["nodes"].append("node_not_found")
-    elif collars and s_flag - max(s_nodes) > params.max_sheath_mm:
-        flags["nodes"].append("node_1_uncertain")
-    if len(s_nodes) < len(leaves[:3]):
-        flags["nodes"].append("nodes_incomplete")
 
     point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
     if flag_blade is not None:
