@@ -130,6 +130,23 @@ def test_a_cloud_cropped_to_the_tiller_is_measured_with_its_stem_base_from_shape
     assert flagged == {"stem_length_cm": ("clamp_not_found",), "tiller_length_cm": ("clamp_not_found",)}
 
 
+def test_a_lost_flag_blade_puts_the_leaf_numbering_and_node_1_in_doubt(simulated_cloud):
+    """Without the flag leaf's blade (broken off, or not reconstructed) leaf 2 is the first leaf
+    found; its collar lies farther below the panicle than a peduncle is exserted
+    (max_exsertion_mm), so the leaves' numbering is flagged, and so is the first internode, whose
+    node 1 was sought below that collar (it comes out 78 % long: leaf 2's node). The stem and
+    tiller lengths, which do not hang on the leaves, stay within 1 % and unflagged."""
+    keep = simulated_cloud.organ != "flag_leaf_blade"
+    result = measure_auto(simulated_cloud.points_mm[keep], simulated_cloud.colors[keep] / 255.0,
+                          tiller_params(clamp_grip_mm=12.0), "no flag blade")
+    for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg", "first_internode_length_cm"):
+        assert "leaf_numbering_uncertain" in result.traits[name].flags, name
+    truth = traits_from_landmarks(simulated_cloud.landmarks)
+    for name in ("stem_length_cm", "tiller_length_cm"):
+        assert result.traits[name].value == pytest.approx(truth[name], rel=0.01), name
+        assert not result.traits[name].flags, name
+
+
 ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "first_internode_length_cm": 33.9,
                    "stem_length_cm": 110.9, "flag_leaf_angle_deg": 10.0, "second_leaf_angle_deg": 42.8,
                    "third_leaf_angle_deg": 46.1}

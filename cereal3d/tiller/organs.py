@@ -604,11 +604,14 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         flags[name].append("leaf_not_found")
     # leaves are numbered from the panicle: none, one told by its width alone (no branching seen), or
     # one of few branches may be no panicle; and a flag leaf collar farther below the panicle than
-    # a peduncle is exserted may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the panicle)
+    # a peduncle is exserted may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the panicle).
+    # Node 1 is the flag leaf's node, sought below its collar: in doubt with it
     lost_flag_leaf = bool(leaves) and s_stem_end - leaves[0].junction_s_mm > params.max_exsertion_mm
     if panicle_index is None or first_path is None or "panicle_few_branches" in flags["panicle"] or lost_flag_leaf:
         for name in LEAVES[:len(leaves)]:
             flags[name].append("leaf_numbering_uncertain")
+        if leaves:
+            flags["node_1"].append("leaf_numbering_uncertain")
 
     # ---- nodes: where each sheath starts below its collar, snapped to a dark band or swelling near it
     stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
