@@ -34,6 +34,17 @@ def test_wall_clamp_pole_and_strays_are_removed_and_the_tiller_kept(upright_scen
     assert np.linalg.norm(iso.base_mm - scene.landmarks["stem_base"]) < 10.0
 
 
+def test_a_model_in_metres_is_a_clear_error_that_names_the_unit(upright_scene):
+    """The same scene in metres spans about 1.5 units: the error says the model is smaller than a
+    tiller in millimetres and how to convert it, instead of "only scattered points"."""
+    scene = upright_scene
+    with pytest.raises(InputError, match="millimetres") as error:
+        isolate_tiller(scene.points_mm / 1000.0, scene.colors / 255.0, tiller_params(), "in metres")
+    assert "metres" in error.value.remedy
+    span = float(error.value.problem.split("spans only ")[1].split(" units")[0])
+    assert 0.5 < span < 3.0
+
+
 def test_two_tillers_in_one_scene_are_a_clear_error(upright_scene):
     scene = upright_scene
     plant = np.isin(scene.organ, ["stem", "node", "sheath", "blade", "panicle"])
