@@ -281,6 +281,7 @@ tiller:
     bulky_width_mm: 20.0        # ... and 2nd width at least this (pole, clamp)
     support_max_chroma: 0.08    # grey/black parts (max - min of RGB in [0, 1] below this) are support
     support_max_colour_share: 0.1 # ... a part is support when fewer of its points than this are clearly coloured
+    colour_white_level: 1.0     # a dimmer model (99th percentile of its points' brightest channel) is brightened to this first
     min_tiller_mm: 250.0        # a tiller's thin skeleton is at least this long
     second_tiller_fraction: 0.5 # another separate structure this long (x the tiller) is a second tiller
     grey_stretch_fraction: 0.2  # a grey part with this many points beyond it (x the tiller's side) is part of it

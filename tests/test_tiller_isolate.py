@@ -45,6 +45,17 @@ def test_a_model_in_metres_is_a_clear_error_that_names_the_unit(upright_scene):
     assert 0.5 < span < 3.0
 
 
+def test_a_dim_model_is_isolated_as_its_bright_self(upright_scene):
+    """At 40 % of its exposure the scene's plant would look grey (the grey test compares absolute
+    chroma); brightened back to colour_white_level first, it gives the same tiller and stem base."""
+    scene = upright_scene
+    bright = isolate_tiller(scene.points_mm, scene.colors / 255.0, tiller_params(), "scene")
+    dim = isolate_tiller(scene.points_mm, 0.4 * scene.colors / 255.0, tiller_params(), "dim scene")
+    assert len(dim.points_mm) == len(bright.points_mm)
+    assert np.allclose(dim.base_mm, bright.base_mm)
+    assert dim.flags == bright.flags
+
+
 def test_two_tillers_in_one_scene_are_a_clear_error(upright_scene):
     scene = upright_scene
     plant = np.isin(scene.organ, ["stem", "node", "sheath", "blade", "panicle"])

@@ -98,6 +98,19 @@ def bulky_points(points: np.ndarray, params: TillerParams) -> np.ndarray:
     return bulky[cells.inverse]
 
 
+def brightened(colors: np.ndarray, params: TillerParams) -> np.ndarray:
+    """The colours of a dim model brightened so that its brightest (the 99th percentile of each
+    point's brightest channel) reach `colour_white_level`; a brighter model, or one without
+    colour, as it is. The grey and plant tests compare absolute chroma (max - min of RGB), which
+    a dim exposure shrinks along with everything else: at half exposure the plant looks grey."""
+    if len(colors) == 0:
+        return colors
+    level = float(np.percentile(colors.max(axis=1), 99))
+    if level <= 0.0 or level >= params.colour_white_level:
+        return colors
+    return np.clip(colors * (params.colour_white_level / level), 0.0, 1.0)
+
+
 def colour_usable(colors: np.ndarray, params: TillerParams) -> bool:
     """Whether the model's colours can tell a green-yellow plant from a grey or black support
     (not when it has no colour, or nearly everything is neutral)."""
@@ -203,7 +216,7 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
                          "the tiller stage reads models in millimetres, as the scale rule writes them: "
                          "convert a model in metres or centimetres (CloudCompare: Edit > Multiply/Scale), "
                          "or check that it holds the whole tiller")
-    pts, cols = voxel_downsample(points_mm, colors, params.voxel_mm)
+    pts, cols = voxel_downsample(points_mm, brightened(colors, params), params.voxel_mm)
     flags: list[str] = []
     wall = fit_wall(pts, params)
     if wall is None:

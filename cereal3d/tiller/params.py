@@ -38,6 +38,7 @@ class TillerParams:
     bulky_width_mm: float
     support_max_chroma: float
     support_max_colour_share: float
+    colour_white_level: float
     min_tiller_mm: float
     second_tiller_fraction: float
     grey_stretch_fraction: float
