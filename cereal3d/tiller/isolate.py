@@ -208,7 +208,8 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     n_input = len(points_mm)
     if n_input < params.min_component_points:
         raise InputError(what, f"the model has only {n_input} points", "check the dense reconstruction of this sample")
-    span = float(np.linalg.norm(np.ptp(np.percentile(points_mm, [1, 99], axis=0), axis=0)))
+    pts, cols = voxel_downsample(points_mm, brightened(colors, params), params.voxel_mm)
+    span = float(np.linalg.norm(np.ptp(np.percentile(pts, [1, 99], axis=0), axis=0)))
     if span < params.min_tiller_mm:
         raise InputError(what, f"the model spans only {span:.3g} units across (1st to 99th percentile of its "
                                f"points), less than a tiller in millimetres (tiller.min_tiller_mm is "
@@ -216,7 +217,6 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
                          "the tiller stage reads models in millimetres, as the scale rule writes them: "
                          "convert a model in metres or centimetres (CloudCompare: Edit > Multiply/Scale), "
                          "or check that it holds the whole tiller")
-    pts, cols = voxel_downsample(points_mm, brightened(colors, params), params.voxel_mm)
     flags: list[str] = []
     wall = fit_wall(pts, params)
     if wall is None:
