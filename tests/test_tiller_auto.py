@@ -130,21 +130,25 @@ def test_a_cloud_cropped_to_the_tiller_is_measured_with_its_stem_base_from_shape
     assert flagged == {"stem_length_cm": ("clamp_not_found",), "tiller_length_cm": ("clamp_not_found",)}
 
 
-def test_a_lost_flag_blade_puts_the_leaf_numbering_and_node_1_in_doubt(simulated_cloud):
-    """Without the flag leaf's blade (broken off, or not reconstructed) leaf 2 is the first leaf
-    found; its collar lies farther below the panicle than a peduncle is exserted
-    (max_exsertion_mm), so the leaves' numbering is flagged, and so is the first internode, whose
-    node 1 was sought below that collar (it comes out 78 % long: leaf 2's node). The stem and
-    tiller lengths, which do not hang on the leaves, stay within 1 % and unflagged."""
-    keep = simulated_cloud.organ != "flag_leaf_blade"
+@pytest.mark.parametrize("lost", ["flag_leaf", "leaf2"])
+def test_a_lost_blade_leaves_its_sheath_so_the_other_leaves_keep_their_numbers(simulated_cloud, lost):
+    """Without the flag leaf's or leaf 2's blade (broken off, or not reconstructed), its sheath is
+    still on the stem: it counts as that leaf, whose traits are None, flagged blade_lost. The leaves
+    below keep their numbers (flagged renumbered_past_lost_blade) and every other trait stays within
+    the must-tolerances. Before, leaf 2's angle came out as leaf 3's (12 degrees off, unflagged),
+    and without the flag blade the first internode 78 % long (leaf 2's node)."""
+    keep = simulated_cloud.organ != f"{lost}_blade"
     result = measure_auto(simulated_cloud.points_mm[keep], simulated_cloud.colors[keep] / 255.0,
-                          tiller_params(clamp_grip_mm=12.0), "no flag blade")
-    for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg", "first_internode_length_cm"):
-        assert "leaf_numbering_uncertain" in result.traits[name].flags, name
+                          tiller_params(clamp_grip_mm=12.0), f"no {lost} blade")
     truth = traits_from_landmarks(simulated_cloud.landmarks)
-    for name in ("stem_length_cm", "tiller_length_cm"):
-        assert result.traits[name].value == pytest.approx(truth[name], rel=0.01), name
-        assert not result.traits[name].flags, name
+    lost_traits = {"flag_leaf": ("flag_leaf_length_cm", "flag_leaf_angle_deg"), "leaf2": ("second_leaf_angle_deg",)}[lost]
+    renumbered = ANGLES[ANGLES.index(lost_traits[-1]) + 1:]
+    for name in lost_traits:
+        assert result.traits[name].value is None and result.traits[name].flags == ("blade_lost",), name
+    for name in set(LENGTHS + ANGLES + ("tiller_length_cm",)) - set(lost_traits):
+        tolerance = {"abs": 2.0} if name in ANGLES else {"rel": 0.03}
+        assert result.traits[name].value == pytest.approx(truth[name], **tolerance), name
+        assert result.traits[name].flags == (("renumbered_past_lost_blade",) if name in renumbered else ()), name
 
 
 ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "first_internode_length_cm": 33.9,

@@ -387,7 +387,7 @@ def test_the_node_is_the_sheath_start_not_the_widening_where_the_blade_leaves_at
     radius = np.where(s < 100.0, 2.0, 2.5) * np.where(s > 238.0, 1.5, 1.0) + rng.normal(0.0, 0.05, len(s))
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
     flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-    nodes = nodes_at_sheath_starts([], [250.0], s, radius, chroma, tiller_params(), flags)
+    nodes = nodes_at_sheath_starts([], [250.0], 250.0, 3, s, radius, chroma, tiller_params(), flags).nodes
     assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == {"nodes": [], "node_1": []}
 
 
@@ -402,7 +402,7 @@ def test_a_sheath_nearly_as_long_as_the_longest_allowed_still_starts_at_its_node
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
     flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
     params = replace(tiller_params(), max_sheath_mm=300.0)
-    nodes = nodes_at_sheath_starts([], [400.0], s, radius, chroma, params, flags)
+    nodes = nodes_at_sheath_starts([], [400.0], 400.0, 3, s, radius, chroma, params, flags).nodes
     assert nodes == [pytest.approx(115.0, abs=5.0)]
 
 
@@ -417,8 +417,28 @@ def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_interno
     for scatter, doubtful in ((0.05, False), (1.5, True)):
         radius = 2.0 + 0.25 * (s >= 60.0) + 0.25 * (s >= 140.0) + rng.normal(0.0, scatter, len(s))
         flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-        nodes_at_sheath_starts([], [250.0], s, radius, chroma, params, flags)
+        nodes_at_sheath_starts([], [250.0], 250.0, 3, s, radius, chroma, params, flags)
         assert ("sheath_start_ambiguous" in flags["node_1"]) == doubtful and flags["nodes"] == []
+
+
+def test_a_sheath_whose_blade_is_lost_counts_as_a_leaf_so_the_leaves_below_keep_their_numbers():
+    """Collars found at s = 600 (the flag leaf, its sheath from node 1 at 450) and at 60; between
+    them, leaf 2's sheath (160 to 300 mm, radius 2 -> 2.5 mm) without its blade. It is taken for a
+    leaf: its collar at 300 joins the collars, flagged as bladeless, and its node is found at 160,
+    so the leaf at 60 is leaf 3. The same stem without that sheath has two leaves, as found."""
+    rng = np.random.default_rng(6)
+    s = np.sort(rng.uniform(0.0, 700.0, 14000))
+    chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
+    flag_sheath = (s >= 450.0) & (s < 600.0)
+    for bladeless_sheath, collars, lost in ((True, [600.0, 300.0, 60.0], [1]), (False, [600.0, 60.0], [])):
+        wide = flag_sheath | (bladeless_sheath & (s >= 160.0) & (s < 300.0))
+        radius = np.where(wide, 2.5, 2.0) + rng.normal(0.0, 0.1, len(s))
+        flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
+        sheaths = nodes_at_sheath_starts([], [600.0, 60.0], 700.0, 3, s, radius, chroma, tiller_params(), flags)
+        assert sheaths.collars == pytest.approx(collars, abs=4.0) and sheaths.bladeless == lost
+        assert sheaths.nodes[0] == pytest.approx(450.0, abs=3.0)
+        if bladeless_sheath:
+            assert sheaths.nodes[1] == pytest.approx(160.0, abs=3.0)
 
 
 def _peduncle(rng: np.random.Generator, panicle_from_mm: float, rachis_ratio: float, panicle_rgb: np.ndarray
@@ -594,17 +614,30 @@ def _distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np
     return np.linalg.norm(points - (a + np.outer(t, b - a)), axis=1)
 
 
-def test_a_flag_leaf_collar_far_below_the_panicle_makes_the_leaf_numbering_doubtful(upright_scene):
-    """The flag leaf's blade lost (as in a noisy cloud, or merged into the panicle): leaf 2, whose
-    collar is 330 mm below the panicle base, is the first leaf found. No panicle is exserted that
-    far above its flag leaf's collar, so the leaves are flagged leaf_numbering_uncertain."""
+def test_a_lost_flag_blade_leaves_its_sheath_or_else_the_leaf_numbering_is_doubtful(upright_scene):
+    """The flag leaf's blade lost (broken off, or merged into the panicle): leaf 2, whose collar is
+    330 mm below the panicle base, is the first leaf found. The flag leaf's sheath is still there,
+    between that collar and the panicle base, so it counts as the flag leaf: its traits are None,
+    flagged blade_lost, and the first internode and leaf 2's angle are measured as on the whole
+    scene. Where that sheath is not found either, no panicle is exserted that far above its flag
+    leaf's collar, so the leaves are flagged leaf_numbering_uncertain."""
     scene = upright_scene
     marks = scene.landmarks
     near = {leaf: _distance_to_segment(scene.points_mm, marks[f"{leaf}_collar"], marks[f"{leaf}_tip"])
             for leaf in ("flag_leaf", "leaf2", "leaf3")}
     flag_blade = (scene.organ == "blade") & (near["flag_leaf"] < np.minimum(near["leaf2"], near["leaf3"]))
     keep = ~flag_blade
-    result = measure_auto(scene.points_mm[keep], scene.colors[keep] / 255.0, tiller_params(), "flag blade lost")
+    points, colors = scene.points_mm[keep], scene.colors[keep] / 255.0
+    truth = traits_from_landmarks(marks)
+    result = measure_auto(points, colors, tiller_params(), "flag blade lost")
+    for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg"):
+        assert result.traits[name].value is None and result.traits[name].flags == ("blade_lost",), name
+    assert result.traits["first_internode_length_cm"].value == pytest.approx(truth["first_internode_length_cm"], rel=0.03)
+    for name in ("second_leaf_angle_deg", "third_leaf_angle_deg"):
+        assert result.traits[name].value == pytest.approx(truth[name], abs=2.0), name
+        assert result.traits[name].flags == ("renumbered_past_lost_blade",), name
+    no_sheath_search = tiller_params(bladeless_sheath_min_fit=1.0)
+    result = measure_auto(points, colors, no_sheath_search, "flag blade and sheath lost")
     assert result.traits["flag_leaf_angle_deg"].value == pytest.approx(35.0, abs=3.0)  # leaf 2's
     for name in ("flag_leaf_length_cm", "flag_leaf_angle_deg", "second_leaf_angle_deg"):
         assert "leaf_numbering_uncertain" in result.traits[name].flags, name

@@ -22,7 +22,7 @@ from cereal3d.tiller.blade_trace import traced_blade
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.polyline import arc_length, point_along, point_at_s, points_near_axis, project_on_polyline
-from cereal3d.tiller.profile import (chromaticity, luminance, node_bands, nodes_at_sheath_starts,
+from cereal3d.tiller.profile import (Sheaths, chromaticity, luminance, node_bands, nodes_at_sheath_starts,
                                      panicle_base_s)
 from cereal3d.tiller.skeleton import Skeleton, farthest_descendant, subtree_sizes
 
@@ -453,26 +453,39 @@ def stem_base(points: np.ndarray, axis_line: np.ndarray, params: TillerParams) -
 
 
 def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars: list[float], s_stem_end: float,
-                 params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
-    """Arc lengths of the nodes, from the stem's points along the axis (arc lengths, distances
-    from it, colours) and the leaves' collars: the dark bands or swellings, below the flag collar
-    and off the collars, placed at each leaf's sheath start (nodes_at_sheath_starts). Only the
-    points near the axis count (within NEAR_AXIS_RADII typical radii: farther is a leaf alongside).
-    Flags go to flags["nodes"] and flags["node_1"]."""
+                 params: TillerParams, flags: dict[str, list[str]]) -> Sheaths:
+    """The nodes, and the collars with those of sheaths whose blade is lost, from the stem's points
+    along the axis (arc lengths, distances from it, colours) and the leaves' collars: the dark
+    bands or swellings, off the collars, placed at each leaf's sheath start
+    (nodes_at_sheath_starts). Only the points near the axis count (within NEAR_AXIS_RADII typical
+    radii: farther is a leaf alongside). Flags go to flags["nodes"] and flags["node_1"]."""
     close = radius <= NEAR_AXIS_RADII * (float(np.median(radius)) if len(radius) else 0.0)
     s, radius, colors = s[close], radius[close], colors[close]
     bands = node_bands(s, luminance(colors), radius, s_stem_end, params)
-    s_flag = collars[0] if collars else s_stem_end
-    bands = [b for b in bands
-             if b < s_flag - params.node_band_mm and all(abs(b - c) > params.node_band_mm for c in collars)]
-    s_nodes = nodes_at_sheath_starts(bands, collars[:len(LEAVES)], s, radius, chromaticity(colors), params, flags)
-    if not s_nodes:
+    bands = [b for b in bands if all(abs(b - c) > params.node_band_mm for c in collars)]
+    sheaths = nodes_at_sheath_starts(bands, collars[:len(LEAVES)], s_stem_end, len(LEAVES), s, radius,
+                                     chromaticity(colors), params, flags)
+    if not sheaths.nodes:
         flags["nodes"].append("node_not_found")
-    elif collars and s_flag - max(s_nodes) > params.max_sheath_mm:
+    elif sheaths.collars and sheaths.collars[0] - max(sheaths.nodes) > params.max_sheath_mm:
         flags["nodes"].append("node_1_uncertain")
-    if len(s_nodes) < min(len(collars), 3):
+    if len(sheaths.nodes) < min(len(sheaths.collars), 3):
         flags["nodes"].append("nodes_incomplete")
-    return s_nodes
+    return sheaths
+
+
+def leaf_names(n_leaves: int, bladeless: list[int], flags: dict[str, list[str]]) -> list[str]:
+    """The names of the leaves found, from the panicle down, leaving out the ranks of the sheaths
+    whose blade is lost (flagged `blade_lost`; the leaves below them `renumbered_past_lost_blade`):
+    past the third, "other_leaf"."""
+    ranks = [r for r in range(n_leaves + len(bladeless)) if r not in bladeless][:n_leaves]
+    for rank in bladeless:
+        if rank < len(LEAVES):
+            flags[LEAVES[rank]].append("blade_lost")
+    for rank in ranks:
+        if rank < len(LEAVES) and any(lost < rank for lost in bladeless):
+            flags[LEAVES[rank]].append("renumbered_past_lost_blade")
+    return [LEAVES[r] if r < len(LEAVES) else "other_leaf" for r in ranks]
 
 
 def organs_along_axis(axis: list[int], children: list[list[int]], points: np.ndarray, colors: np.ndarray,
@@ -583,9 +596,21 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         flags["panicle"].append("axis_along_blade")
         flags[LEAVES[0]].append("axis_along_blade")
 
+    # ---- nodes: where each sheath starts below its collar, snapped to a dark band or swelling near it;
+    # a sheath whose blade is lost counts as a leaf, so the leaves below it keep their numbers
+    stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
+    node_organ[stem_nodes] = ORGANS["stem"][0]
+    on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
+    stem_idx = on_axis_pts[on_stem]
+    s_pts, r_pts = s_on[on_stem], r_on[on_stem]
+    sheaths = stem_nodes_s(s_pts, r_pts, colors[stem_idx], [leaf.junction_s_mm for leaf in leaves], s_stem_end,
+                           params, flags)
+    for k, s in enumerate(sorted(sheaths.nodes, reverse=True), start=1):
+        landmarks[f"node_{k}"] = point_at_s(axis_line, s)
+    names = leaf_names(len(leaves), sheaths.bladeless, flags)
+
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
-    for rank, leaf in enumerate(leaves):
-        name = LEAVES[rank] if rank < len(LEAVES) else "other_leaf"
+    for rank, (leaf, name) in enumerate(zip(leaves, names)):
         node_organ[leaf.nodes] = ORGANS[name][0]
         if name == "other_leaf":
             continue
@@ -600,40 +625,31 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
             flags[name].append("leaf_beyond_panicle_base")
         if np.any(np.diff(skel.geodesic_mm[leaf.path]) > 2 * params.link_mm):  # the midrib jumps a hole
             flags[f"{name}_tip"].append("leaf_broken")
-    for name in LEAVES[len(leaves):]:
-        flags[name].append("leaf_not_found")
+    for rank, name in enumerate(LEAVES):
+        if name not in names and rank not in sheaths.bladeless:
+            flags[name].append("leaf_not_found")
     # leaves are numbered from the panicle: none, one told by its width alone (no branching seen), or
     # one of few branches may be no panicle; and a flag leaf collar farther below the panicle than
     # a peduncle is exserted may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the panicle).
     # Node 1 is the flag leaf's node, sought below its collar: in doubt with it
-    lost_flag_leaf = bool(leaves) and s_stem_end - leaves[0].junction_s_mm > params.max_exsertion_mm
+    lost_flag_leaf = bool(leaves) and s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
     if panicle_index is None or first_path is None or "panicle_few_branches" in flags["panicle"] or lost_flag_leaf:
-        for name in LEAVES[:len(leaves)]:
-            flags[name].append("leaf_numbering_uncertain")
+        for name in names:
+            if name in LEAVES:
+                flags[name].append("leaf_numbering_uncertain")
         if leaves:
             flags["node_1"].append("leaf_numbering_uncertain")
-
-    # ---- nodes: where each sheath starts below its collar, snapped to a dark band or swelling near it
-    stem_nodes = np.array([n for n, s in zip(axis, axis_s) if s <= s_stem_end])
-    node_organ[stem_nodes] = ORGANS["stem"][0]
-    on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
-    stem_idx = on_axis_pts[on_stem]
-    s_pts, r_pts = s_on[on_stem], r_on[on_stem]
-    s_nodes = stem_nodes_s(s_pts, r_pts, colors[stem_idx], [leaf.junction_s_mm for leaf in leaves], s_stem_end,
-                           params, flags)
-    for k, s in enumerate(sorted(s_nodes, reverse=True), start=1):
-        landmarks[f"node_{k}"] = point_at_s(axis_line, s)
 
     point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
     if flag_blade is not None:
         point_organ[in_panicle] = ORGANS["panicle"][0]
-        point_organ[flag_blade] = ORGANS[LEAVES[0]][0]
-    for k, leaf in enumerate(leaves[:3], start=1):
+        point_organ[flag_blade] = ORGANS[names[0]][0]
+    for k, collar in enumerate(sheaths.collars[:3], start=1):
         s_node = landmarks.get(f"node_{k}")
         if s_node is not None:
             s0 = project_on_polyline(axis_line, s_node[None])[0][0]
-            point_organ[stem_idx[(s_pts >= s0) & (s_pts <= leaf.junction_s_mm)]] = ORGANS["sheath"][0]
-    for s in s_nodes:
+            point_organ[stem_idx[(s_pts >= s0) & (s_pts <= collar)]] = ORGANS["sheath"][0]
+    for s in sheaths.nodes:
         point_organ[stem_idx[np.abs(s_pts - s) <= 2.5]] = ORGANS["node"][0]
     edges = _skeleton_edges(skel, node_organ, axis_line, landmarks, stem_nodes)
     return Organs(landmarks, point_organ, edges, flags)

@@ -70,6 +70,8 @@ class TillerParams:
     sheath_fit_margin: float
     sheath_colour_contrast: float
     sheath_colour_sharpness: float
+    bladeless_sheath_min_mm: float
+    bladeless_sheath_min_fit: float
     max_sheath_mm: float
     max_exsertion_mm: float
     max_blade_like_axis_mm: float

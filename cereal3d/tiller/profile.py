@@ -7,6 +7,8 @@ noisy multi-view stereo stem still place a step to a few millimetres where the d
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from cereal3d.tiller.params import TillerParams
@@ -75,17 +77,40 @@ def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
     return np.stack([before, after])
 
 
-def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.ndarray, radius: np.ndarray,
-                           chroma: np.ndarray, params: TillerParams, flags: dict[str, list[str]]) -> list[float]:
+class Sheaths(NamedTuple):
+    """What the stem says about the leaves' sheaths (nodes_at_sheath_starts)."""
+
+    nodes: list[float]  # arc lengths of the nodes, from node 1 down, then the bands below
+    collars: list[float]  # the collars from the flag leaf down, those of sheaths whose blade is lost among them
+    bladeless: list[int]  # ranks in `collars` (0 = the flag leaf) of the sheaths whose blade is lost
+
+
+def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_panicle: float, n_leaves: int,
+                           s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, params: TillerParams,
+                           flags: dict[str, list[str]]) -> Sheaths:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
-    leaf down; a sheath is at most `max_sheath_mm` long), and above the next collar down, the node
-    is where the stem's colour changes to the sheath's when it clearly does; otherwise the
-    candidate band nearest the place where the stem widens into the sheath, or the widening itself
-    when no band is near. Bands inside a sheath are not nodes. Flags go to flags["nodes"], and
-    node 1's doubt, which the first internode alone depends on, to flags["node_1"]."""
-    nodes, remaining = [], sorted(candidates, reverse=True)
+    leaf down, the first `n_leaves`; a sheath is at most `max_sheath_mm` long), and above the next
+    collar down, the node is where the stem's colour changes to the sheath's when it clearly does;
+    otherwise the candidate band nearest the place where the stem widens into the sheath, or the
+    widening itself when no band is near. Bands inside a sheath, or above the flag collar, are not
+    nodes.
+
+    A leaf whose blade is lost (broken off, or not reconstructed) leaves its sheath: one is sought
+    between each node and the next collar down, and between the flag collar and the panicle base
+    (`s_panicle`), and counts as a leaf there, so that the leaves below keep their numbers. Flags go
+    to flags["nodes"], and node 1's doubt, which the first internode alone depends on, to
+    flags["node_1"]."""
+    collars, bladeless = list(collars), []
+    if collars and (top := bladeless_sheath_s(s, radius, collars[0] + params.collar_fit_mm,
+                                              s_panicle - params.collar_fit_mm, params)) is not None:
+        collars.insert(0, top)
+        bladeless.append(0)
+    s_flag = collars[0] if collars else s_panicle
+    nodes, remaining = [], sorted((c for c in candidates if c < s_flag - params.node_band_mm), reverse=True)
     upper = np.inf
-    for k, collar in enumerate(collars):
+    k = 0
+    while k < min(len(collars), n_leaves):
+        collar = collars[k]
         # the longest sheath, plus two windows of the stem below it: a sheath nearly that long
         # still has a lower stretch to be told from
         reach = params.max_sheath_mm + 2 * params.node_window_mm
@@ -100,7 +125,53 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s: np.
         nodes.append(node)
         remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
         upper = node
-    return nodes + remaining
+        if k + 1 < len(collars) and (lost := bladeless_sheath_s(s, radius, collars[k + 1] + params.collar_fit_mm,
+                                                                node - params.node_band_mm, params)) is not None:
+            collars.insert(k + 1, lost)
+            bladeless.append(k + 1)
+        k += 1
+    return Sheaths(nodes + remaining, collars, bladeless)
+
+
+def bladeless_sheath_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
+                       ) -> float | None:
+    """The upper end (the collar) of a sheath without its blade between s_lo and s_hi, or None.
+
+    A sheath is a stretch of the stem at least `bladeless_sheath_min_mm` long and at least
+    `sheath_min_widening` (relative) wider than the stem on both sides of it, each side at least
+    `node_window_mm` long. It counts when one width for it and one for the stem around it explain at
+    least `bladeless_sheath_min_fit` of the variance of the stem's radius profile (medians of bins
+    `node_band_mm` / 2 long: a blade lying against the stem for a while moves a median little). A
+    stretch of the exposed stem between two leaves is one width, give or take its noise."""
+    step = params.node_band_mm / 2
+    edges = np.arange(s_lo, s_hi + step, step)
+    n = len(edges) - 1
+    side, shortest = int(np.ceil(params.node_window_mm / step)), int(np.ceil(params.bladeless_sheath_min_mm / step))
+    if n < 2 * side + shortest:
+        return None
+    inside = (s >= edges[0]) & (s < edges[-1])
+    b = np.digitize(s[inside], edges) - 1
+    order = np.argsort(b, kind="stable")
+    count = np.bincount(b, minlength=n)
+    groups = np.split(radius[inside][order], np.cumsum(count)[:-1])
+    med = np.array([np.median(g) if len(g) else np.nan for g in groups])
+    filled = count > 0
+    if filled.sum() < 2 * side + shortest:
+        return None
+    profile = np.interp(np.arange(n), np.flatnonzero(filled), med[filled])
+    total, total_sq = np.concatenate([[0.0], np.cumsum(profile)]), float(np.sum(profile ** 2))
+    variance = total_sq - total[-1] ** 2 / n
+    i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+    n_in, n_out = np.maximum(j - i, 1), np.maximum(n - (j - i), 1)
+    sum_in = total[j] - total[i]
+    wide = sum_in / n_in >= (1 + params.sheath_min_widening) * (total[-1] - sum_in) / n_out
+    ok = (i >= side) & (j - i >= shortest) & (n - j >= side) & wide
+    if not ok.any() or variance <= 0:
+        return None
+    explained = np.where(ok, 1 - (total_sq - sum_in ** 2 / n_in - (total[-1] - sum_in) ** 2 / n_out) / variance,
+                         -np.inf)
+    best = np.unravel_index(int(np.argmax(explained)), explained.shape)
+    return float(edges[best[1]]) if explained[best] >= params.bladeless_sheath_min_fit else None
 
 
 def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
