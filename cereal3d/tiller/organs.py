@@ -488,6 +488,110 @@ def leaf_names(n_leaves: int, bladeless: list[int], flags: dict[str, list[str]])
     return [LEAVES[r] if r < len(LEAVES) else "other_leaf" for r in ranks]
 
 
+class AlongAxis(NamedTuple):
+    """What the organ searches along the main axis share: the skeleton and its children, the
+    cloud, and the axis from the stem's start (its skeleton nodes, smoothed line, arc lengths)."""
+
+    skel: Skeleton
+    children: list[list[int]]
+    points: np.ndarray
+    colors: np.ndarray
+    nodes: list[int]
+    line: np.ndarray
+    s: np.ndarray
+
+
+def panicle_branching(along: AlongAxis, others: list[Branch], start_index: int, params: TillerParams,
+                      flags: list[str]) -> tuple[int | None, Branch | None]:
+    """Where the panicle leaves the axis (an index into it) and its first branch: the first
+    branching of non-leaf branches from `start_index` on (panicle_start_s). Without one, where the
+    axis first grows wider than `panicle_width_mm`, flagged panicle_base_ambiguous, with no branch;
+    without that either, (None, None), flagged panicle_not_found. A panicle has many branches: no
+    more than `min_panicle_branches` may be the stubs of blades hanging past a panicle that is
+    missing (cut off, or not reconstructed), flagged panicle_few_branches."""
+    candidates = sorted((b for b in others
+                         if b.axis_index >= start_index and b.length_mm >= params.min_panicle_branch_mm),
+                        key=lambda b: (b.axis_index, b.kid))
+    s_first = panicle_start_s([along.s[b.axis_index] for b in candidates], params)
+    if np.isfinite(s_first):
+        if sum(along.s[b.axis_index] >= s_first for b in candidates) <= params.min_panicle_branches:
+            flags.append("panicle_few_branches")
+        first = next(b for b in candidates if along.s[b.axis_index] == s_first)
+        return first.axis_index, first
+    wide = np.flatnonzero(along.skel.widths_mm[along.nodes, 0] > params.panicle_width_mm)
+    wide = wide[wide >= start_index]
+    if len(wide):
+        flags.append("panicle_base_ambiguous")
+        return int(wide[0]), None
+    flags.append("panicle_not_found")
+    return None, None
+
+
+def panicle_base_arc(along: AlongAxis, first: Branch | None, panicle_index: int, s_last_leaf: float, reach_mm: float,
+                     params: TillerParams, flags: list[str]) -> float:
+    """Arc length of the panicle base: where the first branch's first stretch meets the axis
+    (a branch at a small angle meets it far back, ill-defined: it separates from the axis within
+    `collar_fit_mm` of where it leaves), or the branching itself without a branch; then placed by
+    the peduncle's colour change or narrowing (panicle_base_s), from its points within `reach_mm`
+    of the axis."""
+    s_branching = float(along.s[panicle_index])
+    s_pb = s_branching
+    if first is not None:
+        fit = level_centroids(along.skel, first.nodes, along.skel.level[first.path[0]],
+                              params.collar_fit_mm / 2 / params.slice_mm)
+        _, s_meet, _, _ = branch_origin(along.line, fit)
+        s_pb = float(np.clip(s_meet, max(s_last_leaf, s_branching - params.collar_fit_mm), s_branching))
+    idx_near, s_near, r_near = points_near_axis(along.points, along.line, s_last_leaf, s_pb + params.node_window_mm,
+                                                reach_mm)
+    return panicle_base_s(s_near, r_near, chromaticity(along.colors[idx_near]), s_last_leaf + params.collar_fit_mm,
+                          s_pb, params, flags)
+
+
+def panicle_and_flag_blade(along: AlongAxis, leaves: list[Leaf], panicle_index: int, s_pb: float, base: np.ndarray,
+                           round_first: bool, params: TillerParams, flags: dict[str, list[str]]
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """The panicle's skeleton nodes (everything from the panicle base on that is not a leaf; stubs
+    off the peduncle are not), its points (mask), the flag blade's points where it was followed
+    along its own course (None when it was not), and the panicle's tip."""
+    skel, points = along.skel, along.points
+    leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
+    first = min(panicle_index, int(np.searchsorted(along.s, s_pb - params.node_band_mm)))
+    panicle_nodes = _descendants(along.nodes[first], along.children)
+    peduncle = np.array([n for n, s_ in zip(along.nodes, along.s) if s_ < s_pb], int)
+    panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
+    in_panicle = np.isin(skel.point_node, panicle_nodes)
+    in_leaves = np.isin(skel.point_node, leaf_nodes)
+    in_flag = np.isin(skel.point_node, leaves[0].nodes) if leaves else np.zeros(len(points), bool)
+    flag_blade = None
+    if leaves and touches(points[in_flag], points[in_panicle], params.link_mm):
+        # a flag leaf touching the panicle: which side of the contact is blade and which is
+        # panicle the skeleton cannot tell, nor, past the collar, blade from stem; the blade
+        # followed along its own course (blade_trace) tells more
+        flags["panicle_tip"].append("leaf_touches_panicle")
+        flags[LEAVES[0]].append("leaf_touches_panicle")
+        flag_blade = traced_blade(points, skel, leaves[0].path, points[in_flag], leaves[0].collar_mm,
+                                  np.array(along.nodes), params, holds_panicle=round_first)
+    if flag_blade is not None:
+        # what the skeleton's flag leaf ran on into past its first stretch, off the blade's
+        # course, is panicle
+        first_end = skel.geodesic_mm[leaves[0].path[0]] + params.collar_fit_mm
+        ran_on = in_flag & (skel.point_geodesic_mm > first_end)
+        in_panicle |= ran_on
+        in_leaves &= ~ran_on
+        in_panicle[flag_blade], in_leaves[flag_blade] = False, True
+    panicle_pts, leaf_pts = points[in_panicle], points[in_leaves]
+    # on the second look the geodesics reached part of the panicle through the flag blade, whose
+    # subtree holds it: unless following the blade gave that part back to the panicle, the
+    # panicle's far end is sought among the blade's points too
+    reach_pts = panicle_pts
+    if round_first and leaves and flag_blade is None:
+        reach_pts = np.vstack([panicle_pts, points[in_flag]])
+    tip = panicle_tip(reach_pts, base, params)
+    if tip_under_leaf(leaf_pts, panicle_pts, base, tip, params):
+        flags["panicle_tip"].append("panicle_tip_uncertain")
+    return panicle_nodes, in_panicle, flag_blade, tip
+
+
 def organs_along_axis(axis: list[int], children: list[list[int]], points: np.ndarray, colors: np.ndarray,
                       skel: Skeleton, params: TillerParams, round_first: bool = False) -> Organs:
     """The organs, given the skeleton's main axis (find_organs) and whether it preferred round
@@ -516,79 +620,18 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
 
     # ---- panicle base: the first non-leaf branching beyond the last leaf's collar, and past halfway
     # (where no leaf was found, on a noisy cloud, a spur near the base is no panicle)
+    along = AlongAxis(skel, children, points, colors, axis, axis_line, axis_s)
     s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
     start_index = int(np.searchsorted(axis_s, max(s_last_leaf + params.collar_fit_mm / 2, s_half)))
-    candidates = sorted((b for b in others
-                         if b.axis_index >= start_index and b.length_mm >= params.min_panicle_branch_mm),
-                        key=lambda b: (b.axis_index, b.kid))
-    s_first = panicle_start_s([axis_s[b.axis_index] for b in candidates], params)
-    panicle_index, first_path, first_nodes = None, None, None
-    flag_blade = None  # indices of the flag blade's points where it was followed along its course
-    if np.isfinite(s_first):
-        first_branch = next(b for b in candidates if axis_s[b.axis_index] == s_first)
-        panicle_index, first_path, first_nodes = first_branch.axis_index, first_branch.path, first_branch.nodes
-    wide = np.flatnonzero(skel.widths_mm[axis, 0] > params.panicle_width_mm)
-    wide = wide[wide >= start_index]
-    if panicle_index is None and len(wide):
-        panicle_index = int(wide[0])
-        flags["panicle"].append("panicle_base_ambiguous")
-    if panicle_index is None:
-        flags["panicle"].append("panicle_not_found")
-    else:
-        if first_path is not None:
-            # a panicle has many branches; two may be the stubs of blades hanging past a panicle
-            # that is missing (cut off, or not reconstructed)
-            if sum(axis_s[b.axis_index] >= s_first for b in candidates) <= params.min_panicle_branches:
-                flags["panicle"].append("panicle_few_branches")
-            fit = level_centroids(skel, first_nodes, skel.level[first_path[0]], params.collar_fit_mm / 2 / params.slice_mm)
-            _, s_pb, _, _ = branch_origin(axis_line, fit)
-            # a branch at a small angle meets the axis far back, ill-defined: it separates from the
-            # axis within a first stretch of where it leaves
-            s_pb = float(np.clip(s_pb, max(s_last_leaf, axis_s[panicle_index] - params.collar_fit_mm),
-                                 axis_s[panicle_index]))
-        else:
-            s_pb = float(axis_s[panicle_index])
+    panicle_index, first_branch = panicle_branching(along, others, start_index, params, flags["panicle"])
+    flag_blade, in_panicle = None, None  # (panicle_and_flag_blade)
+    if panicle_index is not None:
         reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, s_half)]))
-        idx_near, s_near, r_near = points_near_axis(points, axis_line, s_last_leaf, s_pb + params.node_window_mm, reach)
-        s_pb = panicle_base_s(s_near, r_near, chromaticity(colors[idx_near]), s_last_leaf + params.collar_fit_mm,
-                              s_pb, params, flags["panicle"])
+        s_pb = panicle_base_arc(along, first_branch, panicle_index, s_last_leaf, reach, params, flags["panicle"])
         landmarks["panicle_base"] = point_at_s(axis_line, s_pb)
-        leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
-        # everything from the panicle base on that is not a leaf (stubs off the peduncle are not)
-        first = min(panicle_index, int(np.searchsorted(axis_s, s_pb - params.node_band_mm)))
-        panicle_nodes = _descendants(axis[first], children)
-        peduncle = np.array([n for n, s_ in zip(axis, axis_s) if s_ < s_pb], int)
-        panicle_nodes = panicle_nodes[~np.isin(panicle_nodes, leaf_nodes) & ~np.isin(panicle_nodes, peduncle)]
+        panicle_nodes, in_panicle, flag_blade, landmarks["panicle_tip"] = panicle_and_flag_blade(
+            along, leaves, panicle_index, s_pb, landmarks["panicle_base"], round_first, params, flags)
         node_organ[panicle_nodes] = ORGANS["panicle"][0]
-        in_panicle = np.isin(skel.point_node, panicle_nodes)
-        in_leaves = np.isin(skel.point_node, leaf_nodes)
-        in_flag = np.isin(skel.point_node, leaves[0].nodes) if leaves else np.zeros(len(points), bool)
-        if leaves and touches(points[in_flag], points[in_panicle], params.link_mm):
-            # a flag leaf touching the panicle: which side of the contact is blade and which is
-            # panicle the skeleton cannot tell, nor, past the collar, blade from stem; the blade
-            # followed along its own course (blade_trace) tells more
-            flags["panicle_tip"].append("leaf_touches_panicle")
-            flags[LEAVES[0]].append("leaf_touches_panicle")
-            flag_blade = traced_blade(points, skel, leaves[0].path, points[in_flag], leaves[0].collar_mm,
-                                      np.array(axis), params, holds_panicle=round_first)
-        if flag_blade is not None:
-            # what the skeleton's flag leaf ran on into past its first stretch, off the blade's
-            # course, is panicle
-            first_end = skel.geodesic_mm[leaves[0].path[0]] + params.collar_fit_mm
-            ran_on = in_flag & (skel.point_geodesic_mm > first_end)
-            in_panicle |= ran_on
-            in_leaves &= ~ran_on
-            in_panicle[flag_blade], in_leaves[flag_blade] = False, True
-        panicle_pts, leaf_pts = points[in_panicle], points[in_leaves]
-        # on the second look the geodesics reached part of the panicle through the flag blade, whose
-        # subtree holds it: unless following the blade gave that part back to the panicle, the
-        # panicle's far end is sought among the blade's points too
-        reach_pts = panicle_pts
-        if round_first and leaves and flag_blade is None:
-            reach_pts = np.vstack([panicle_pts, points[in_flag]])
-        landmarks["panicle_tip"] = panicle_tip(reach_pts, landmarks["panicle_base"], params)
-        if tip_under_leaf(leaf_pts, panicle_pts, landmarks["panicle_base"], landmarks["panicle_tip"], params):
-            flags["panicle_tip"].append("panicle_tip_uncertain")
     s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
     if blade_like_run_mm(skel, axis, axis_s, s_stem_end, params) > params.max_blade_like_axis_mm:
         # a blade touching the panicle carried the geodesics to it, and the axis went along the
@@ -633,7 +676,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     # a peduncle is exserted may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the panicle).
     # Node 1 is the flag leaf's node, sought below its collar: in doubt with it
     lost_flag_leaf = bool(leaves) and s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
-    if panicle_index is None or first_path is None or "panicle_few_branches" in flags["panicle"] or lost_flag_leaf:
+    if panicle_index is None or first_branch is None or "panicle_few_branches" in flags["panicle"] or lost_flag_leaf:
         for name in names:
             if name in LEAVES:
                 flags[name].append("leaf_numbering_uncertain")
