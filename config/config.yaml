@@ -282,6 +282,8 @@ tiller:
     support_max_chroma: 0.08    # grey/black parts (max - min of RGB in [0, 1] below this) are support
     support_max_colour_share: 0.1 # ... a part is support when fewer of its points than this are clearly coloured
     colour_white_level: 1.0     # a dimmer model (99th percentile of its points' brightest channel) is brightened to this first
+    white_balance: none         # none | wall: colours scaled per channel so that the wall averages grey (qc.colour_gains), for photos with a colour cast in front of a wall of many colourful markers
+    white_balance_flag_above: 0.1 # ... and a gain farther than this from 1 (a strong cast) flags the stem and tiller lengths colour_cast
     min_tiller_mm: 250.0        # a tiller's thin skeleton is at least this long
     second_tiller_fraction: 0.5 # another separate structure this long (x the tiller) is a second tiller
     grey_stretch_fraction: 0.2  # a grey part with this many points beyond it (x the tiller's side) is part of it

@@ -151,6 +151,27 @@ def test_a_lost_blade_leaves_its_sheath_so_the_other_leaves_keep_their_numbers(s
         assert result.traits[name].flags == (("renumbered_past_lost_blade",) if name in renumbered else ()), name
 
 
+@pytest.mark.parametrize("cast, flagged", [((0.94, 1.0, 1.06), False), ((1.15, 1.0, 0.8), True)])
+def test_a_colour_cast_is_balanced_on_the_wall_and_a_strong_one_flagged(simulated_cloud, cast, flagged):
+    """Photos with a colour cast: a cool one of 6 % (without the wall's white balance this cloud's
+    bluish grey frame bar is taken for stem already at 3 %, the tiller 33 % long) and a warm one
+    of 15 / 20 %, clipped at white. With white_balance "wall", balanced so that the wall averages
+    grey, every trait stays within the must-tolerances; a gain more than white_balance_flag_above
+    from 1 flags the stem and tiller lengths colour_cast, which hang on telling the grey support
+    from the stem."""
+    colors = np.clip(simulated_cloud.colors / 255.0 * np.array(cast), 0.0, 1.0)
+    params = tiller_params(clamp_grip_mm=12.0, white_balance="wall")
+    result = measure_auto(simulated_cloud.points_mm, colors, params, "colour cast")
+    truth = traits_from_landmarks(simulated_cloud.landmarks)
+    for name in LENGTHS + ANGLES + ("tiller_length_cm",):
+        tolerance = {"abs": 2.0} if name in ANGLES else {"rel": 0.03}
+        assert result.traits[name].value == pytest.approx(truth[name], **tolerance), name
+        expected = ("colour_cast",) if flagged and name in ("stem_length_cm", "tiller_length_cm") else ()
+        assert result.traits[name].flags == expected, name
+    gains = np.array(result.qc["colour_gains"])
+    assert gains / gains[1] == pytest.approx(1.0 / np.array(cast), rel=0.05)
+
+
 ERECT_FLAG_LEAF = {"flag_leaf_length_cm": 31.0, "panicle_length_cm": 19.9, "first_internode_length_cm": 33.9,
                    "stem_length_cm": 110.9, "flag_leaf_angle_deg": 10.0, "second_leaf_angle_deg": 42.8,
                    "third_leaf_angle_deg": 46.1}

@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 from cereal3d.errors import InputError
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.tiller import measure_auto
-from cereal3d.tiller.isolate import bridges_tiller, isolate_tiller
+from cereal3d.tiller.isolate import bridges_tiller, isolate_tiller, wall_gains
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
 from test_tiller_geometry import tiller_params
@@ -54,6 +54,21 @@ def test_a_dim_model_is_isolated_as_its_bright_self(upright_scene):
     assert len(dim.points_mm) == len(bright.points_mm)
     assert np.allclose(dim.base_mm, bright.base_mm)
     assert dim.flags == bright.flags
+
+
+def test_the_gains_that_make_the_wall_average_grey_undo_a_colour_cast():
+    """A wall of random marker colours under a cast (red x 0.9, blue x 1.15) and a grey bar: the
+    gains undo the cast (to within 2 %), and applied they bring the bar back to grey."""
+    rng = np.random.default_rng(3)
+    cast = np.array([0.9, 1.0, 1.15])
+    wall = rng.uniform(0.1, 0.85, (20000, 3))
+    bar = np.full((100, 3), 0.5)
+    colors = np.vstack([wall, bar]) * cast
+    on_wall = np.arange(len(colors)) < len(wall)
+    gains = wall_gains(colors, on_wall)
+    assert gains / gains[1] == pytest.approx(1.0 / cast, rel=0.02)
+    assert np.ptp(colors[~on_wall] * gains, axis=1).max() < 0.02
+    assert wall_gains(colors, np.zeros(len(colors), bool)) is None
 
 
 def test_two_tillers_in_one_scene_are_a_clear_error(upright_scene):

@@ -49,6 +49,7 @@ class Isolation:
     n_support: int
     flags: tuple[str, ...]
     dropped_mm: np.ndarray  # the small pieces dropped as strays (a broken-off blade tip is one)
+    colour_gains: np.ndarray | None  # per RGB channel, the wall's white balance (wall_gains), applied or not
 
 
 def voxel_downsample(points: np.ndarray, colors: np.ndarray, voxel_mm: float) -> tuple[np.ndarray, np.ndarray]:
@@ -109,6 +110,21 @@ def brightened(colors: np.ndarray, params: TillerParams) -> np.ndarray:
     if level <= 0.0 or level >= params.colour_white_level:
         return colors
     return np.clip(colors * (params.colour_white_level / level), 0.0, 1.0)
+
+
+def wall_gains(colors: np.ndarray, on_wall: np.ndarray) -> np.ndarray | None:
+    """Per RGB channel, the gains that make the wall's points (`on_wall`) average grey, or None
+    without wall points.
+
+    A wall of many colourful markers averages about grey (the demo's within 5 %), so gains far from
+    1 say the photos have a colour cast, which makes a grey support look coloured to the grey and
+    plant tests: a cool cast of 3 % (red x 0.97, blue x 1.03) was enough for the bluish grey frame
+    bar of a simulated rig to be taken for stem. A wall of one colour, or of a few large patches,
+    gives gains far from 1 without any cast."""
+    if not on_wall.any():
+        return None
+    mean = colors[on_wall].mean(axis=0)
+    return mean.mean() / mean if mean.min() > 0.0 else None
 
 
 def colour_usable(colors: np.ndarray, params: TillerParams) -> bool:
@@ -218,6 +234,7 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
                          "convert a model in metres or centimetres (CloudCompare: Edit > Multiply/Scale), "
                          "or check that it holds the whole tiller")
     flags: list[str] = []
+    gains = None
     wall = fit_wall(pts, params)
     if wall is None:
         flags.append("wall_not_found")
@@ -225,6 +242,11 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     else:
         signed = pts @ wall.normal + wall.offset_mm
         front = (signed > params.front_min_mm) & (signed < params.front_max_mm)
+        gains = wall_gains(cols, np.abs(signed) <= params.wall_distance_mm)
+        if gains is not None and params.white_balance == "wall":
+            cols = np.clip(cols * gains, 0.0, 1.0)
+            if np.abs(gains - 1.0).max() > params.white_balance_flag_above:
+                flags.append("colour_cast")
     pts, cols = pts[front], cols[front]
     for _ in range(params.extra_planes):
         keep = _drop_large_plane(pts, params)
@@ -294,7 +316,7 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
     n_stray = int(len(pts) - sizes[kept].sum())
     dropped = pts[~np.isin(label, kept)]
     return Isolation(pts[tiller_idx], cols[tiller_idx], base_end, wall, n_input, n_wall, n_stray, n_support,
-                     tuple(flags), dropped)
+                     tuple(flags), dropped, gains)
 
 
 def tiller_graph(points: np.ndarray, params: TillerParams) -> tuple[csr_matrix, np.ndarray]:

@@ -38,6 +38,7 @@ ISOLATION_FLAG_TRAITS: dict[str, tuple[str, ...]] = {
     "clamp_not_found": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_in_support": ("stem_length_cm", "tiller_length_cm"),
     "stem_beyond_clamp": ("stem_length_cm", "tiller_length_cm"),
+    "colour_cast": ("stem_length_cm", "tiller_length_cm"),
     "stem_base_end_uncertain": TRAITS,
     "tiller_fragmented": TRAITS,
 }
@@ -198,6 +199,7 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
         "n_points_stray": iso.n_stray,
         "n_points_support": iso.n_support,
         "wall_found": iso.wall is not None,
+        "colour_gains": None if iso.colour_gains is None else [round(float(g), 4) for g in iso.colour_gains],
         "isolation_flags": list(iso.flags),
         "values_with_slices_cut_later_mm": checks,
         "seconds": round(time.perf_counter() - start, 2),

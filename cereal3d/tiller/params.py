@@ -39,6 +39,8 @@ class TillerParams:
     support_max_chroma: float
     support_max_colour_share: float
     colour_white_level: float
+    white_balance: str
+    white_balance_flag_above: float
     min_tiller_mm: float
     second_tiller_fraction: float
     grey_stretch_fraction: float
