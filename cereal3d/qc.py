@@ -27,7 +27,7 @@ COLUMNS: tuple[str, ...] = (
     "sample", "landrace", "last_stage", "failed_stage", "log",
     "images_accepted", "images_rejected", "images_registered", "images_total",
     "depth_frame_registered", "mean_reprojection_error_px", "dense_backend", "dense_points",
-    "mm_per_sfm_unit", "scale_ci_width_rel", "scale_flags", "traits_measured", "trait_flags",
+    "mm_per_sfm_unit", "scale_ci_width_rel", "scale_flags", "wall_colour_cast", "traits_measured", "trait_flags",
 )
 
 
@@ -66,6 +66,9 @@ def _stage_figures(done: dict[str, dict[str, Any]]) -> dict[str, Any]:
                    scale_ci_width_rel=scale["ci"]["width_rel"], scale_flags=";".join(scale["flags"]))
     if "tiller" in done:
         traits = done["tiller"]["traits"]
+        gains = done["tiller"].get("qc", {}).get("colour_gains")
+        if gains:  # how far the wall is from grey: the photos' colour cast (white_balance)
+            row["wall_colour_cast"] = round(max(abs(g - 1.0) for g in gains), 4)
         row["traits_measured"] = sum(t["value"] is not None for t in traits.values())
         row["trait_flags"] = ";".join(f"{name}:{flag}" for name, t in traits.items()
                                       for flag in t["flags"])

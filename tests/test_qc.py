@@ -37,12 +37,14 @@ def test_qc_lists_every_trait_flag_with_its_trait(tmp_path: Path) -> None:
                                                  "flags": []})
     write_json(results / "tiller/A/traits.json", {"traits": {
         "panicle_length_cm": {"value": 21.0, "flags": []},
-        "flag_leaf_angle_deg": {"value": None, "flags": ["organ_not_found"]}}})
+        "flag_leaf_angle_deg": {"value": None, "flags": ["organ_not_found"]}},
+        "qc": {"colour_gains": [1.05, 0.99, 0.92]}})
     row = qc_table([("A", "L001")], results, tmp_path / "logs").iloc[0]
     assert row["failed_stage"] == ""
     assert row["traits_measured"] == 1
     assert row["trait_flags"] == "flag_leaf_angle_deg:organ_not_found"
     assert row["mm_per_sfm_unit"] == 2.5
+    assert row["wall_colour_cast"] == 0.08
 
 
 def test_qc_treats_an_empty_or_truncated_summary_as_not_done(tmp_path: Path) -> None:
