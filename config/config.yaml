@@ -317,6 +317,7 @@ tiller:
     sheath_colour_sharpness: 0.5 # ... and at least this share of the change happens within node_window_mm
     bladeless_sheath_min_mm: 40.0  # a stretch this long between a node and the next collar down, wider than the stem both sides ...
     bladeless_sheath_min_fit: 0.5  # ... explaining this share of the radius profile's variance: a sheath whose blade is lost
+    bladeless_sheath_doubt_fit: 0.2 # ... this share: maybe one, the leaves below flagged leaf_numbering_uncertain
     node_min_internode_mm: 30.0 # nodes closer than this are one node
     max_sheath_mm: 300.0        # longest sheath: nodes sought this far below each collar (+ 2 node_window_mm); node_1 farther down is flagged
     max_exsertion_mm: 250.0     # the flag collar farther than this below the panicle base: maybe leaf 2's, leaf numbering flagged

@@ -425,19 +425,24 @@ def test_a_sheath_whose_blade_is_lost_counts_as_a_leaf_so_the_leaves_below_keep_
     """Collars found at s = 600 (the flag leaf, its sheath from node 1 at 450) and at 60; between
     them, leaf 2's sheath (160 to 300 mm, radius 2 -> 2.5 mm) without its blade. It is taken for a
     leaf: its collar at 300 joins the collars, flagged as bladeless, and its node is found at 160,
-    so the leaf at 60 is leaf 3. The same stem without that sheath has two leaves, as found."""
+    so the leaf at 60 is leaf 3. With the radii scattered by 2 mm (four times the widening) it fits
+    less well: the numbering from leaf 2 on is put in doubt instead. The same stem without that
+    sheath has two leaves, as found, at either scatter."""
     rng = np.random.default_rng(6)
     s = np.sort(rng.uniform(0.0, 700.0, 14000))
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
     flag_sheath = (s >= 450.0) & (s < 600.0)
-    for bladeless_sheath, collars, lost in ((True, [600.0, 300.0, 60.0], [1]), (False, [600.0, 60.0], [])):
+    cases = [(True, 0.1, [600.0, 300.0, 60.0], [1], []), (False, 0.1, [600.0, 60.0], [], []),
+             (True, 2.0, [600.0, 60.0], [], [1]), (False, 2.0, [600.0, 60.0], [], [])]
+    for bladeless_sheath, scatter, collars, lost, doubtful in cases:
         wide = flag_sheath | (bladeless_sheath & (s >= 160.0) & (s < 300.0))
-        radius = np.where(wide, 2.5, 2.0) + rng.normal(0.0, 0.1, len(s))
+        radius = np.where(wide, 2.5, 2.0) + rng.normal(0.0, scatter, len(s))
         flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
         sheaths = nodes_at_sheath_starts([], [600.0, 60.0], 700.0, 3, s, radius, chroma, tiller_params(), flags)
         assert sheaths.collars == pytest.approx(collars, abs=4.0) and sheaths.bladeless == lost
-        assert sheaths.nodes[0] == pytest.approx(450.0, abs=3.0)
-        if bladeless_sheath:
+        assert sheaths.doubtful == doubtful
+        assert sheaths.nodes[0] == pytest.approx(450.0, abs=3.0 if scatter < 1.0 else 12.0)
+        if lost:
             assert sheaths.nodes[1] == pytest.approx(160.0, abs=3.0)
 
 

@@ -474,10 +474,12 @@ def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars:
     return sheaths
 
 
-def leaf_names(n_leaves: int, bladeless: list[int], flags: dict[str, list[str]]) -> list[str]:
+def leaf_names(n_leaves: int, sheaths: Sheaths, flags: dict[str, list[str]]) -> list[str]:
     """The names of the leaves found, from the panicle down, leaving out the ranks of the sheaths
     whose blade is lost (flagged `blade_lost`; the leaves below them `renumbered_past_lost_blade`):
-    past the third, "other_leaf"."""
+    past the third, "other_leaf". From a rank where such a sheath may be on, the leaves (and, from
+    the flag leaf on, node 1, sought below the flag collar) are flagged `leaf_numbering_uncertain`."""
+    bladeless = sheaths.bladeless
     ranks = [r for r in range(n_leaves + len(bladeless)) if r not in bladeless][:n_leaves]
     for rank in bladeless:
         if rank < len(LEAVES):
@@ -485,6 +487,10 @@ def leaf_names(n_leaves: int, bladeless: list[int], flags: dict[str, list[str]])
     for rank in ranks:
         if rank < len(LEAVES) and any(lost < rank for lost in bladeless):
             flags[LEAVES[rank]].append("renumbered_past_lost_blade")
+        if rank < len(LEAVES) and any(doubt <= rank for doubt in sheaths.doubtful):
+            flags[LEAVES[rank]].append("leaf_numbering_uncertain")
+    if 0 in sheaths.doubtful:
+        flags["node_1"].append("leaf_numbering_uncertain")
     return [LEAVES[r] if r < len(LEAVES) else "other_leaf" for r in ranks]
 
 
@@ -650,7 +656,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
                            params, flags)
     for k, s in enumerate(sorted(sheaths.nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
-    names = leaf_names(len(leaves), sheaths.bladeless, flags)
+    names = leaf_names(len(leaves), sheaths, flags)
 
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
     for rank, (leaf, name) in enumerate(zip(leaves, names)):

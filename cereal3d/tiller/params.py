@@ -74,6 +74,7 @@ class TillerParams:
     sheath_colour_sharpness: float
     bladeless_sheath_min_mm: float
     bladeless_sheath_min_fit: float
+    bladeless_sheath_doubt_fit: float
     max_sheath_mm: float
     max_exsertion_mm: float
     max_blade_like_axis_mm: float

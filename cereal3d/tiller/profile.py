@@ -83,6 +83,7 @@ class Sheaths(NamedTuple):
     nodes: list[float]  # arc lengths of the nodes, from node 1 down, then the bands below
     collars: list[float]  # the collars from the flag leaf down, those of sheaths whose blade is lost among them
     bladeless: list[int]  # ranks in `collars` (0 = the flag leaf) of the sheaths whose blade is lost
+    doubtful: list[int]  # ranks from which on the numbering is in doubt: maybe such a sheath there
 
 
 def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_panicle: float, n_leaves: int,
@@ -97,14 +98,14 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_pani
 
     A leaf whose blade is lost (broken off, or not reconstructed) leaves its sheath: one is sought
     between each node and the next collar down, and between the flag collar and the panicle base
-    (`s_panicle`), and counts as a leaf there, so that the leaves below keep their numbers. Flags go
-    to flags["nodes"], and node 1's doubt, which the first internode alone depends on, to
-    flags["node_1"]."""
-    collars, bladeless = list(collars), []
-    if collars and (top := bladeless_sheath_s(s, radius, collars[0] + params.collar_fit_mm,
-                                              s_panicle - params.collar_fit_mm, params)) is not None:
-        collars.insert(0, top)
-        bladeless.append(0)
+    (`s_panicle`), and counts as a leaf there, so that the leaves below keep their numbers
+    (_lost_blade_between). Flags go to flags["nodes"], and node 1's doubt, which the first
+    internode alone depends on, to flags["node_1"]."""
+    sheaths = Sheaths([], list(collars), [], [])
+    collars = sheaths.collars  # grows with the collars of sheaths whose blade is lost
+    if collars:
+        _lost_blade_between(0, collars[0] + params.collar_fit_mm, s_panicle - params.collar_fit_mm, s, radius,
+                            params, sheaths)
     s_flag = collars[0] if collars else s_panicle
     nodes, remaining = [], sorted((c for c in candidates if c < s_flag - params.node_band_mm), reverse=True)
     upper = np.inf
@@ -125,24 +126,42 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_pani
         nodes.append(node)
         remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
         upper = node
-        if k + 1 < len(collars) and (lost := bladeless_sheath_s(s, radius, collars[k + 1] + params.collar_fit_mm,
-                                                                node - params.node_band_mm, params)) is not None:
-            collars.insert(k + 1, lost)
-            bladeless.append(k + 1)
+        if k + 1 < len(collars):
+            _lost_blade_between(k + 1, collars[k + 1] + params.collar_fit_mm, node - params.node_band_mm, s, radius,
+                                params, sheaths)
         k += 1
-    return Sheaths(nodes + remaining, collars, bladeless)
+    return sheaths._replace(nodes=nodes + remaining)
+
+
+def _lost_blade_between(rank: int, s_lo: float, s_hi: float, s: np.ndarray, radius: np.ndarray,
+                        params: TillerParams, sheaths: Sheaths) -> None:
+    """A sheath whose blade is lost between s_lo and s_hi (bladeless_sheath_s) that fits at least
+    `bladeless_sheath_min_fit` counts as the leaf of `rank`: its top end joins the collars there.
+    One that fits at least `bladeless_sheath_doubt_fit` puts the numbering from `rank` on in doubt
+    (on a noisy stem a lost blade's sheath fits less well, and so does the noise of a bare stem)."""
+    found = bladeless_sheath_s(s, radius, s_lo, s_hi, params)
+    if found is None:
+        return
+    top, explained = found
+    if explained >= params.bladeless_sheath_min_fit:
+        sheaths.collars.insert(rank, top)
+        sheaths.bladeless.append(rank)
+    elif explained >= params.bladeless_sheath_doubt_fit:
+        sheaths.doubtful.append(rank)
 
 
 def bladeless_sheath_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
-                       ) -> float | None:
-    """The upper end (the collar) of a sheath without its blade between s_lo and s_hi, or None.
+                       ) -> tuple[float, float] | None:
+    """The upper end (the collar) of the stretch between s_lo and s_hi most like a sheath without
+    its blade, and the share of the variance of the stem's radius profile it explains; None when
+    there is no such stretch.
 
     A sheath is a stretch of the stem at least `bladeless_sheath_min_mm` long and at least
     `sheath_min_widening` (relative) wider than the stem on both sides of it, each side at least
-    `node_window_mm` long. It counts when one width for it and one for the stem around it explain at
-    least `bladeless_sheath_min_fit` of the variance of the stem's radius profile (medians of bins
-    `node_band_mm` / 2 long: a blade lying against the stem for a while moves a median little). A
-    stretch of the exposed stem between two leaves is one width, give or take its noise."""
+    `node_window_mm` long. The fit is one width for it and one for the stem around it, to the
+    medians of bins `node_band_mm` / 2 long (a blade lying against the stem for a while moves a
+    median little). A stretch of the exposed stem between two leaves is one width, give or take
+    its noise."""
     step = params.node_band_mm / 2
     edges = np.arange(s_lo, s_hi + step, step)
     n = len(edges) - 1
@@ -171,7 +190,7 @@ def bladeless_sheath_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: flo
     explained = np.where(ok, 1 - (total_sq - sum_in ** 2 / n_in - (total[-1] - sum_in) ** 2 / n_out) / variance,
                          -np.inf)
     best = np.unravel_index(int(np.argmax(explained)), explained.shape)
-    return float(edges[best[1]]) if explained[best] >= params.bladeless_sheath_min_fit else None
+    return float(edges[best[1]]), float(explained[best])
 
 
 def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
