@@ -42,18 +42,10 @@ def node_bands(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
     gap, window = int(np.ceil(params.node_band_mm / step)), int(np.ceil(params.node_window_mm / step))
     if n_bins < 2 * window + 3:
         return []
-    b = np.clip(np.digitize(s, edges) - 1, 0, n_bins - 1)
-    count = np.bincount(b, minlength=n_bins)
-    filled = count > 0
-    if filled.sum() < 2 * window:
+    count, profiles = bin_medians(s, [lum, radius], edges)
+    if np.count_nonzero(count) < 2 * window:
         return []
     centres = 0.5 * (edges[:-1] + edges[1:])
-    order = np.argsort(b, kind="stable")
-    splits = np.cumsum(count)[:-1]
-    profiles = []
-    for values in (lum, radius):
-        med = np.array([np.median(g) if len(g) else np.nan for g in np.split(values[order], splits)])
-        profiles.append(np.interp(centres, centres[filled], med[filled]))
     dark_side, wide_side = (_side_medians(p, gap, window) for p in profiles)
     dark = (np.min(dark_side, axis=0) - profiles[0]) / np.maximum(np.min(dark_side, axis=0), 1e-6)
     swell = (profiles[1] - np.max(wide_side, axis=0)) / np.maximum(np.max(wide_side, axis=0), 1e-6)
@@ -66,6 +58,23 @@ def node_bands(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
         if window <= i < n_bins - window and all(abs(i - j) > half for j in peaks):
             peaks.append(i)
     return sorted(float(centres[i]) for i in peaks)
+
+
+def bin_medians(s: np.ndarray, values: list[np.ndarray], edges: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The points per bin of arc length (`edges`; points beyond them count in the end bins) and,
+    per array of `values`, the median in each bin, interpolated across the empty ones."""
+    n_bins = len(edges) - 1
+    b = np.clip(np.digitize(s, edges) - 1, 0, n_bins - 1)
+    count = np.bincount(b, minlength=n_bins)
+    filled = count > 0
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    order = np.argsort(b, kind="stable")
+    splits = np.cumsum(count)[:-1]
+    profiles = []
+    for v in values:
+        med = np.array([np.median(g) if len(g) else np.nan for g in np.split(v[order], splits)])
+        profiles.append(np.interp(centres, centres[filled], med[filled]) if filled.any() else med)
+    return count, profiles
 
 
 def _side_medians(profile: np.ndarray, gap: int, window: int) -> np.ndarray:
@@ -169,15 +178,9 @@ def bladeless_sheath_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: flo
     if n < 2 * side + shortest:
         return None
     inside = (s >= edges[0]) & (s < edges[-1])
-    b = np.digitize(s[inside], edges) - 1
-    order = np.argsort(b, kind="stable")
-    count = np.bincount(b, minlength=n)
-    groups = np.split(radius[inside][order], np.cumsum(count)[:-1])
-    med = np.array([np.median(g) if len(g) else np.nan for g in groups])
-    filled = count > 0
-    if filled.sum() < 2 * side + shortest:
+    count, (profile,) = bin_medians(s[inside], [radius[inside]], edges)
+    if np.count_nonzero(count) < 2 * side + shortest:
         return None
-    profile = np.interp(np.arange(n), np.flatnonzero(filled), med[filled])
     total, total_sq = np.concatenate([[0.0], np.cumsum(profile)]), float(np.sum(profile ** 2))
     variance = total_sq - total[-1] ** 2 / n
     i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
