@@ -13,8 +13,9 @@ from cereal3d.io import write_tsv
 from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
 from cereal3d.tiller.isolate import isolate_tiller
+from cereal3d.tiller.main_axis import main_axis
 from cereal3d.tiller.measure import skeleton_from_base
-from cereal3d.tiller.organs import main_axis, organs_along_axis
+from cereal3d.tiller.organs import organs_along_axis
 from cereal3d.tiller.export import traits_table, write_traits_json
 from cereal3d.simulate.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config

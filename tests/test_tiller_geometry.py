@@ -12,8 +12,9 @@ import yaml
 from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.measure import implausible
-from cereal3d.tiller.organs import (Leaf, blade_like_run_mm, join_split_blades, main_axis, panicle_start_s, panicle_tip, stem_start,
-                                    tip_under_leaf, touches)
+from cereal3d.tiller.leaves import Leaf, join_split_blades
+from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, stem_start
+from cereal3d.tiller.panicle import panicle_start_s, panicle_tip, tip_under_leaf, touches
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
                                      radius_step, sheath_start_s)

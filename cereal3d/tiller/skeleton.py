@@ -144,3 +144,13 @@ def farthest_descendant(skeleton: Skeleton, children: list[list[int]]) -> np.nda
         if parent >= 0 and skeleton.geodesic_mm[best[node]] > skeleton.geodesic_mm[best[parent]]:
             best[parent] = best[node]
     return best
+
+
+def descendants(node: int, children: list[list[int]]) -> np.ndarray:
+    """The node and every node below it (its subtree: a branch's nodes, the panicle's)."""
+    out, stack = [], [node]
+    while stack:
+        n = stack.pop()
+        out.append(n)
+        stack.extend(children[n])
+    return np.array(out)

@@ -1,0 +1,146 @@
+"""The leaves among the side branches (long, and flat and wide like a blade, or longer than any
+panicle branch), their collars and first stretches, blades that the skeleton split in two made
+whole, and their numbering from the panicle down."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cereal3d.landmarks import LEAVES
+from cereal3d.tiller.branches import Branch, branch_origin, level_centroids
+from cereal3d.tiller.main_axis import blade_like
+from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.polyline import point_at_s
+from cereal3d.tiller.principal_axis import principal_axis
+from cereal3d.tiller.profile import Sheaths
+from cereal3d.tiller.skeleton import Skeleton
+
+
+@dataclass(frozen=True)
+class Leaf:
+    nodes: np.ndarray  # skeleton nodes of the leaf's subtree
+    path: np.ndarray  # skeleton nodes from the junction to the tip (the midrib)
+    junction_s_mm: float  # arc length along the stem axis where the leaf joins
+    collar_mm: np.ndarray
+    direction: np.ndarray  # unit direction of the blade's first stretch
+    length_mm: float
+
+
+def leaves_and_others(branches: list[Branch], skel: Skeleton, axis_line: np.ndarray, axis_s: np.ndarray,
+                       params: TillerParams) -> tuple[list[Leaf], list[Branch]]:
+    """The side branches that are leaves, each with its collar and blade direction, and the others."""
+    leaves: list[Leaf] = []
+    others: list[Branch] = []
+    for branch in branches:
+        if _is_leaf(skel, branch.path, branch.length_mm, params):
+            fit = level_centroids(skel, branch.nodes, skel.level[branch.kid], params.collar_fit_mm / params.slice_mm)
+            _, s_cross, _, direction = branch_origin(axis_line, fit)
+            s_collar = collar_s(s_cross, float(axis_s[branch.axis_index]))
+            leaves.append(Leaf(branch.nodes, branch.path, s_collar, point_at_s(axis_line, s_collar), direction,
+                               branch.length_mm))
+        else:
+            others.append(branch)
+    return leaves, others
+
+
+def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerParams) -> bool:
+    """A side branch is a leaf when it is long and flat and wide (a blade), or when it is longer
+    than `long_leaf_mm` whatever its section: multi-view stereo often keeps only a strip of a
+    smooth blade, and no spikelet or panicle branch is that long."""
+    if length_mm < params.min_leaf_mm or len(path) < 4:
+        return False
+    return length_mm >= params.long_leaf_mm or blade_like(skel, path, params)
+
+
+def collar_s(s_cross: float, s_split: float) -> float:
+    """Arc length of a leaf's collar: halfway between where its first stretch's line crosses the
+    axis (`s_cross`) and where its level sets split from the stem's (`s_split`, the skeleton's
+    junction).
+
+    A blade leaves its collar on the sheath's surface, so its line crosses the axis before the
+    collar by its distance from the axis there (a stem radius, more or less as the blade is
+    cupped or multi-view stereo kept only its edges) over tan(angle); the level sets part past
+    the collar where the gap between blade and stem has grown to a few millimetres, that gap
+    over tan(angle). The two are alike, so their errors cancel halfway: at 40 degrees both are
+    2 or 3 mm, but for a flag leaf at 10 degrees each is a centimetre or more."""
+    return (min(s_cross, s_split) + s_split) / 2
+
+
+def join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams) -> list[Leaf]:
+    """Leaves with a blade that the skeleton split in two made whole again.
+
+    A blade that hangs against the panicle (a flag leaf at a small angle) is reached by the
+    geodesics through the panicle where it touches it, so its lower part becomes a side branch of
+    its own, farther along the axis. It starts where the upper part, from the collar, ends: a
+    branch whose path passes within `collar_fit_mm` / 2 of another leaf's tip is that leaf's
+    continuation, and the two are one leaf from the upper part's collar.
+    """
+    leaves = sorted(leaves, key=lambda leaf: leaf.junction_s_mm)
+    joined: list[Leaf] = []
+    for leaf in leaves:
+        for k, upper in enumerate(joined):
+            tip = skel.positions[upper.path[-1]]
+            gap = np.linalg.norm(skel.positions[leaf.path] - tip, axis=1)
+            if leaf.junction_s_mm > upper.junction_s_mm and gap.min() <= params.collar_fit_mm / 2:
+                rest = skel.geodesic_mm[leaf.path[-1]] - skel.geodesic_mm[leaf.path[int(np.argmin(gap))]]
+                joined[k] = Leaf(np.union1d(upper.nodes, leaf.nodes),
+                                 np.concatenate([upper.path, leaf.path]), upper.junction_s_mm,
+                                 upper.collar_mm, upper.direction, upper.length_mm + rest)
+                break
+        else:
+            joined.append(leaf)
+    return joined
+
+
+def one_leaf_per_collar(leaves: list[Leaf], params: TillerParams) -> list[Leaf]:
+    """The leaves from the panicle down, keeping the longest of those whose collars are closer
+    than `node_min_internode_mm` (one collar holds one blade; the rest split off it)."""
+    kept: list[Leaf] = []
+    for leaf in sorted(leaves, key=lambda leaf: -leaf.length_mm):
+        if all(abs(leaf.junction_s_mm - k.junction_s_mm) >= params.node_min_internode_mm for k in kept):
+            kept.append(leaf)
+    return sorted(kept, key=lambda leaf: -leaf.junction_s_mm)
+
+
+def stem_direction_at(axis_line: np.ndarray, axis_s: np.ndarray, s_collar: float, arm_mm: float) -> np.ndarray:
+    """The stem's unit direction at a collar, towards the panicle: the line fitted to the axis
+    within `arm_mm` either side of it. One internode runs through the collar (the sheath below it
+    wraps the same culm), so the axis is straight there; a chord from the collar to the axis
+    `arm_mm` on, as a picker takes it, hangs on the millimetres by which the blade's base pulls
+    the axis just past the collar, and so on where the skeleton's slices are cut (on the bench's
+    clouds the flag leaf's angle came out 1.5 degrees wide on average with it, spread 1.3)."""
+    near = axis_line[np.abs(axis_s - s_collar) <= arm_mm]
+    ahead = point_at_s(axis_line, s_collar + arm_mm) - point_at_s(axis_line, s_collar - arm_mm)
+    if len(near) < 2:
+        return ahead / max(np.linalg.norm(ahead), 1e-9)
+    return principal_axis(near, towards=ahead)[1]
+
+
+def farthest_point(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """The point farthest from `origin`: a blade's tip. A blade tapers to a point that multi-view
+    stereo loses the last millimetres of, so any averaging over the farthest points only shortens
+    it more (the mean of the five farthest put tips 1 to 3 mm farther in); a stray point beyond
+    the tip by more than `link_mm` is a piece of its own, dropped when the tiller is isolated."""
+    return points[int(np.argmax(np.linalg.norm(points - origin, axis=1)))]
+
+
+def leaf_names(n_leaves: int, sheaths: Sheaths, flags: dict[str, list[str]]) -> list[str]:
+    """The names of the leaves found, from the panicle down, leaving out the ranks of the sheaths
+    whose blade is lost (flagged `blade_lost`; the leaves below them `renumbered_past_lost_blade`):
+    past the third, "other_leaf". From a rank where such a sheath may be on, the leaves (and, from
+    the flag leaf on, node 1, sought below the flag collar) are flagged `leaf_numbering_uncertain`."""
+    bladeless = sheaths.bladeless
+    ranks = [r for r in range(n_leaves + len(bladeless)) if r not in bladeless][:n_leaves]
+    for rank in bladeless:
+        if rank < len(LEAVES):
+            flags[LEAVES[rank]].append("blade_lost")
+    for rank in ranks:
+        if rank < len(LEAVES) and any(lost < rank for lost in bladeless):
+            flags[LEAVES[rank]].append("renumbered_past_lost_blade")
+        if rank < len(LEAVES) and any(doubt <= rank for doubt in sheaths.doubtful):
+            flags[LEAVES[rank]].append("leaf_numbering_uncertain")
+    if 0 in sheaths.doubtful:
+        flags["node_1"].append("leaf_numbering_uncertain")
+    return [LEAVES[r] if r < len(LEAVES) else "other_leaf" for r in ranks]
