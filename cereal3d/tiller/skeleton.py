@@ -154,3 +154,43 @@ def descendants(node: int, children: list[list[int]]) -> np.ndarray:
         out.append(n)
         stack.extend(children[n])
     return np.array(out)
+
+
+def node_mean(skeleton: Skeleton, values: np.ndarray) -> np.ndarray:
+    """Mean of a per-point quantity (N or N x k) over each skeleton node's points."""
+    m = len(skeleton.parent)
+    reached = skeleton.point_node >= 0
+    v = values.reshape(len(values), -1)[reached].astype(float)
+    sums = np.stack([np.bincount(skeleton.point_node[reached], v[:, a], m) for a in range(v.shape[1])], axis=1)
+    mean = sums / np.maximum(skeleton.n_points, 1)[:, None]
+    return mean[:, 0] if values.ndim == 1 else mean
+
+
+def node_adjacency(skeleton: Skeleton, graph) -> coo_matrix:
+    """Node adjacency: two nodes touch where any of their points share a graph edge."""
+    coo = graph.tocoo()
+    a, b = skeleton.point_node[coo.row], skeleton.point_node[coo.col]
+    keep = (a >= 0) & (b >= 0) & (a != b)
+    m = len(skeleton.parent)
+    return coo_matrix((np.ones(keep.sum()), (a[keep], b[keep])), shape=(m, m)).tocsr()
+
+
+def tree_length(skeleton: Skeleton, nodes: np.ndarray) -> float:
+    """Total length of the skeleton edges inside a set of nodes."""
+    inside = np.zeros(len(skeleton.parent), bool)
+    inside[nodes] = True
+    child = nodes[(skeleton.parent[nodes] >= 0)]
+    child = child[inside[skeleton.parent[child]]]
+    return float(np.linalg.norm(skeleton.positions[child] - skeleton.positions[skeleton.parent[child]], axis=1).sum())
+
+
+def grow_without(node_graph, seeds: np.ndarray, blocked: np.ndarray) -> np.ndarray:
+    """Nodes connected to `seeds` once the `blocked` nodes are taken out."""
+    m = node_graph.shape[0]
+    allowed = np.ones(m, bool)
+    allowed[blocked] = False
+    allowed[seeds] = True
+    allowed_idx = np.flatnonzero(allowed)
+    _, lab = connected_components(node_graph[allowed_idx][:, allowed_idx], directed=False)
+    seed_pos = np.searchsorted(allowed_idx, seeds)
+    return allowed_idx[np.isin(lab, np.unique(lab[seed_pos]))]
