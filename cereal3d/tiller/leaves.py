@@ -20,6 +20,9 @@ from cereal3d.tiller.skeleton import Skeleton
 
 @dataclass(frozen=True)
 class Leaf:
+    """A side branch taken for a leaf: its skeleton, where it joins the stem, its collar and the
+    direction of its blade's first stretch."""
+
     nodes: np.ndarray  # skeleton nodes of the leaf's subtree
     path: np.ndarray  # skeleton nodes from the junction to the tip (the midrib)
     junction_s_mm: float  # arc length along the stem axis where the leaf joins
@@ -116,6 +119,16 @@ def stem_direction_at(axis_line: np.ndarray, axis_s: np.ndarray, s_collar: float
     if len(near) < 2:
         return ahead / max(np.linalg.norm(ahead), 1e-9)
     return principal_axis(near, towards=ahead)[1]
+
+
+def leaf_landmarks(leaf: Leaf, leaf_pts: np.ndarray, axis_line: np.ndarray, axis_s: np.ndarray,
+                   params: TillerParams) -> dict[str, np.ndarray]:
+    """A leaf's landmarks by part: its collar, a point on its blade and one on the stem, each
+    `angle_arm_mm` from the collar (the leaf angle's three points), and its tip, the farthest of
+    its points `leaf_pts`."""
+    along_stem = stem_direction_at(axis_line, axis_s, leaf.junction_s_mm, params.angle_arm_mm)
+    return {"collar": leaf.collar_mm, "blade": leaf.collar_mm + params.angle_arm_mm * leaf.direction,
+            "stem": leaf.collar_mm + params.angle_arm_mm * along_stem, "tip": farthest_point(leaf_pts, leaf.collar_mm)}
 
 
 def farthest_point(points: np.ndarray, origin: np.ndarray) -> np.ndarray:

@@ -13,6 +13,9 @@ from cereal3d.tiller.polyline import arc_length, point_along
 from cereal3d.tiller.skeleton import Skeleton, subtree_sizes
 
 
+#: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
+#: or a branch alongside it).
+NEAR_AXIS_RADII = 2.0
 #: A child carrying less than this share of its biggest sibling's points is a stub (a spur, a
 #: blade's tip), not the axis going on.
 STUB_FRACTION = 0.1

@@ -18,10 +18,10 @@ import numpy as np
 
 from cereal3d.landmarks import LEAVES, Landmarks
 from cereal3d.tiller.branches import side_branches
-from cereal3d.tiller.leaves import (farthest_point, join_split_blades, leaf_names, leaves_and_others,
-                                    one_leaf_per_collar, stem_direction_at)
-from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, smooth_axis, stem_base, stem_start
-from cereal3d.tiller.panicle import AlongAxis, panicle_and_flag_blade, panicle_base_arc, panicle_branching, panicle_start_s
+from cereal3d.tiller.leaves import join_split_blades, leaf_landmarks, leaf_names, leaves_and_others, one_leaf_per_collar
+from cereal3d.tiller.main_axis import (NEAR_AXIS_RADII, blade_like_run_mm, main_axis, smooth_axis, stem_base,
+                                       stem_start)
+from cereal3d.tiller.panicle import AlongAxis, find_panicle, panicle_start_s
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.polyline import arc_length, point_at_s, project_on_polyline
 from cereal3d.tiller.profile import Sheaths, chromaticity, luminance, node_bands, nodes_at_sheath_starts
@@ -42,9 +42,8 @@ ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
 }
 
 
-#: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
-#: or a branch alongside it).
-NEAR_AXIS_RADII = 2.0
+#: Stem points this close to a node (mm, along the axis) are labelled node in organs.ply.
+NODE_LABEL_MM = 2.5
 
 
 @dataclass(frozen=True)
@@ -97,21 +96,13 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     on_axis_pts = np.flatnonzero(np.isin(skel.point_node, axis))
     s_on, r_on = project_on_polyline(axis_line, points[on_axis_pts])
 
-    # ---- panicle base: the first non-leaf branching beyond the last leaf's collar, and past halfway
-    # (where no leaf was found, on a noisy cloud, a spur near the base is no panicle)
     along = AlongAxis(skel, children, points, colors, axis, axis_line, axis_s)
-    s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
-    start_index = int(np.searchsorted(axis_s, max(s_last_leaf + params.collar_fit_mm / 2, s_half)))
-    panicle_index, first_branch = panicle_branching(along, others, start_index, params, flags["panicle"])
-    flag_blade, in_panicle = None, None  # (panicle_and_flag_blade)
-    if panicle_index is not None:
-        reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, s_half)]))
-        s_pb = panicle_base_arc(along, first_branch, panicle_index, s_last_leaf, reach, params, flags["panicle"])
-        landmarks["panicle_base"] = point_at_s(axis_line, s_pb)
-        panicle_nodes, in_panicle, flag_blade, landmarks["panicle_tip"] = panicle_and_flag_blade(
-            along, leaves, panicle_index, s_pb, landmarks["panicle_base"], round_first, params, flags)
-        node_organ[panicle_nodes] = ORGANS["panicle"][0]
-    s_stem_end = s_pb if panicle_index is not None else float(axis_s[-1])
+    panicle = find_panicle(along, leaves, others, s_half, (s_on, r_on), round_first, params, flags)
+    flag_blade = panicle.flag_blade if panicle is not None else None
+    if panicle is not None:
+        landmarks["panicle_base"], landmarks["panicle_tip"] = panicle.base, panicle.tip
+        node_organ[panicle.nodes] = ORGANS["panicle"][0]
+    s_stem_end = panicle.s_base if panicle is not None else float(axis_s[-1])
     if blade_like_run_mm(skel, axis, axis_s, s_stem_end, params) > params.max_blade_like_axis_mm:
         # a blade touching the panicle carried the geodesics to it, and the axis went along the
         # blade: the panicle base, the nodes above the collar and the flag leaf found are in doubt
@@ -138,11 +129,8 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
             continue
         traced = rank == 0 and flag_blade is not None
         leaf_pts = points[flag_blade] if traced else points[np.isin(skel.point_node, leaf.nodes)]
-        landmarks[f"{name}_collar"] = leaf.collar_mm
-        landmarks[f"{name}_blade"] = leaf.collar_mm + params.angle_arm_mm * leaf.direction
-        along_stem = stem_direction_at(axis_line, axis_s, leaf.junction_s_mm, params.angle_arm_mm)
-        landmarks[f"{name}_stem"] = leaf.collar_mm + params.angle_arm_mm * along_stem
-        landmarks[f"{name}_tip"] = farthest_point(leaf_pts, leaf.collar_mm)
+        landmarks.update({f"{name}_{part}": point
+                          for part, point in leaf_landmarks(leaf, leaf_pts, axis_line, axis_s, params).items()})
         if leaf.junction_s_mm > s_stem_end:
             flags[name].append("leaf_beyond_panicle_base")
         if np.any(np.diff(skel.geodesic_mm[leaf.path]) > 2 * params.link_mm):  # the midrib jumps a hole
@@ -150,29 +138,20 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     for rank, name in enumerate(LEAVES):
         if name not in names and rank not in sheaths.bladeless:
             flags[name].append("leaf_not_found")
-    # leaves are numbered from the panicle: none, one told by its width alone (no branching seen), or
-    # one of few branches may be no panicle; and a flag leaf collar farther below the panicle than
-    # a peduncle is exserted may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the panicle).
-    # Node 1 is the flag leaf's node, sought below its collar: in doubt with it
-    lost_flag_leaf = bool(leaves) and s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
-    if panicle_index is None or first_branch is None or "panicle_few_branches" in flags["panicle"] or lost_flag_leaf:
+    # Node 1 is the flag leaf's node, sought below its collar: in doubt with the numbering
+    panicle_sure = (panicle is not None and panicle.first_branch is not None
+                    and "panicle_few_branches" not in flags["panicle"])
+    if leaves and numbering_in_doubt(panicle_sure, s_stem_end, sheaths, params):
         for name in names:
             if name in LEAVES:
                 flags[name].append("leaf_numbering_uncertain")
-        if leaves:
-            flags["node_1"].append("leaf_numbering_uncertain")
+        flags["node_1"].append("leaf_numbering_uncertain")
 
     point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
     if flag_blade is not None:
-        point_organ[in_panicle] = ORGANS["panicle"][0]
+        point_organ[panicle.in_panicle] = ORGANS["panicle"][0]
         point_organ[flag_blade] = ORGANS[names[0]][0]
-    for k, collar in enumerate(sheaths.collars[:3], start=1):
-        s_node = landmarks.get(f"node_{k}")
-        if s_node is not None:
-            s0 = project_on_polyline(axis_line, s_node[None])[0][0]
-            point_organ[stem_idx[(s_pts >= s0) & (s_pts <= collar)]] = ORGANS["sheath"][0]
-    for s in sheaths.nodes:
-        point_organ[stem_idx[np.abs(s_pts - s) <= 2.5]] = ORGANS["node"][0]
+    _label_sheaths_and_nodes(point_organ, stem_idx, s_pts, sheaths, landmarks, axis_line)
     edges = _skeleton_edges(skel, node_organ, axis_line, landmarks, stem_nodes)
     return Organs(landmarks, point_organ, edges, flags)
 
@@ -197,6 +176,30 @@ def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars:
     if len(sheaths.nodes) < min(len(sheaths.collars), 3):
         flags["nodes"].append("nodes_incomplete")
     return sheaths
+
+
+def numbering_in_doubt(panicle_sure: bool, s_stem_end: float, sheaths: Sheaths, params: TillerParams) -> bool:
+    """Whether the leaves' numbering from the panicle down is in doubt (given that leaves were
+    found): without a sure panicle (none found, one told by its width alone with no branching
+    seen, or one of few branches: `panicle_sure` False) the first leaf may be no flag leaf; and a
+    flag collar farther below the panicle base (`s_stem_end`) than a peduncle is exserted
+    (`max_exsertion_mm`) may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the
+    panicle)."""
+    return not panicle_sure or s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
+
+
+def _label_sheaths_and_nodes(point_organ: np.ndarray, stem_idx: np.ndarray, s_stem: np.ndarray, sheaths: Sheaths,
+                             landmarks: Landmarks, axis_line: np.ndarray) -> None:
+    """Label in `point_organ` the stem's points (indices `stem_idx`, arc lengths `s_stem`) from each
+    of the first three nodes up to its collar as sheath, and those within NODE_LABEL_MM of a
+    node as node (for organs.ply)."""
+    for k, collar in enumerate(sheaths.collars[:3], start=1):
+        s_node = landmarks.get(f"node_{k}")
+        if s_node is not None:
+            s0 = project_on_polyline(axis_line, s_node[None])[0][0]
+            point_organ[stem_idx[(s_stem >= s0) & (s_stem <= collar)]] = ORGANS["sheath"][0]
+    for s in sheaths.nodes:
+        point_organ[stem_idx[np.abs(s_stem - s) <= NODE_LABEL_MM]] = ORGANS["node"][0]
 
 
 def _skeleton_edges(skel: Skeleton, node_organ: np.ndarray, axis_line: np.ndarray, landmarks: Landmarks,

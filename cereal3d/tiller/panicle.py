@@ -13,8 +13,9 @@ from cereal3d.landmarks import LEAVES
 from cereal3d.tiller.blade_trace import traced_blade
 from cereal3d.tiller.branches import Branch, branch_origin, level_centroids
 from cereal3d.tiller.leaves import Leaf
+from cereal3d.tiller.main_axis import NEAR_AXIS_RADII
 from cereal3d.tiller.params import TillerParams
-from cereal3d.tiller.polyline import points_near_axis
+from cereal3d.tiller.polyline import point_at_s, points_near_axis
 from cereal3d.tiller.profile import chromaticity, panicle_base_s
 from cereal3d.tiller.skeleton import Skeleton, descendants
 
@@ -30,6 +31,40 @@ class AlongAxis(NamedTuple):
     nodes: list[int]
     line: np.ndarray
     s: np.ndarray
+
+
+class Panicle(NamedTuple):
+    """The panicle found along the axis (find_panicle)."""
+
+    first_branch: Branch | None  # None: told by the axis's width alone, no branching seen
+    s_base: float  # arc length of its base along the axis
+    base: np.ndarray
+    tip: np.ndarray
+    nodes: np.ndarray  # its skeleton nodes
+    in_panicle: np.ndarray  # per point of the cloud
+    flag_blade: np.ndarray | None  # the flag blade's points where it was followed along its own course
+
+
+def find_panicle(along: AlongAxis, leaves: list[Leaf], others: list[Branch], s_half: float,
+                 on_axis: tuple[np.ndarray, np.ndarray], round_first: bool, params: TillerParams,
+                 flags: dict[str, list[str]]) -> Panicle | None:
+    """The panicle: its base at the first non-leaf branching beyond the last leaf's collar
+    (`leaves`, from the panicle down), and past halfway `s_half` (where no leaf was found, on a
+    noisy cloud, a spur near the base is no panicle), placed at the peduncle's neck from the
+    axis's points within NEAR_AXIS_RADII typical radii (`on_axis`: the axis nodes' points' arc
+    lengths and distances); None when there is none (flagged panicle_not_found)."""
+    s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
+    start_index = int(np.searchsorted(along.s, max(s_last_leaf + params.collar_fit_mm / 2, s_half)))
+    panicle_index, first_branch = panicle_branching(along, others, start_index, params, flags["panicle"])
+    if panicle_index is None:
+        return None
+    s_on, r_on = on_axis
+    reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, s_half)]))
+    s_pb = panicle_base_arc(along, first_branch, panicle_index, s_last_leaf, reach, params, flags["panicle"])
+    base = point_at_s(along.line, s_pb)
+    nodes, in_panicle, flag_blade, tip = panicle_and_flag_blade(along, leaves, panicle_index, s_pb, base, round_first,
+                                                                params, flags)
+    return Panicle(first_branch, s_pb, base, tip, nodes, in_panicle, flag_blade)
 
 
 def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:

@@ -68,8 +68,8 @@ def _extent(points: np.ndarray) -> float:
 
 
 def base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
-                      neutral: np.ndarray | None, points: np.ndarray, plant: np.ndarray | None,
-                      params: TillerParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+                     neutral: np.ndarray | None, points: np.ndarray, plant: np.ndarray | None,
+                     params: TillerParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """The stem-base end of the thin structure, the support (clamp, pole) nodes to drop, the points
     of theirs that are the stem's end all the same (indices), and flags.
 
@@ -78,7 +78,6 @@ def base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: n
     (the leaves and the panicle hang towards the other end). Only a grey clamp tells the stem's
     end inside it by colour (`plant`: per point, None without colour).
     """
-    flags: list[str] = []
     thick_idx = np.flatnonzero(~thin)
     _, thick_label = connected_components(node_graph[thick_idx][:, thick_idx], directed=False)
     grey = []
@@ -93,53 +92,72 @@ def base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: n
     centre, axis = principal_axis(pos, weights=weight)
     t = (pos - centre) @ axis
     ends = [thin_nodes[np.argmin(t)], thin_nodes[np.argmax(t)]]
-    touching = node_graph[thin_nodes][:, thick_idx]
-    touch_thin, touch_thick = touching.nonzero()
+    if grey:
+        return _base_at_grey_clamp(skel, node_graph, thin_nodes, thin, grey, ends, points, plant, params)
+    mean_t = float(np.average(t, weights=weight))
+    sparse_end = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the leaves and the panicle weigh the other
+    base, support, flags = _base_at_thick_end(skel, node_graph, thin_nodes, thin, thick_idx, thick_label, ends,
+                                              sparse_end, params)
+    return skel.positions[ends[base]], support, np.zeros(0, int), flags
+
+
+def _base_at_grey_clamp(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
+                        grey: list[np.ndarray], ends: list[int], points: np.ndarray, plant: np.ndarray | None,
+                        params: TillerParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """base_and_support where grey parts are left (the support): the stem base is the thin node
+    next to the clamp, the grey part nearest an end of the thin structure (a grey blob beside a
+    leaf is not where the tiller hangs from)."""
+    flags: list[str] = []
+    support = np.concatenate(grey)
+    end_gap = [float(cKDTree(skel.positions[part]).query(skel.positions[ends])[0].min()) for part in grey]
+    clamp = grey[int(np.argmin(end_gap))]
+    kept = grow_without(node_graph, thin_nodes, support)
+    tiller = kept[thin[kept]]
+    gap = cKDTree(skel.positions[clamp]).query(skel.positions[tiller])[0]
+    nearest = tiller[int(np.argmin(gap))]
+    if gap.min() > params.end_radius_mm:
+        flags.append("clamp_not_found")
+    base_pos = skel.positions[nearest]
+    cut_off = np.setdiff1d(np.flatnonzero(thin), kept)
+    if thin_length_past_clamp(skel, cut_off, skel.positions[tiller], base_pos, params) > params.end_radius_mm:
+        flags.append("stem_beyond_clamp")
+    run, stem_end = stem_end_in_support(points, plant, np.isin(skel.point_node, support), skel.positions[tiller],
+                                        base_pos, params)
+    if run > params.end_radius_mm:
+        flags.append("stem_base_in_support")
+        return base_pos, support, np.zeros(0, int), flags
+    return base_pos, support, stem_end, flags
+
+
+def _base_at_thick_end(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray, thick_idx: np.ndarray,
+                       thick_label: np.ndarray, ends: list[int], sparse_end: int, params: TillerParams
+                       ) -> tuple[int, np.ndarray, list[str]]:
+    """base_and_support without grey parts (no colour, or none grey): which of the two `ends`
+    (0 or 1) is the base, the support nodes, and flags. The base is the end that thick material
+    touches (within `end_radius_mm`); of two, the one beyond which less thin skeleton lies (the
+    panicle, not the clamp, carries thin branches); of none, the sparse end (`sparse_end`),
+    flagged clamp_not_found. A base that is not the sparse end is flagged stem_base_end_uncertain."""
+    flags: list[str] = []
+    touch_thin, touch_thick = node_graph[thin_nodes][:, thick_idx].nonzero()
     near_end = []
     for end in ends:
         d = np.linalg.norm(skel.positions[thin_nodes[touch_thin]] - skel.positions[end], axis=1)
         near_end.append(np.unique(thick_label[touch_thick[d <= params.end_radius_mm]]))
-    mean_t = float(np.average(t, weights=weight))
-    mass_vote = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the base is the sparse end
-    if grey:
-        support = np.concatenate(grey)
-        # the stem base is the thin node next to the clamp: the grey part nearest an end of the
-        # thin structure (a grey blob beside a leaf is not where the tiller hangs from)
-        end_gap = [float(cKDTree(skel.positions[part]).query(skel.positions[ends])[0].min()) for part in grey]
-        clamp = grey[int(np.argmin(end_gap))]
-        kept = grow_without(node_graph, thin_nodes, support)
-        tiller = kept[thin[kept]]
-        gap = cKDTree(skel.positions[clamp]).query(skel.positions[tiller])[0]
-        nearest = tiller[int(np.argmin(gap))]
-        if gap.min() > params.end_radius_mm:
-            flags.append("clamp_not_found")
-        base_pos = skel.positions[nearest]
-        cut_off = np.setdiff1d(np.flatnonzero(thin), kept)
-        if thin_length_past_clamp(skel, cut_off, skel.positions[tiller], base_pos, params) > params.end_radius_mm:
-            flags.append("stem_beyond_clamp")
-        run, stem_end = stem_end_in_support(points, plant, np.isin(skel.point_node, support), skel.positions[tiller],
-                                            base_pos, params)
-        if run > params.end_radius_mm:
-            flags.append("stem_base_in_support")
-            return base_pos, support, np.zeros(0, int), flags
-        return base_pos, support, stem_end, flags
+    has_thick = [len(n) > 0 for n in near_end]
+    beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
+              if len(n) else 0.0 for n in near_end]
+    if has_thick[0] and has_thick[1]:
+        base = int(np.argmin(beyond))
+    elif has_thick[0] != has_thick[1]:
+        base = 0 if has_thick[0] else 1
+        if beyond[base] >= params.min_tiller_mm:
+            base = 1 - base
     else:
-        has_thick = [len(n) > 0 for n in near_end]
-        beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
-                  if len(n) else 0.0 for n in near_end]
-        if has_thick[0] and has_thick[1]:
-            base = int(np.argmin(beyond))  # the panicle, not the clamp, carries thin branches
-        elif has_thick[0] != has_thick[1]:
-            base = 0 if has_thick[0] else 1
-            if beyond[base] >= params.min_tiller_mm:
-                base = 1 - base
-        else:
-            base = mass_vote
-            flags.append("clamp_not_found")
-        support = thick_idx[np.isin(thick_label, near_end[base])]
-    if base != mass_vote:
+        base = sparse_end
+        flags.append("clamp_not_found")
+    if base != sparse_end:
         flags.append("stem_base_end_uncertain")
-    return skel.positions[ends[base]], support, np.zeros(0, int), flags
+    return base, thick_idx[np.isin(thick_label, near_end[base])], flags
 
 
 def _absorb_grey_stretches(skel: Skeleton, node_graph, tiller: np.ndarray, grey: list[np.ndarray],
