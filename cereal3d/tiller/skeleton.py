@@ -166,7 +166,7 @@ def node_mean(skeleton: Skeleton, values: np.ndarray) -> np.ndarray:
     return mean[:, 0] if values.ndim == 1 else mean
 
 
-def node_adjacency(skeleton: Skeleton, graph) -> coo_matrix:
+def node_adjacency(skeleton: Skeleton, graph: csr_matrix) -> csr_matrix:
     """Node adjacency: two nodes touch where any of their points share a graph edge."""
     coo = graph.tocoo()
     a, b = skeleton.point_node[coo.row], skeleton.point_node[coo.col]
