@@ -6,7 +6,8 @@ and the pole by the width of their geodesic cross-sections and by colour
 (cereal3d.tiller.support, cereal3d.tiller.colours): a stem is a few millimetres across and a blade
 is a flat strip, while the pole, the clamp (and the bushy panicle) are thick. The stem base is the
 end of the thin structure where the clamp sits, or failing that the sparse end: the leaves and
-the panicle hang towards the other end.
+the panicle hang towards the other end (cereal3d.tiller.support). The neighbour graph the tiller
+is followed on, with its holes bridged, is built here too (`tiller_graph`, `bridge_gaps`).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ class Isolation:
     n_support: int
     flags: tuple[str, ...]
     dropped_mm: np.ndarray  # the small pieces dropped as strays (a broken-off blade tip is one)
-    colour_gains: np.ndarray | None  # per RGB channel, the wall's white balance (wall_gains), applied or not
+    colour_gains: np.ndarray | None  # per RGB channel, the wall's white balance (colours.wall_gains), applied or not
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ def _in_front_of_wall(pts: np.ndarray, cols: np.ndarray, params: TillerParams, f
                       ) -> tuple[np.ndarray, np.ndarray, WallPlane | None, np.ndarray | None]:
     """The points in front of the wall (all of them, flagged wall_not_found, without one) less
     up to `extra_planes` other large planes, their colours (white-balanced on the wall's with
-    `white_balance: wall`), the wall, and the wall's gains (wall_gains)."""
+    `white_balance: wall`), the wall, and the wall's gains (colours.wall_gains)."""
     gains = None
     wall = fit_wall(pts, params)
     if wall is None:

@@ -1,6 +1,7 @@
 """The leaves among the side branches (long, and flat and wide like a blade, or longer than any
 panicle branch), their collars and first stretches, blades that the skeleton split in two made
-whole, and their numbering from the panicle down."""
+whole, their landmarks (collar, the leaf angle's points, tip), and their numbering from the
+panicle down."""
 
 from __future__ import annotations
 
@@ -137,6 +138,16 @@ def farthest_point(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
     it more (the mean of the five farthest put tips 1 to 3 mm farther in); a stray point beyond
     the tip by more than `link_mm` is a piece of its own, dropped when the tiller is isolated."""
     return points[int(np.argmax(np.linalg.norm(points - origin, axis=1)))]
+
+
+def numbering_in_doubt(panicle_sure: bool, s_stem_end: float, sheaths: Sheaths, params: TillerParams) -> bool:
+    """Whether the leaves' numbering from the panicle down is in doubt (given that leaves were
+    found): without a sure panicle (none found, one told by its width alone with no branching
+    seen, or one of few branches: `panicle_sure` False) the first leaf may be no flag leaf; and a
+    flag collar farther below the panicle base (`s_stem_end`) than a peduncle is exserted
+    (`max_exsertion_mm`) may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the
+    panicle)."""
+    return not panicle_sure or s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
 
 
 def leaf_names(n_leaves: int, sheaths: Sheaths, flags: dict[str, list[str]]) -> list[str]:

@@ -1,7 +1,8 @@
 """The stem's axis through the level-set skeleton, which is rooted at the stem base: at every fork
 the straightest round branch (a blade leaves the stem at an angle and is a flat strip; the stem
 goes on round), smoothed, started where the stem comes out of the clamp, and extended to the
-stem base."""
+stem base. The test of slices for a blade's (`blade_like`) is shared with the leaves' search and
+the check that the axis did not follow a blade (`blade_like_run_mm`)."""
 
 from __future__ import annotations
 
@@ -13,9 +14,6 @@ from cereal3d.tiller.polyline import arc_length, point_along
 from cereal3d.tiller.skeleton import Skeleton, subtree_sizes
 
 
-#: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
-#: or a branch alongside it).
-NEAR_AXIS_RADII = 2.0
 #: A child carrying less than this share of its biggest sibling's points is a stub (a spur, a
 #: blade's tip), not the axis going on.
 STUB_FRACTION = 0.1

@@ -7,7 +7,8 @@ every fork (cereal3d.tiller.main_axis). Side branches that are long and flat are
 stretch meets the stem axis, since a level set only separates a branch some millimetres after
 it leaves (cereal3d.tiller.branches). Nodes are where each leaf's sheath starts, and the panicle
 base is the peduncle's neck: steps in the stem's colour or radius along the axis
-(cereal3d.tiller.profile). This module puts them together.
+(cereal3d.tiller.profile). This module puts them together, finds the nodes along the stem,
+and labels each point with its organ (`ORGANS`, for organs.ply).
 """
 
 from __future__ import annotations
@@ -18,12 +19,12 @@ import numpy as np
 
 from cereal3d.landmarks import LEAVES, Landmarks
 from cereal3d.tiller.branches import side_branches
-from cereal3d.tiller.leaves import join_split_blades, leaf_landmarks, leaf_names, leaves_and_others, one_leaf_per_collar
-from cereal3d.tiller.main_axis import (NEAR_AXIS_RADII, blade_like_run_mm, main_axis, smooth_axis, stem_base,
-                                       stem_start)
+from cereal3d.tiller.leaves import (join_split_blades, leaf_landmarks, leaf_names, leaves_and_others,
+                                    numbering_in_doubt, one_leaf_per_collar)
+from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, smooth_axis, stem_base, stem_start
 from cereal3d.tiller.panicle import AlongAxis, find_panicle, panicle_start_s
 from cereal3d.tiller.params import TillerParams
-from cereal3d.tiller.polyline import arc_length, point_at_s, project_on_polyline
+from cereal3d.tiller.polyline import NEAR_AXIS_RADII, arc_length, point_at_s, project_on_polyline
 from cereal3d.tiller.profile import Sheaths, chromaticity, luminance, node_bands, nodes_at_sheath_starts
 from cereal3d.tiller.skeleton import Skeleton
 
@@ -176,16 +177,6 @@ def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars:
     if len(sheaths.nodes) < min(len(sheaths.collars), 3):
         flags["nodes"].append("nodes_incomplete")
     return sheaths
-
-
-def numbering_in_doubt(panicle_sure: bool, s_stem_end: float, sheaths: Sheaths, params: TillerParams) -> bool:
-    """Whether the leaves' numbering from the panicle down is in doubt (given that leaves were
-    found): without a sure panicle (none found, one told by its width alone with no branching
-    seen, or one of few branches: `panicle_sure` False) the first leaf may be no flag leaf; and a
-    flag collar farther below the panicle base (`s_stem_end`) than a peduncle is exserted
-    (`max_exsertion_mm`) may be leaf 2's, the flag leaf lost (in a noisy cloud, or along the
-    panicle)."""
-    return not panicle_sure or s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
 
 
 def _label_sheaths_and_nodes(point_organ: np.ndarray, stem_idx: np.ndarray, s_stem: np.ndarray, sheaths: Sheaths,

@@ -13,15 +13,14 @@ from cereal3d.landmarks import LEAVES
 from cereal3d.tiller.blade_trace import traced_blade
 from cereal3d.tiller.branches import Branch, branch_origin, level_centroids
 from cereal3d.tiller.leaves import Leaf
-from cereal3d.tiller.main_axis import NEAR_AXIS_RADII
 from cereal3d.tiller.params import TillerParams
-from cereal3d.tiller.polyline import point_at_s, points_near_axis
+from cereal3d.tiller.polyline import NEAR_AXIS_RADII, point_at_s, points_near_axis
 from cereal3d.tiller.profile import chromaticity, panicle_base_s
 from cereal3d.tiller.skeleton import Skeleton, descendants
 
 
 class AlongAxis(NamedTuple):
-    """What the organ searches along the main axis share: the skeleton and its children, the
+    """What the panicle's searches along the main axis share: the skeleton and its children, the
     cloud, and the axis from the stem's start (its skeleton nodes, smoothed line, arc lengths)."""
 
     skel: Skeleton
@@ -71,10 +70,10 @@ def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
     """Arc length along the axis where the panicle starts: the first of `min_panicle_branches`
     side branches (`branch_s`, their arc lengths) within `collar_fit_mm`; inf when there is none.
 
-    Used twice: a long branch beyond the start is a panicle branch or the rachis's end, not a
-    leaf (a flag leaf that hangs against the panicle and is reached through it was joined to its
-    collar's part before this); and beyond the last leaf the start is the panicle's first
-    branching."""
+    Used twice: by organs.organs_along_axis, since a long branch beyond the start is a panicle
+    branch or the rachis's end, not a leaf (a flag leaf that hangs against the panicle and is
+    reached through it was joined to its collar's part before this); and by panicle_branching,
+    since beyond the last leaf the start is the panicle's first branching."""
     branch_s = sorted(branch_s)
     for j, s0 in enumerate(branch_s):
         if sum(1 for s in branch_s[j:] if s - s0 <= params.collar_fit_mm) >= params.min_panicle_branches:

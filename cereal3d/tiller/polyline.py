@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
+#: or a branch alongside it).
+NEAR_AXIS_RADII = 2.0
+
 
 def arc_length(polyline: np.ndarray) -> np.ndarray:
     return np.r_[0, np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))]

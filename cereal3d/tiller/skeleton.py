@@ -4,6 +4,9 @@ The level-set method (Verroust & Lazarus 2000; Xu et al. 2007 for plants): geode
 from a root point are cut into slices; each connected piece of a slice becomes a skeleton node at
 its centroid, linked to the piece of the previous slice it grew from. It needs no surface normals
 and follows thin, curved organs, which is what a tiller is made of.
+
+Also the graph the skeleton is built on (`knn_graph`, `with_edges`, `components`) and helpers on
+sets of its nodes (`descendants`, `node_mean`, `node_adjacency`, `tree_length`, `grow_without`).
 """
 
 from __future__ import annotations

@@ -67,7 +67,7 @@ def _extent(points: np.ndarray) -> float:
     return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
 
 
-def base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
+def base_and_support(skel: Skeleton, node_graph, tiller_nodes: np.ndarray, thin: np.ndarray,
                      neutral: np.ndarray | None, points: np.ndarray, plant: np.ndarray | None,
                      params: TillerParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """The stem-base end of the thin structure, the support (clamp, pole) nodes to drop, the points
@@ -86,22 +86,22 @@ def base_and_support(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: n
             nodes = thick_idx[thick_label == lab]
             if neutral[nodes].mean() >= 0.5 and skel.n_points[nodes].sum() >= params.min_component_points:
                 grey.append(nodes)
-    thin_nodes, grey = _absorb_grey_stretches(skel, node_graph, thin_nodes, grey, thin, params)
-    pos = skel.positions[thin_nodes]
-    weight = skel.n_points[thin_nodes].astype(float)
+    tiller_nodes, grey = _absorb_grey_stretches(skel, node_graph, tiller_nodes, grey, thin, params)
+    pos = skel.positions[tiller_nodes]
+    weight = skel.n_points[tiller_nodes].astype(float)
     centre, axis = principal_axis(pos, weights=weight)
     t = (pos - centre) @ axis
-    ends = [thin_nodes[np.argmin(t)], thin_nodes[np.argmax(t)]]
+    ends = [tiller_nodes[np.argmin(t)], tiller_nodes[np.argmax(t)]]
     if grey:
-        return _base_at_grey_clamp(skel, node_graph, thin_nodes, thin, grey, ends, points, plant, params)
+        return _base_at_grey_clamp(skel, node_graph, tiller_nodes, thin, grey, ends, points, plant, params)
     mean_t = float(np.average(t, weights=weight))
     sparse_end = 0 if mean_t > 0.5 * (t.min() + t.max()) else 1  # the leaves and the panicle weigh the other
-    base, support, flags = _base_at_thick_end(skel, node_graph, thin_nodes, thin, thick_idx, thick_label, ends,
+    base, support, flags = _base_at_thick_end(skel, node_graph, tiller_nodes, thin, thick_idx, thick_label, ends,
                                               sparse_end, params)
     return skel.positions[ends[base]], support, np.zeros(0, int), flags
 
 
-def _base_at_grey_clamp(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray,
+def _base_at_grey_clamp(skel: Skeleton, node_graph, tiller_nodes: np.ndarray, thin: np.ndarray,
                         grey: list[np.ndarray], ends: list[int], points: np.ndarray, plant: np.ndarray | None,
                         params: TillerParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """base_and_support where grey parts are left (the support): the stem base is the thin node
@@ -111,7 +111,7 @@ def _base_at_grey_clamp(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin
     support = np.concatenate(grey)
     end_gap = [float(cKDTree(skel.positions[part]).query(skel.positions[ends])[0].min()) for part in grey]
     clamp = grey[int(np.argmin(end_gap))]
-    kept = grow_without(node_graph, thin_nodes, support)
+    kept = grow_without(node_graph, tiller_nodes, support)
     tiller = kept[thin[kept]]
     gap = cKDTree(skel.positions[clamp]).query(skel.positions[tiller])[0]
     nearest = tiller[int(np.argmin(gap))]
@@ -129,7 +129,7 @@ def _base_at_grey_clamp(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin
     return base_pos, support, stem_end, flags
 
 
-def _base_at_thick_end(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin: np.ndarray, thick_idx: np.ndarray,
+def _base_at_thick_end(skel: Skeleton, node_graph, tiller_nodes: np.ndarray, thin: np.ndarray, thick_idx: np.ndarray,
                        thick_label: np.ndarray, ends: list[int], sparse_end: int, params: TillerParams
                        ) -> tuple[int, np.ndarray, list[str]]:
     """base_and_support without grey parts (no colour, or none grey): which of the two `ends`
@@ -138,13 +138,13 @@ def _base_at_thick_end(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thin:
     panicle, not the clamp, carries thin branches); of none, the sparse end (`sparse_end`),
     flagged clamp_not_found. A base that is not the sparse end is flagged stem_base_end_uncertain."""
     flags: list[str] = []
-    touch_thin, touch_thick = node_graph[thin_nodes][:, thick_idx].nonzero()
+    touch_thin, touch_thick = node_graph[tiller_nodes][:, thick_idx].nonzero()
     near_end = []
     for end in ends:
-        d = np.linalg.norm(skel.positions[thin_nodes[touch_thin]] - skel.positions[end], axis=1)
+        d = np.linalg.norm(skel.positions[tiller_nodes[touch_thin]] - skel.positions[end], axis=1)
         near_end.append(np.unique(thick_label[touch_thick[d <= params.end_radius_mm]]))
     has_thick = [len(n) > 0 for n in near_end]
-    beyond = [_thin_length_beyond(skel, node_graph, thin_nodes, thick_idx[np.isin(thick_label, n)], thin)
+    beyond = [_thin_length_beyond(skel, node_graph, tiller_nodes, thick_idx[np.isin(thick_label, n)], thin)
               if len(n) else 0.0 for n in near_end]
     if has_thick[0] and has_thick[1]:
         base = int(np.argmin(beyond))
@@ -209,11 +209,11 @@ def bridges_tiller(skel: Skeleton, node_graph, part: np.ndarray, side: np.ndarra
     return bool(between >= params.thin_gap_mm and reach <= between + params.thin_gap_mm)
 
 
-def _thin_length_beyond(skel: Skeleton, node_graph, thin_nodes: np.ndarray, thick_nodes: np.ndarray,
+def _thin_length_beyond(skel: Skeleton, node_graph, tiller_nodes: np.ndarray, thick_nodes: np.ndarray,
                         thin: np.ndarray) -> float:
     """Thin skeleton length reached through `thick_nodes` without crossing the main thin structure."""
     blocked = np.zeros(node_graph.shape[0], bool)
-    blocked[thin_nodes] = True
+    blocked[tiller_nodes] = True
     reach = grow_without(node_graph, thick_nodes, np.flatnonzero(blocked))
     reach = reach[~blocked[reach]]
     return tree_length(skel, reach[thin[reach]])
