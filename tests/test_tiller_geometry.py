@@ -11,9 +11,10 @@ import yaml
 
 from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.measure import implausible
 from cereal3d.tiller.leaves import Leaf, join_split_blades
 from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, stem_start
+from cereal3d.tiller.measure import implausible
+from cereal3d.tiller.organs import ORGANS
 from cereal3d.tiller.panicle import panicle_start_s, panicle_tip, tip_under_leaf, touches
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
@@ -84,6 +85,29 @@ def test_a_clean_hand_built_tiller_has_no_flags(bent_tiller):
     """Its long apical branches reach past the rachis apex: that is the panicle's ordinary shape,
     not a doubt."""
     assert {f for t in bent_tiller.traits.values() for f in t.flags} == set()
+
+
+def test_a_fourth_leaf_near_the_clamp_changes_no_trait_and_is_labelled_other_leaf():
+    """Rice main culms carry four leaves or more, and the traits number them from the panicle down.
+    The bent tiller with a fourth leaf on its lowest node, 150 mm from the clamp (sheath 70 mm,
+    blade 300 mm at 55 degrees): the stem is followed past it, every trait is within the bent
+    tiller's tolerances of the truth (angles within 2 degrees), nothing is flagged, and the
+    fourth blade's points are labelled other_leaf."""
+    fourth = LeafSpec(sheath_mm=70.0, blade_mm=300.0, width_mm=11.0, angle_deg=55.0, azimuth_deg=30.0,
+                      droop_deg_per_100mm=0.0, twist_deg=0.0)
+    scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=replace(BENT, leaves=(*BENT.leaves, fourth))))
+    result = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "four leaves")
+    truth = traits_from_landmarks(scene.landmarks)
+    for name, rel in (("stem_length_cm", 0.01), ("tiller_length_cm", 0.01), ("first_internode_length_cm", 0.03),
+                      ("flag_leaf_length_cm", 0.03)):
+        assert result.traits[name].value == pytest.approx(truth[name], rel=rel), name
+    for name in ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"):
+        assert result.traits[name].value == pytest.approx(truth[name], abs=2.0), name
+    assert {f for t in result.traits.values() for f in t.flags} == set()
+    marks = scene.landmarks
+    labelled = result.points_mm[result.point_organ == ORGANS["other_leaf"][0]]
+    on_fourth = _distance_to_segment(labelled, marks["leaf4_collar"], marks["leaf4_tip"]) <= 15.0
+    assert len(labelled) >= 500 and on_fourth.mean() >= 0.9
 
 
 def test_the_panicle_tip_is_its_far_end_not_a_branch_curving_past_the_apex_nor_a_stray_point():

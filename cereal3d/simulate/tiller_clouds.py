@@ -243,7 +243,8 @@ def tiller_parts(rng: np.random.Generator, spec: TillerSpec, density: float) -> 
         ring = np.array([c - d * 2.0, c, c + d * 2.0])
         parts.append(_Part(_tube(rng, ring, np.array([spec.stem_radius_mm, spec.node_radius_mm,
                                                        spec.stem_radius_mm]), density), "node"))
-    for number, (leaf, name) in enumerate(zip(spec.leaves, ("flag_leaf", "leaf2", "leaf3")), start=1):
+    for number, leaf in enumerate(spec.leaves, start=1):
+        name = "flag_leaf" if number == 1 else f"leaf{number}"
         node_index = n_nodes + 1 - number
         collar = _point_on_axis(axis_pts, node_index, leaf.sheath_mm)
         sheath_line = np.array([_point_on_axis(axis_pts, node_index, s)
