@@ -273,6 +273,7 @@ tiller:
     bridge_mm: 12.0             # holes up to this size are bridged
     bridge_min_points: 20       # pieces smaller than this are not bridged
     fragment_gap_mm: 40.0       # large pieces this close are one broken tiller (flag tiller_fragmented)
+    tip_fragment_min_points: 5  # this many dropped points on a blade's course just past its tip: leaf_broken
     slice_mm: 3.0               # level-set slice thickness of the skeleton
     thick_mm: 11.0              # a slice wider than this (2nd width) is not stem, sheath or blade
     thin_gap_mm: 35.0           # runs of non-thin slices this short (across) inside a thin structure are closed

@@ -543,17 +543,40 @@ def test_a_blade_tip_cut_off_by_a_hole_flags_the_leaf_broken():
     assert result.traits["flag_leaf_length_cm"].value < 30.0 - 1.5  # the blade is 30 cm
 
 
-def test_a_few_stray_points_beyond_a_blade_tip_are_not_a_broken_off_tip():
-    """Eight stray points 15-25 mm beyond the flag leaf's tip (multi-view stereo scatters such
-    points round a blade's edge) are fewer than a piece worth bridging: no leaf_broken."""
+def test_a_short_tip_piece_past_a_hole_flags_the_leaf_broken():
+    """A 6 mm hole 8-14 mm from the flag leaf's tip leaves a tip piece too small to be bridged (the
+    sparse strip that a thin tip's last centimetre comes out as): it lies on the blade's course
+    past the tip found, so the length found, short, says so. Counting only pieces worth bridging
+    missed it."""
+    scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=BENT))
+    tip, collar = scene.landmarks["flag_leaf_tip"], scene.landmarks["flag_leaf_collar"]
+    along = (scene.points_mm - tip) @ ((tip - collar) / np.linalg.norm(tip - collar))
+    near_tip = (scene.organ == "blade") & (np.linalg.norm(scene.points_mm - tip, axis=1) < 60.0)
+    hole = near_tip & (along > -14.0) & (along < -8.0)
+    points, colors = scene.points_mm[~hole], scene.colors[~hole] / 255.0
+    result = measure_auto(points, colors, tiller_params(), "tip piece")
+    assert "leaf_broken" in result.traits["flag_leaf_length_cm"].flags
+    assert result.traits["flag_leaf_length_cm"].value < 30.0 - 0.5  # the blade is 30 cm
+    only_bridgeable = measure_auto(points, colors, tiller_params(tip_fragment_min_points=10**6), "tip piece")
+    assert "leaf_broken" not in only_bridgeable.traits["flag_leaf_length_cm"].flags
+
+
+@pytest.mark.parametrize("on_course", [True, False])
+def test_stray_points_past_a_blade_tip_flag_it_broken_only_on_its_course(on_course):
+    """Eight points 15-25 mm past the flag leaf's tip, scattered by 2 mm: on the blade's course
+    they may be its tip, cut off (leaf_broken); 20 mm to its side they are the stray points that
+    multi-view stereo scatters round a blade's edge (no flag)."""
     scene = make_scene(np.random.default_rng(11), SceneSpec(tiller=BENT))
     tip, collar = scene.landmarks["flag_leaf_tip"], scene.landmarks["flag_leaf_collar"]
     outwards = (tip - collar) / np.linalg.norm(tip - collar)
-    strays = tip + np.outer(np.linspace(15.0, 25.0, 8), outwards) + np.random.default_rng(1).normal(0.0, 2.0, (8, 3))
+    side = np.cross(outwards, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    strays = (tip + np.outer(np.linspace(15.0, 25.0, 8), outwards) + (0.0 if on_course else 20.0) * side
+              + np.random.default_rng(1).normal(0.0, 2.0, (8, 3)))
     points = np.vstack([scene.points_mm, strays])
     colors = np.vstack([scene.colors, np.tile(scene.colors[:1], (8, 1))])
     result = measure_auto(points, colors / 255.0, tiller_params(), "blade with stray points")
-    assert "leaf_broken" not in result.traits["flag_leaf_length_cm"].flags
+    assert ("leaf_broken" in result.traits["flag_leaf_length_cm"].flags) == on_course
 
 
 def test_a_panicle_or_flag_leaf_longer_than_the_stem_or_a_leaf_pointing_back_is_flagged():

@@ -17,8 +17,9 @@ from cereal3d.errors import InputError
 from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
 from cereal3d.tiller.holes import hole_bridges
 from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
-from cereal3d.tiller.organs import Organs, find_organs
+from cereal3d.tiller.organs import ORGANS, Organs, find_organs
 from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton, with_edges
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
@@ -156,14 +157,29 @@ def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[s
     return traits
 
 
-def _broken_off(landmarks: Landmarks, leaf: str, dropped: np.ndarray, params: TillerParams) -> bool:
+def _broken_off(landmarks: Landmarks, leaf: str, leaf_pts: np.ndarray, dropped: np.ndarray,
+                params: TillerParams) -> bool:
     """Whether dropped stray pieces lie just beyond the leaf's tip (a blade tip cut off by a hole):
-    at least `bridge_min_points` of them, as many as make a piece worth bridging (fewer are the
-    stray points that multi-view stereo scatters round any blade's edge)."""
+    within `fragment_gap_mm` of the tip and farther from the collar, at least `bridge_min_points`
+    of them, as many as make a piece worth bridging; or at least `tip_fragment_min_points` on the
+    blade's course past its tip (within `trace_max_turn_deg` of the direction of the leaf's points
+    `leaf_pts` over the last `collar_fit_mm`, or `link_mm` across it): a thin tip's last
+    centimetres come out of multi-view stereo as a sparse strip. Fewer, or off the course, are the
+    stray points that multi-view stereo scatters round any blade's edge."""
     tip, collar = landmarks[f"{leaf}_tip"], landmarks[f"{leaf}_collar"]
     near = dropped[np.linalg.norm(dropped - tip, axis=1) <= params.fragment_gap_mm]
-    beyond = np.linalg.norm(near - collar, axis=1) > np.linalg.norm(tip - collar)
-    return int(beyond.sum()) >= params.bridge_min_points
+    beyond = near[np.linalg.norm(near - collar, axis=1) > np.linalg.norm(tip - collar)]
+    if len(beyond) >= params.bridge_min_points:
+        return True
+    last = leaf_pts[np.linalg.norm(leaf_pts - tip, axis=1) <= params.collar_fit_mm]
+    if len(beyond) < params.tip_fragment_min_points or len(last) < 3:
+        return False
+    _, course = principal_axis(last, towards=tip - last.mean(axis=0))
+    rel = beyond - tip
+    along = rel @ course
+    across = np.linalg.norm(rel - np.outer(along, course), axis=1)
+    on_course = (along > 0) & (across <= params.link_mm + np.tan(np.radians(params.trace_max_turn_deg)) * along)
+    return int(on_course.sum()) >= params.tip_fragment_min_points
 
 
 def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams, what: str) -> AutoResult:
@@ -181,7 +197,8 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
         for name in ISOLATION_FLAG_TRAITS.get(flag, ()):
             extra[name].append(flag)
     for leaf in LEAVES:
-        if f"{leaf}_tip" in organs.landmarks and _broken_off(organs.landmarks, leaf, iso.dropped_mm, params):
+        leaf_pts = iso.points_mm[organs.point_organ == ORGANS[leaf][0]]
+        if f"{leaf}_tip" in organs.landmarks and _broken_off(organs.landmarks, leaf, leaf_pts, iso.dropped_mm, params):
             organs.flags[f"{leaf}_tip"].append("leaf_broken")
     values = traits_from_landmarks(organs.landmarks)
     for name, flags in implausible(values, params).items():

@@ -29,6 +29,7 @@ class TillerParams:
     min_component_points: int
     bridge_mm: float
     bridge_min_points: int
+    tip_fragment_min_points: int
     fragment_gap_mm: float
     slice_mm: float
     thick_mm: float
