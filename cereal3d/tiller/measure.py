@@ -196,9 +196,9 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for flag in iso.flags:
         for name in ISOLATION_FLAG_TRAITS.get(flag, ()):
             extra[name].append(flag)
-    for leaf in LEAVES:
+    for leaf in (name for name in LEAVES if f"{name}_tip" in organs.landmarks):
         leaf_pts = iso.points_mm[organs.point_organ == ORGANS[leaf][0]]
-        if f"{leaf}_tip" in organs.landmarks and _broken_off(organs.landmarks, leaf, leaf_pts, iso.dropped_mm, params):
+        if _broken_off(organs.landmarks, leaf, leaf_pts, iso.dropped_mm, params):
             organs.flags[f"{leaf}_tip"].append("leaf_broken")
     values = traits_from_landmarks(organs.landmarks)
     for name, flags in implausible(values, params).items():

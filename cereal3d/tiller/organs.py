@@ -99,11 +99,11 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
 
     along = AlongAxis(skel, children, points, colors, axis, axis_line, axis_s)
     panicle = find_panicle(along, leaves, others, s_half, (s_on, r_on), round_first, params, flags)
-    flag_blade = panicle.flag_blade if panicle is not None else None
+    s_stem_end, flag_blade = float(axis_s[-1]), None
     if panicle is not None:
         landmarks["panicle_base"], landmarks["panicle_tip"] = panicle.base, panicle.tip
         node_organ[panicle.nodes] = ORGANS["panicle"][0]
-    s_stem_end = panicle.s_base if panicle is not None else float(axis_s[-1])
+        s_stem_end, flag_blade = panicle.s_base, panicle.flag_blade
     if blade_like_run_mm(skel, axis, axis_s, s_stem_end, params) > params.max_blade_like_axis_mm:
         # a blade touching the panicle carried the geodesics to it, and the axis went along the
         # blade: the panicle base, the nodes above the collar and the flag leaf found are in doubt
