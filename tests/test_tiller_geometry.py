@@ -326,6 +326,35 @@ def test_of_two_branches_about_as_straight_the_axis_follows_the_one_carrying_mor
     assert main_axis(far_apart, far_apart.children(), tiller_params())[-1] == 100
 
 
+def test_the_second_look_for_a_lost_panicle_prefers_the_round_branch_carrying_most_points():
+    """A light round arm straight on and a heavy round arm bending 40 degrees: the first look takes
+    the straight one, the second look (`dominant_first`) the one carrying six sevenths of the
+    points, but not one carrying two thirds."""
+    far_apart = _fork_skeleton([(5.0, 1), (40.0, 6)])
+    heavy_arm_end = len(far_apart.parent) - 1
+    assert main_axis(far_apart, far_apart.children(), tiller_params(), dominant_first=True)[-1] == heavy_arm_end
+    two_thirds = _fork_skeleton([(5.0, 1), (40.0, 2)])
+    assert main_axis(two_thirds, two_thirds.children(), tiller_params(), dominant_first=True)[-1] == 100
+
+
+def test_a_panicle_branch_merged_with_the_rachis_does_not_carry_the_axis_off_it():
+    """The default hand-built tiller with a fourth leaf, drawn from seed 1: a primary branch runs
+    merged with the rachis for 25 mm from the panicle base, their slices' centroids drift 10 mm
+    towards the branch, the first look follows the branch, and the rachis passes for a leaf, so no
+    panicle is found. The second look finds it: panicle within 4 % of the truth (the scene's tip
+    lies about 3 % short), first internode, stem and tiller lengths within 3 %, and no
+    panicle_not_found flag."""
+    base = TillerSpec()
+    fourth = LeafSpec(sheath_mm=80.0, blade_mm=300.0, width_mm=11.0, angle_deg=55.0, azimuth_deg=20.0)
+    scene = make_scene(np.random.default_rng(1), SceneSpec(tiller=replace(base, leaves=(*base.leaves, fourth))))
+    result = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "merged branch")
+    truth = traits_from_landmarks(scene.landmarks)
+    assert result.traits["panicle_length_cm"].value == pytest.approx(truth["panicle_length_cm"], rel=0.04)
+    for name in ("first_internode_length_cm", "stem_length_cm", "tiller_length_cm"):
+        assert result.traits[name].value == pytest.approx(truth[name], rel=0.03), name
+    assert not any("panicle_not_found" in t.flags for t in result.traits.values())
+
+
 def _with_spur(skel: Skeleton, at: int, step_mm: np.ndarray, n_nodes: int) -> Skeleton:
     """The skeleton with a spur of `n_nodes` one-point nodes, `step_mm` apart, growing from node `at`."""
     positions, parent, level, geodesic = [list(a) for a in (skel.positions, skel.parent, skel.level, skel.geodesic_mm)]

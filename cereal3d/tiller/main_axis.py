@@ -18,14 +18,29 @@ from cereal3d.tiller.skeleton import Skeleton, subtree_sizes
 #: blade's tip), not the axis going on.
 STUB_FRACTION = 0.1
 
+#: With `dominant_first` (main_axis), a round child carrying at least this share of a fork's
+#: points is the rachis going on, even where a sibling looks straighter.
+DOMINANT_FRACTION = 0.75
 
-def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams, round_first: bool = False
-              ) -> list[int]:
+#: What being that dominant round child is worth, in cosine of straightness (about 40 degrees of
+#: turn near a straight line).
+DOMINANT_BONUS = 0.3
+
+
+def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams, round_first: bool = False,
+              dominant_first: bool = False) -> list[int]:
     """Nodes from the root along the stem and on through the panicle: straightest round child
     (flatness is not held against a child that carries most of the fork's points), and of children
-    about as straight, the one carrying most points. With `round_first`, flatness is held against
-    a child whenever a sibling is round and no stub: for a second look where the axis went along a
-    blade that touches the panicle, through which the geodesics reach most of the panicle."""
+    about as straight, the one carrying most points.
+
+    Two second looks (find_organs):
+    - `round_first`: flatness is held against a child whenever a sibling is round and no stub,
+      for where the axis went along a blade that touches the panicle, through which the geodesics
+      reach most of the panicle;
+    - `dominant_first`: a round child carrying most of the fork's points (`DOMINANT_FRACTION`) is
+      preferred to a straighter one, for where the axis went along a panicle branch that runs
+      merged with the rachis for some centimetres: the merged slices' centroids drift towards the
+      branch, so it looks straighter than the rachis, and the rachis then passes for a leaf."""
     size = subtree_sizes(skel, children)
     root = int(np.argmin(np.where(skel.parent < 0, skel.geodesic_mm, np.inf) - skel.n_points * 1e-9))
     path = [root]
@@ -48,7 +63,9 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams, r
             # or a blade not yet split off makes it look flat; a blade carries only itself
             carries_most = size[kid] >= 0.5 * sum(size[k] for k in kids)
             flat = blade[j] and (not carries_most or (round_first and round_sibling[j]))
-            scores.append(cos - 0.6 * flat - 2.0 * stub[j] if len(path) > 1 else size[kid])
+            dominant = dominant_first and not blade[j] and size[kid] >= DOMINANT_FRACTION * sum(size[k] for k in kids)
+            scores.append(cos - 0.6 * flat - 2.0 * stub[j] + DOMINANT_BONUS * dominant
+                          if len(path) > 1 else size[kid])
         top = max(scores)
         # as straight as each other: past a collar the stem carries the panicle, a blade only itself
         tied = [k for k, sc in zip(kids, scores) if sc >= top - params.axis_tie_cos]

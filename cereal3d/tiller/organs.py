@@ -58,17 +58,24 @@ class Organs:
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
     """Landmarks (names as in cereal3d.landmarks), organ label per point, skeleton, and flags.
 
-    Where the axis went along a blade (flag axis_along_blade), the organs are found again on an
-    axis that prefers round branches to flat ones at every fork, and kept when that axis does not
-    look like a blade and reaches a panicle."""
+    Two second looks, each kept when its axis does not look like a blade and reaches a panicle:
+    - where no panicle was found, on an axis that prefers the round branch carrying most of each
+      fork's points (a panicle branch merged with the rachis may have carried the axis off it);
+    - where the axis went along a blade (flag axis_along_blade), on an axis that prefers round
+      branches to flat ones at every fork."""
     children = skel.children()
-    organs = organs_along_axis(main_axis(skel, children, params), children, points, colors, skel, params)
-    if "axis_along_blade" not in organs.flags["panicle"]:
-        return organs
-    again = organs_along_axis(main_axis(skel, children, params, round_first=True), children, points, colors,
-                              skel, params, round_first=True)
-    doubts = {"axis_along_blade", "panicle_not_found"}
-    return organs if doubts & set(again.flags["panicle"]) else again
+
+    def look(round_first: bool = False, dominant_first: bool = False) -> Organs:
+        axis = main_axis(skel, children, params, round_first=round_first, dominant_first=dominant_first)
+        return organs_along_axis(axis, children, points, colors, skel, params, round_first=round_first)
+
+    organs = look()
+    for doubt, prefer in (("panicle_not_found", {"dominant_first": True}), ("axis_along_blade", {"round_first": True})):
+        if doubt in organs.flags["panicle"]:
+            again = look(**prefer)
+            if not {"axis_along_blade", "panicle_not_found"} & set(again.flags["panicle"]):
+                organs = again
+    return organs
 
 
 def organs_along_axis(axis: list[int], children: list[list[int]], points: np.ndarray, colors: np.ndarray,
