@@ -3,13 +3,15 @@ and the collar of a leaf at a small angle."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from cereal3d.landmarks import traits_from_landmarks
 from cereal3d.simulate.tiller_clouds import simulated_scene_cloud
 from cereal3d.tiller import measure_auto
-from cereal3d.tiller.blade_trace import trace_course
+from cereal3d.tiller.blade_trace import trace_course, traced_blade
 from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.measure import skeleton_from_base
 from cereal3d.tiller.organs import find_organs
@@ -62,6 +64,33 @@ def test_the_course_goes_on_through_the_branches_it_crosses_to_the_blade_tip():
     shorter = np.vstack([axis, blade[:70], *branches, decoy])
     course = trace_course(_nodes_only(shorter), first, axis_nodes, tiller_params())
     assert np.linalg.norm(course[-1] - blade[69]) < 3.0  # where the blade ends, no branch carries it on
+
+
+def test_a_skeleton_leaf_holding_panicle_branches_besides_its_blade_gives_them_back():
+    """The blade and branches of the test above, a point at every node. Where the skeleton's leaf
+    is the blade alone, the course reaches no farther and holds as much: the skeleton's leaf is
+    kept (None). Where it also holds the panicle branches the blade touched (the geodesics reached
+    them through it), reaching as far as the blade but with more than twice its points, the blade
+    followed along its course is taken: the blade's points, and hardly any of the branches'."""
+    axis = _line(np.zeros(3), (0.0, 0.0), 450.0)
+    blade = _line(np.array([3.0, 0.0, -20.0]), (10.0, 0.0), 300.0)
+    branches = [_line(np.array([0.0, 0.0, -z]), (35.0, 47.0 * k), 90.0) for k, z in enumerate(range(150, 420, 15))]
+    positions = np.vstack([axis, blade, *branches])
+    n_axis, n_blade = len(axis), len(blade)
+    blade_nodes = n_axis + np.arange(n_blade)
+    geodesic = np.zeros(len(positions))
+    geodesic[blade_nodes] = 3.0 * np.arange(n_blade)
+    skel = replace(_nodes_only(positions), geodesic_mm=geodesic)  # the leaf's path runs from its collar out
+    params, collar, axis_nodes = tiller_params(), blade[0], np.arange(n_axis)
+    whole = traced_blade(positions, skel, blade_nodes, positions[blade_nodes], collar, axis_nodes, params)
+    assert whole is None
+    touched = np.vstack(branches[:6])  # those leaving the axis 150 to 225 mm down, all nearer the collar than the blade's tip
+    assert np.linalg.norm(touched - collar, axis=1).max() < np.linalg.norm(blade[-1] - collar)
+    held = np.vstack([blade, touched])
+    traced = traced_blade(positions, skel, blade_nodes, held, collar, axis_nodes, params)
+    assert traced is not None
+    on_blade = np.isin(traced, blade_nodes)
+    assert on_blade.mean() >= 0.95 and np.isin(blade_nodes, traced).mean() >= 0.95
 
 
 @pytest.mark.parametrize("seed", [2, 6])

@@ -24,6 +24,11 @@ from cereal3d.tiller.skeleton import Skeleton
 #: it breaks ties between nodes on the line, and nothing else.
 TIE_MM_PER_MM = 1e-3
 
+#: A skeleton leaf holding this many times the points of the blade followed along its course, as
+#: far as the course reaches, holds something else besides: the part of the panicle the blade
+#: touched, which the geodesics reached through the blade.
+HELD_EXCESS = 2.0
+
 
 def trace_course(skel: Skeleton, first: np.ndarray, excluded: np.ndarray, params: TillerParams) -> np.ndarray:
     """Node positions along a blade, from its first stretch (`first`, nodes from the collar
@@ -76,10 +81,12 @@ def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, own: np.n
                  excluded: np.ndarray, params: TillerParams, holds_panicle: bool = False) -> np.ndarray | None:
     """Indices of the points of a blade followed along its course from the first `collar_fit_mm`
     of its skeleton `path`, when that reaches farther from the `collar` than the leaf the skeleton
-    gave (its points, `own`); None when it does not (the skeleton's leaf was whole, or the course was
-    lost at a gap). Points of `excluded` nodes (the stem axis, the rachis) are not taken. Where
-    the skeleton's leaf `holds_panicle` (the second look, whose geodesics reached part of the
-    panicle through the blade), its reach says nothing, and the course is taken whatever its own."""
+    gave (its points, `own`), or as far (within `link_mm`) while the skeleton's leaf holds
+    `HELD_EXCESS` times its points (the rest is the part of the panicle the blade touched); None
+    otherwise (the skeleton's leaf was whole, or the course was lost at a gap). Points of
+    `excluded` nodes (the stem axis, the rachis) are not taken. Where the skeleton's leaf
+    `holds_panicle` (the second look, whose geodesics reached part of the panicle through the
+    blade), its reach says nothing, and the course is taken whatever its own."""
     geodesic = skel.geodesic_mm[path]
     first = path[geodesic <= geodesic[0] + params.collar_fit_mm]
     if len(first) < 2:
@@ -90,4 +97,6 @@ def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, own: np.n
     if len(blade) == 0 or len(own) == 0:
         return None
     reach = np.linalg.norm(points[blade] - collar, axis=1).max()
-    return blade if holds_panicle or reach > np.linalg.norm(own - collar, axis=1).max() else None
+    own_reach = np.linalg.norm(own - collar, axis=1).max()
+    holds_more = reach >= own_reach - params.link_mm and len(own) >= HELD_EXCESS * len(blade)
+    return blade if holds_panicle or reach > own_reach or holds_more else None
