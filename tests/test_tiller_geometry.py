@@ -388,11 +388,32 @@ def test_a_blade_split_where_it_touches_the_panicle_is_one_leaf_from_its_collar(
     upper = Leaf(np.arange(0, 20), np.arange(0, 20), 100.0, blade[0], np.array([0, 0, -1.0]), 95.0)
     lower = Leaf(np.arange(19, 40), np.arange(19, 40), 160.0, blade[19], np.array([0, 0, -1.0]), 100.0)
     other = Leaf(np.array([5]), np.array([5, 6]), 300.0, blade[5] + 500, np.array([1.0, 0, 0]), 80.0)
-    joined = join_split_blades([lower, other, upper], skel, tiller_params())
+    joined = join_split_blades([lower, other, upper], skel, [], tiller_params())
     assert len(joined) == 2
     whole = min(joined, key=lambda leaf: leaf.junction_s_mm)
     assert whole.junction_s_mm == 100.0 and whole.path[-1] == 39
     assert whole.length_mm == pytest.approx(195.0)
+
+
+def test_a_blade_split_with_panicle_between_its_parts_is_joined_along_its_course():
+    """The same blade, but the level sets handed its middle (100 to 145 mm) to the panicle: the
+    lower part starts 55 mm past the upper part's tip, farther than the tip test reaches. It lies
+    on the upper part's course, so the two are one leaf from the upper part's collar; a branch
+    leaving the blade's middle at 35 degrees does not."""
+    blade = np.stack([np.zeros(40), np.zeros(40), -5.0 * np.arange(40)], axis=1)
+    slant = np.radians(35.0)
+    off = blade[25] + np.outer(5.0 * np.arange(1, 13), [np.sin(slant), 0.0, -np.cos(slant)])
+    skel = _chain_skeleton(np.vstack([blade, off]))
+    down = np.array([0, 0, -1.0])
+    upper = Leaf(np.arange(0, 20), np.arange(0, 20), 100.0, blade[0], down, 95.0)
+    lower = Leaf(np.arange(30, 40), np.arange(30, 40), 180.0, blade[30], down, 45.0)
+    branch = Leaf(np.arange(40, 52), np.arange(40, 52), 170.0, blade[25], np.array([np.sin(slant), 0, -np.cos(slant)]), 60.0)
+    assert np.linalg.norm(blade[30] - blade[19]) > tiller_params().collar_fit_mm / 2
+    joined = join_split_blades([lower, branch, upper], skel, [], tiller_params())
+    assert len(joined) == 2
+    whole = min(joined, key=lambda leaf: leaf.junction_s_mm)
+    assert whole.junction_s_mm == 100.0 and whole.path[-1] == 39
+    assert max(joined, key=lambda leaf: leaf.junction_s_mm).path[-1] == 51
 
 
 def test_the_sheath_starts_where_the_stem_widens_a_little_not_where_a_leaf_lies_against_it():

@@ -63,6 +63,13 @@ def trace_course(skel: Skeleton, first: np.ndarray, excluded: np.ndarray, params
             _, direction = principal_axis(recent, towards=recent[-1] - recent[0])
 
 
+def first_stretch(skel: Skeleton, path: np.ndarray, params: TillerParams) -> np.ndarray:
+    """The nodes of a branch's skeleton `path` within `collar_fit_mm` of its start, whose line the
+    course starts along."""
+    geodesic = skel.geodesic_mm[path]
+    return path[geodesic <= geodesic[0] + params.collar_fit_mm]
+
+
 def points_along_course(points: np.ndarray, course: np.ndarray, reach_mm: float) -> np.ndarray:
     """Indices of the points within `reach_mm` of the course, past its first node (the collar's
     side of the first node is stem and sheath)."""
@@ -87,8 +94,7 @@ def traced_blade(points: np.ndarray, skel: Skeleton, path: np.ndarray, own: np.n
     `excluded` nodes (the stem axis, the rachis) are not taken. Where the skeleton's leaf
     `holds_panicle` (the second look, whose geodesics reached part of the panicle through the
     blade), its reach says nothing, and the course is taken whatever its own."""
-    geodesic = skel.geodesic_mm[path]
-    first = path[geodesic <= geodesic[0] + params.collar_fit_mm]
+    first = first_stretch(skel, path, params)
     if len(first) < 2:
         return None
     course = trace_course(skel, first, excluded, params)

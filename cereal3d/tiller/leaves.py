@@ -10,10 +10,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from cereal3d.landmarks import LEAVES
+from cereal3d.tiller.blade_trace import first_stretch, trace_course
 from cereal3d.tiller.branches import Branch, branch_origin, level_centroids
 from cereal3d.tiller.main_axis import blade_like
 from cereal3d.tiller.params import TillerParams
-from cereal3d.tiller.polyline import point_at_s
+from cereal3d.tiller.polyline import point_at_s, project_on_polyline
 from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.profile import Sheaths
 from cereal3d.tiller.skeleton import Skeleton
@@ -72,22 +73,29 @@ def collar_s(s_cross: float, s_split: float) -> float:
     return (min(s_cross, s_split) + s_split) / 2
 
 
-def join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams) -> list[Leaf]:
+def join_split_blades(leaves: list[Leaf], skel: Skeleton, axis: list[int], params: TillerParams) -> list[Leaf]:
     """Leaves with a blade that the skeleton split in two made whole again.
 
     A blade that hangs against the panicle (a flag leaf at a small angle) is reached by the
     geodesics through the panicle where it touches it, so its lower part becomes a side branch of
     its own, farther along the axis. It starts where the upper part, from the collar, ends: a
     branch whose path passes within `collar_fit_mm` / 2 of another leaf's tip is that leaf's
-    continuation, and the two are one leaf from the upper part's collar.
+    continuation, and the two are one leaf from the upper part's collar. Where the level sets
+    held the blade with panicle branches between its parts, the continuation starts farther from
+    the upper part's tip, but lies on the upper part's own course past that tip (blade_trace,
+    never taking the `axis`'s nodes): `ON_COURSE_SHARE` of its path within `collar_fit_mm` / 2
+    of it.
     """
     leaves = sorted(leaves, key=lambda leaf: leaf.junction_s_mm)
+    reach = params.collar_fit_mm / 2
     joined: list[Leaf] = []
     for leaf in leaves:
         for k, upper in enumerate(joined):
+            if leaf.junction_s_mm <= upper.junction_s_mm:
+                continue
             tip = skel.positions[upper.path[-1]]
             gap = np.linalg.norm(skel.positions[leaf.path] - tip, axis=1)
-            if leaf.junction_s_mm > upper.junction_s_mm and gap.min() <= params.collar_fit_mm / 2:
+            if gap.min() <= reach or _on_course(leaf, upper, skel, axis, params):
                 rest = skel.geodesic_mm[leaf.path[-1]] - skel.geodesic_mm[leaf.path[int(np.argmin(gap))]]
                 joined[k] = Leaf(np.union1d(upper.nodes, leaf.nodes),
                                  np.concatenate([upper.path, leaf.path]), upper.junction_s_mm,
@@ -96,6 +104,26 @@ def join_split_blades(leaves: list[Leaf], skel: Skeleton, params: TillerParams) 
         else:
             joined.append(leaf)
     return joined
+
+
+#: Share of a branch's path within `collar_fit_mm` / 2 of a leaf's course for the branch to be
+#: the rest of that leaf's blade (join_split_blades).
+ON_COURSE_SHARE = 0.9
+
+
+def _on_course(leaf: Leaf, upper: Leaf, skel: Skeleton, axis: list[int], params: TillerParams) -> bool:
+    """Whether `leaf`'s path lies on the course of `upper`'s blade, followed from its first
+    `collar_fit_mm` (blade_trace.trace_course), and past `upper`'s tip (not along `upper`)."""
+    first = first_stretch(skel, upper.path, params)
+    if len(first) < 2:
+        return False
+    course = trace_course(skel, first, np.asarray(axis, dtype=int), params)
+    if len(course) < 2:
+        return False
+    reach = params.collar_fit_mm / 2
+    s, distance = project_on_polyline(course, skel.positions[leaf.path])
+    s_tip, _ = project_on_polyline(course, skel.positions[upper.path[-1:]])
+    return bool(np.mean((distance <= reach) & (s >= s_tip[0] - reach)) >= ON_COURSE_SHARE)
 
 
 def one_leaf_per_collar(leaves: list[Leaf], params: TillerParams) -> list[Leaf]:

@@ -96,7 +96,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     long_others = [axis_s[b.axis_index] for b in others
                    if b.length_mm >= params.min_panicle_branch_mm and axis_s[b.axis_index] >= s_half]
     s_panicle = panicle_start_s(long_others, params)
-    leaves = [leaf for leaf in join_split_blades(leaves, skel, params) if leaf.junction_s_mm < s_panicle]
+    leaves = [leaf for leaf in join_split_blades(leaves, skel, axis, params) if leaf.junction_s_mm < s_panicle]
     leaves = one_leaf_per_collar(leaves, params)
 
     landmarks: Landmarks = {"stem_base": stem_base(points, axis_line, params)}
