@@ -55,15 +55,16 @@ def main_axis(skel: Skeleton, children: list[list[int]], params: TillerParams, r
         blade = [blade_like(skel, ahead, params) for ahead in aheads]
         stub = [size[kid] < STUB_FRACTION * max(size[k] for k in kids) for kid in kids]  # a spur or a blade tip
         round_sibling = [any(not b and not st for b, st, k in zip(blade, stub, kids) if k != kid) for kid in kids]
+        total = sum(size[k] for k in kids)
         scores = []
         for j, (kid, ahead) in enumerate(zip(kids, aheads)):
             forward = skel.positions[ahead[-1]] - skel.positions[path[-1]]
             cos = float(back @ forward / (np.linalg.norm(back) * np.linalg.norm(forward) + 1e-9))
             # a branch carrying most of the fork's points is the stem going on, even where a sheath
             # or a blade not yet split off makes it look flat; a blade carries only itself
-            carries_most = size[kid] >= 0.5 * sum(size[k] for k in kids)
+            carries_most = size[kid] >= 0.5 * total
             flat = blade[j] and (not carries_most or (round_first and round_sibling[j]))
-            dominant = dominant_first and not blade[j] and size[kid] >= DOMINANT_FRACTION * sum(size[k] for k in kids)
+            dominant = dominant_first and not blade[j] and size[kid] >= DOMINANT_FRACTION * total
             scores.append(cos - 0.6 * flat - 2.0 * stub[j] + DOMINANT_BONUS * dominant
                           if len(path) > 1 else size[kid])
         top = max(scores)
