@@ -166,8 +166,10 @@ def test_a_flag_leaf_lying_against_the_panicle_flags_the_traits_its_contact_make
 def test_a_hole_in_the_peduncle_beside_a_blade_touching_the_panicle_changes_no_trait():
     """The erect flag leaf above touches the panicle, and a hole (4 mm around a point 70 % of the
     way from its collar to the panicle base) cuts the peduncle: the cloud is still one piece
-    through the blade. The axis must cross the hole, not follow the blade: every length within
-    1 % of the whole cloud's, stem and first internode within 3 % of the truth."""
+    through the blade. The axis must cross the hole, not follow the blade: every length along the
+    axis within 1 % of the whole cloud's, stem and first internode within 3 % of the truth. The
+    flag leaf's own length is flagged on both, and not compared: at 6 degrees a millimetre in the
+    blade's line moves its collar a centimetre along the stem."""
     base = TillerSpec()
     flag = LeafSpec(sheath_mm=200.0, blade_mm=290.0, width_mm=16.0, angle_deg=6.0, azimuth_deg=0.0,
                     droop_deg_per_100mm=0.0, twist_deg=0.0)
@@ -179,7 +181,10 @@ def test_a_hole_in_the_peduncle_beside_a_blade_touching_the_panicle_changes_no_t
     cut = measure_auto(scene.points_mm[holed], scene.colors[holed] / 255.0, tiller_params(), "holed").traits
     truth = traits_from_landmarks(marks)
     for name in LENGTH_TRAITS:
-        assert cut[name].value == pytest.approx(whole[name].value, rel=0.01), name
+        if name == "flag_leaf_length_cm":
+            assert "leaf_touches_panicle" in cut[name].flags and "leaf_touches_panicle" in whole[name].flags
+        else:
+            assert cut[name].value == pytest.approx(whole[name].value, rel=0.01), name
     for name in ("stem_length_cm", "first_internode_length_cm"):
         assert cut[name].value == pytest.approx(truth[name], rel=0.03) and not cut[name].flags, name
 

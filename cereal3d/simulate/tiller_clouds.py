@@ -246,7 +246,6 @@ def tiller_parts(rng: np.random.Generator, spec: TillerSpec, density: float) -> 
     for number, leaf in enumerate(spec.leaves, start=1):
         name = "flag_leaf" if number == 1 else f"leaf{number}"
         node_index = n_nodes + 1 - number
-        collar = _point_on_axis(axis_pts, node_index, leaf.sheath_mm)
         sheath_line = np.array([_point_on_axis(axis_pts, node_index, s)
                                 for s in np.linspace(2.5, leaf.sheath_mm, 40)])
         parts.append(_Part(_tube(rng, sheath_line, np.full(40, spec.sheath_radius_mm), density), "sheath"))
@@ -254,6 +253,9 @@ def tiller_parts(rng: np.random.Generator, spec: TillerSpec, density: float) -> 
         u, v = _frame(up)
         az = np.radians(leaf.azimuth_deg)
         radial = np.cos(az) * u + np.sin(az) * v
+        # The blade leaves from the sheath's surface, as on a plant (and in cereal3d.simulate.tiller):
+        # its line meets the stem's axis a sheath radius over tan(angle) below the collar.
+        collar = _point_on_axis(axis_pts, node_index, leaf.sheath_mm) + radial * spec.sheath_radius_mm
         bend_axis = np.cross(up, radial)
         blade_dir = _rotation(bend_axis, np.radians(leaf.angle_deg)) @ up
         centre = _arc_polyline(collar, blade_dir, bend_axis, leaf.blade_mm, leaf.droop_deg_per_100mm / 100.0)
@@ -269,7 +271,7 @@ def tiller_parts(rng: np.random.Generator, spec: TillerSpec, density: float) -> 
         arm = spec.angle_arm_mm
         landmarks[f"{name}_collar"] = collar
         landmarks[f"{name}_blade"] = centre[int(round(arm / (leaf.blade_mm / (len(centre) - 1))))]
-        landmarks[f"{name}_stem"] = _point_on_axis(axis_pts, node_index, leaf.sheath_mm + arm)
+        landmarks[f"{name}_stem"] = collar + arm * up
         landmarks[f"{name}_tip"] = centre[-1]
     parts.extend(_panicle(rng, spec, axis_pts[-1], dirs[-1], density, landmarks))
     return [_hide_stem_in_sheaths(part, axis_pts, spec) for part in parts], landmarks
