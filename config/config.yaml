@@ -298,6 +298,8 @@ tiller:
     blade_flatness: 2.5         # 1st / 2nd width of a blade slice
     blade_min_width_mm: 8.0     # ... and its 1st width at least this (a spikelet is flat but narrow)
     collar_fit_mm: 30.0         # first stretch of a branch fitted to place its collar
+    junction_slices_mm: 6.0     # the slices this close past a leaf's junction may hold part of its section only ...
+    junction_offline_mm: 2.0    # ... and are left out of the line that places its collar when this far off the line through the rest
     angle_arm_mm: 25.0          # blade and stem points this far from the collar define the leaf angle
     panicle_width_mm: 10.0      # the axis this wide beyond the last leaf is the panicle
     min_panicle_branches: 2     # branches within collar_fit_mm that mark the panicle base

@@ -11,7 +11,7 @@ import yaml
 
 from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
-from cereal3d.tiller.leaves import Leaf, join_split_blades
+from cereal3d.tiller.leaves import Leaf, clear_of_junction, join_split_blades
 from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, stem_start
 from cereal3d.tiller.measure import implausible
 from cereal3d.tiller.organs import ORGANS
@@ -187,6 +187,37 @@ def test_a_hole_in_the_peduncle_beside_a_blade_touching_the_panicle_changes_no_t
             assert cut[name].value == pytest.approx(whole[name].value, rel=0.01), name
     for name in ("stem_length_cm", "first_internode_length_cm"):
         assert cut[name].value == pytest.approx(truth[name], rel=0.03) and not cut[name].flags, name
+
+
+@pytest.mark.parametrize("angle, seed", [(9.0, 4), (12.0, 3), (18.0, 4)])
+def test_an_erect_straight_flag_leaf_is_measured_from_its_collar_on_the_sheath(angle, seed):
+    """A straight flag blade at 9 to 18 degrees, clear of the panicle, leaves its collar on the
+    sheath's surface: its line crosses the axis a sheath radius over tan(angle) before the collar
+    (1.9 cm at 9 degrees) and its level sets part about as far past it, and the collar is placed
+    between the two. Length within 2 % of the truth, angle within 2 degrees, neither flagged (at
+    9 degrees the first slice past the junction, 5 mm off the blade's line, had put the collar
+    12 mm late: the length 5.4 % short)."""
+    base = TillerSpec()
+    flag = LeafSpec(sheath_mm=200.0, blade_mm=290.0, width_mm=16.0, angle_deg=angle, azimuth_deg=0.0,
+                    droop_deg_per_100mm=0.0, twist_deg=0.0)
+    scene = make_scene(np.random.default_rng(seed), SceneSpec(tiller=replace(base, leaves=(flag, *base.leaves[1:]))))
+    traits = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "erect flag leaf").traits
+    truth = traits_from_landmarks(scene.landmarks)
+    assert traits["flag_leaf_length_cm"].value == pytest.approx(truth["flag_leaf_length_cm"], rel=0.02)
+    assert traits["flag_leaf_angle_deg"].value == pytest.approx(truth["flag_leaf_angle_deg"], abs=2.0)
+    assert not traits["flag_leaf_length_cm"].flags and not traits["flag_leaf_angle_deg"].flags
+
+
+def test_the_collar_line_leaves_out_slices_past_the_junction_off_the_line_through_the_rest():
+    """The first `junction_slices_mm` (two slices of 3 mm) may hold part of the blade's section
+    only: one more than `junction_offline_mm` off the line through the rest goes, with those
+    before it; a centroid 1 mm off stays."""
+    params = tiller_params()
+    line = np.c_[np.zeros(11), np.zeros(11), np.arange(11) * params.slice_mm]
+    for index, offset, kept_from in ((0, 5.0, 1), (1, 5.0, 2), (0, 1.0, 0)):
+        fit = line.copy()
+        fit[index, 0] += offset
+        assert np.array_equal(clear_of_junction(fit, params), fit[kept_from:]), (index, offset)
 
 
 def test_organs_touch_where_a_point_of_one_is_within_a_graph_edge_of_the_other():

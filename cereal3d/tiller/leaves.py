@@ -41,13 +41,35 @@ def leaves_and_others(branches: list[Branch], skel: Skeleton, axis_line: np.ndar
     for branch in branches:
         if _is_leaf(skel, branch.path, branch.length_mm, params):
             fit = level_centroids(skel, branch.nodes, skel.level[branch.kid], params.collar_fit_mm / params.slice_mm)
-            _, s_cross, _, direction = branch_origin(axis_line, fit)
+            _, s_cross, _, _ = branch_origin(axis_line, clear_of_junction(fit, params))
+            _, _, _, direction = branch_origin(axis_line, fit)
             s_collar = collar_s(s_cross, float(axis_s[branch.axis_index]))
             leaves.append(Leaf(branch.nodes, branch.path, s_collar, point_at_s(axis_line, s_collar), direction,
                                branch.length_mm))
         else:
             others.append(branch)
     return leaves, others
+
+
+def clear_of_junction(fit: np.ndarray, params: TillerParams) -> np.ndarray:
+    """A leaf's first-stretch centroids `fit` from past the last of those within
+    `junction_slices_mm` of its junction that lies more than `junction_offline_mm` off the line
+    through the ones beyond.
+
+    Just past the junction the blade's slice may hold part of its section only (the part nearest
+    the stem is still in the stem's slice), which pulls its centroid a few millimetres off the
+    midline. The line's crossing with the axis moves by that offset over tan(angle): at 9 degrees a
+    first centroid 5 mm off put a hand-built flag leaf's collar 12 mm late and its length 5.4 %
+    short, unflagged. The blade's direction is still fitted to every centroid: leaving them out of
+    it made the bench's leaf angles worse (MAE 0.27 -> 0.32 degrees for the flag leaf, 0.22 -> 0.44
+    for the third)."""
+    n = int(round(params.junction_slices_mm / params.slice_mm))
+    if n == 0 or len(fit) < n + 3:
+        return fit
+    centre, direction = principal_axis(fit[n:], towards=fit[-1] - fit[n])
+    off = np.linalg.norm(np.cross(fit[:n] - centre, direction), axis=1)
+    outside = np.flatnonzero(off > params.junction_offline_mm)
+    return fit[outside[-1] + 1:] if len(outside) else fit
 
 
 def _is_leaf(skel: Skeleton, path: np.ndarray, length_mm: float, params: TillerParams) -> bool:

@@ -56,6 +56,8 @@ class TillerParams:
     blade_flatness: float
     blade_min_width_mm: float
     collar_fit_mm: float
+    junction_slices_mm: float
+    junction_offline_mm: float
     angle_arm_mm: float
     panicle_width_mm: float
     min_panicle_branches: int

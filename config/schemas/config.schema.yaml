@@ -413,7 +413,7 @@ properties:
       auto:
         type: object
         additionalProperties: false
-        required: [blade_min_width_mm, panicle_tip_percentile, panicle_cover_percentile, panicle_cover_min_points, panicle_base_cues_mm, fragment_gap_mm, support_max_chroma, support_max_colour_share, colour_white_level, white_balance, white_balance_flag_above, extra_planes, plane_min_extent_mm, plane_min_fill, plane_fill_cell_mm, voxel_mm, wall_distance_mm, front_min_mm, front_max_mm, link_mm, bridge_mm, slice_mm, thick_mm, thin_gap_mm, thick_radius_mm, thick_depth_mm, bulky_width_mm, min_tiller_mm, end_radius_mm, min_leaf_mm, long_leaf_mm, collar_fit_mm, angle_arm_mm, panicle_width_mm, node_band_mm, node_window_mm, node_min_internode_mm, max_sheath_mm, max_exsertion_mm, max_blade_like_axis_mm, trace_step_mm, trace_max_turn_deg, max_organ_to_stem, max_leaf_angle_deg, wall_iterations, knn, min_component_points, bridge_min_points, tip_fragment_min_points, min_panicle_branches, min_panicle_branch_mm, axis_wide_ratio, axis_round_ratio, axis_tie_cos, blade_flatness, wall_min_fraction, second_tiller_fraction, grey_stretch_fraction, node_darkness, node_swelling, sheath_min_widening, sheath_fit_margin, sheath_colour_contrast, sheath_colour_sharpness, bladeless_sheath_min_mm, bladeless_sheath_min_fit, bladeless_sheath_doubt_fit, seed, clamp_grip_mm, base_search_mm, base_line_tol_mm, slicing_check_phases_mm, slicing_tolerance_rel, slicing_tolerance_deg]
+        required: [blade_min_width_mm, panicle_tip_percentile, panicle_cover_percentile, panicle_cover_min_points, panicle_base_cues_mm, fragment_gap_mm, support_max_chroma, support_max_colour_share, colour_white_level, white_balance, white_balance_flag_above, extra_planes, plane_min_extent_mm, plane_min_fill, plane_fill_cell_mm, voxel_mm, wall_distance_mm, front_min_mm, front_max_mm, link_mm, bridge_mm, slice_mm, thick_mm, thin_gap_mm, thick_radius_mm, thick_depth_mm, bulky_width_mm, min_tiller_mm, end_radius_mm, min_leaf_mm, long_leaf_mm, collar_fit_mm, junction_slices_mm, junction_offline_mm, angle_arm_mm, panicle_width_mm, node_band_mm, node_window_mm, node_min_internode_mm, max_sheath_mm, max_exsertion_mm, max_blade_like_axis_mm, trace_step_mm, trace_max_turn_deg, max_organ_to_stem, max_leaf_angle_deg, wall_iterations, knn, min_component_points, bridge_min_points, tip_fragment_min_points, min_panicle_branches, min_panicle_branch_mm, axis_wide_ratio, axis_round_ratio, axis_tie_cos, blade_flatness, wall_min_fraction, second_tiller_fraction, grey_stretch_fraction, node_darkness, node_swelling, sheath_min_widening, sheath_fit_margin, sheath_colour_contrast, sheath_colour_sharpness, bladeless_sheath_min_mm, bladeless_sheath_min_fit, bladeless_sheath_doubt_fit, seed, clamp_grip_mm, base_search_mm, base_line_tol_mm, slicing_check_phases_mm, slicing_tolerance_rel, slicing_tolerance_deg]
         properties:
           voxel_mm: {type: number, exclusiveMinimum: 0}
           extra_planes: {type: integer, minimum: 0}
@@ -447,6 +447,8 @@ properties:
           min_leaf_mm: {type: number, exclusiveMinimum: 0}
           long_leaf_mm: {type: number, exclusiveMinimum: 0}
           collar_fit_mm: {type: number, exclusiveMinimum: 0}
+          junction_slices_mm: {type: number, minimum: 0}
+          junction_offline_mm: {type: number, exclusiveMinimum: 0}
           angle_arm_mm: {type: number, exclusiveMinimum: 0}
           panicle_width_mm: {type: number, exclusiveMinimum: 0}
           node_band_mm: {type: number, exclusiveMinimum: 0}
