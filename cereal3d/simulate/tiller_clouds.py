@@ -28,6 +28,10 @@ ORGAN_COLOURS: dict[str, tuple[int, int, int]] = {
 }
 
 
+#: Half length and half width of a spikelet (a prolate ellipsoid).
+SPIKELET_RADII_MM = (3.5, 1.5)
+
+
 @dataclass(frozen=True)
 class LeafSpec:
     """One leaf: its sheath from its node up to the collar, then its blade."""
@@ -295,7 +299,9 @@ def _hide_stem_in_sheaths(part: _Part, axis_pts: np.ndarray, spec: TillerSpec) -
 
 def _panicle(rng: np.random.Generator, spec: TillerSpec, base: np.ndarray, direction: np.ndarray,
              density: float, landmarks: Landmarks) -> list[_Part]:
-    """A dough-stage panicle: a rachis, primary branches along it, spikelets on both."""
+    """A dough-stage panicle: a rachis, primary branches along it, spikelets on both, and an apical
+    spikelet whose apex is the tip (as in cereal3d.simulate.tiller; a bare rachis end, 1 mm thick,
+    left the hand-built panicles about 3 % short)."""
     u, v = _frame(direction)
     rachis = _arc_polyline(base, direction, u, spec.panicle_mm, 0.02)
     landmarks["panicle_tip"] = rachis[-1].copy()
@@ -319,7 +325,10 @@ def _panicle(rng: np.random.Generator, spec: TillerSpec, base: np.ndarray, direc
     for j in range(len(rachis) * 2 // 3, len(rachis) - 2, 4):
         spikelet_centres.append(rachis[j] + u * 2.0)
         spikelet_axes.append(rachis[j + 1] - rachis[j - 1])
-    pieces.append(_ellipsoids(rng, np.array(spikelet_centres), np.array(spikelet_axes), (3.5, 1.5), density))
+    apical_axis = (rachis[-1] - rachis[-2]) / np.linalg.norm(rachis[-1] - rachis[-2])
+    spikelet_centres.append(rachis[-1] - apical_axis * SPIKELET_RADII_MM[0])
+    spikelet_axes.append(apical_axis)
+    pieces.append(_ellipsoids(rng, np.array(spikelet_centres), np.array(spikelet_axes), SPIKELET_RADII_MM, density))
     return [_Part(np.concatenate(pieces), "panicle")]
 
 
