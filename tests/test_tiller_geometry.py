@@ -11,10 +11,11 @@ import yaml
 
 from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
+from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.leaves import Leaf, clear_of_junction, join_split_blades
 from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, stem_start
-from cereal3d.tiller.measure import implausible
-from cereal3d.tiller.organs import ORGANS
+from cereal3d.tiller.measure import implausible, skeleton_from_base
+from cereal3d.tiller.organs import ORGANS, organs_along_axis
 from cereal3d.tiller.panicle import panicle_start_s, panicle_tip, tip_under_leaf, touches
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
@@ -373,20 +374,26 @@ def test_the_second_look_for_a_lost_panicle_prefers_the_round_branch_carrying_mo
     assert main_axis(two_thirds, two_thirds.children(), tiller_params(), dominant_first=True)[-1] == 100
 
 
-def test_a_panicle_branch_merged_with_the_rachis_does_not_carry_the_axis_off_it():
-    """The default hand-built tiller with a fourth leaf, drawn from seed 1: a primary branch runs
-    merged with the rachis for 25 mm from the panicle base, their slices' centroids drift 10 mm
-    towards the branch, the first look follows the branch, and the rachis passes for a leaf, so no
-    panicle is found. The second look finds it: panicle within 4 % of the truth (the scene's tip
-    lies about 3 % short), first internode, stem and tiller lengths within 3 %, and no
-    panicle_not_found flag."""
+def test_a_panicle_branch_the_first_look_follows_does_not_lose_the_panicle():
+    """The default hand-built tiller with a fourth leaf, drawn from seed 20: the first look's axis
+    follows a primary branch off the rachis (it ends 10 cm from the panicle base, at the branch's
+    end), the rachis passes for a leaf, and no panicle is found. The second look finds it: panicle,
+    first internode, stem and tiller lengths within 3 % of the truth, and no panicle_not_found
+    flag. (Seed 1 drew such a case, a branch merged with the rachis for 25 mm, until the scene's
+    panicles ended in an apical spikelet.)"""
     base = TillerSpec()
     fourth = LeafSpec(sheath_mm=80.0, blade_mm=300.0, width_mm=11.0, angle_deg=55.0, azimuth_deg=20.0)
-    scene = make_scene(np.random.default_rng(1), SceneSpec(tiller=replace(base, leaves=(*base.leaves, fourth))))
-    result = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "merged branch")
+    scene = make_scene(np.random.default_rng(20), SceneSpec(tiller=replace(base, leaves=(*base.leaves, fourth))))
+    params = tiller_params()
+    iso = isolate_tiller(scene.points_mm, scene.colors / 255.0, params, "branch followed")
+    skel = skeleton_from_base(iso.points_mm, iso.base_mm, params)
+    children = skel.children()
+    first_look = organs_along_axis(main_axis(skel, children, params), children, iso.points_mm, iso.colors, skel,
+                                   params)
+    assert "panicle_not_found" in first_look.flags["panicle"]
+    result = measure_auto(scene.points_mm, scene.colors / 255.0, params, "branch followed")
     truth = traits_from_landmarks(scene.landmarks)
-    assert result.traits["panicle_length_cm"].value == pytest.approx(truth["panicle_length_cm"], rel=0.04)
-    for name in ("first_internode_length_cm", "stem_length_cm", "tiller_length_cm"):
+    for name in ("panicle_length_cm", "first_internode_length_cm", "stem_length_cm", "tiller_length_cm"):
         assert result.traits[name].value == pytest.approx(truth[name], rel=0.03), name
     assert not any("panicle_not_found" in t.flags for t in result.traits.values())
 
