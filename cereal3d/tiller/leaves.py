@@ -42,7 +42,7 @@ def leaves_and_others(branches: list[Branch], skel: Skeleton, axis_line: np.ndar
         if _is_leaf(skel, branch.path, branch.length_mm, params):
             fit = level_centroids(skel, branch.nodes, skel.level[branch.kid], params.collar_fit_mm / params.slice_mm)
             _, s_cross, _, _ = branch_origin(axis_line, clear_of_junction(fit, params))
-            _, _, _, direction = branch_origin(axis_line, fit)
+            direction = principal_axis(fit, towards=fit[-1] - fit[0])[1]
             s_collar = collar_s(s_cross, float(axis_s[branch.axis_index]))
             leaves.append(Leaf(branch.nodes, branch.path, s_collar, point_at_s(axis_line, s_collar), direction,
                                branch.length_mm))
