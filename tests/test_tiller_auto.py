@@ -12,14 +12,10 @@ import pytest
 from cereal3d.io import write_tsv
 from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
-from cereal3d.tiller.isolate import isolate_tiller
-from cereal3d.tiller.main_axis import main_axis
-from cereal3d.tiller.measure import skeleton_from_base
-from cereal3d.tiller.organs import organs_along_axis
 from cereal3d.tiller.export import traits_table, write_traits_json
 from cereal3d.simulate.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config
-from test_tiller_geometry import CONFIG_AUTO, tiller_params
+from test_tiller_geometry import CONFIG_AUTO, first_look_flags, tiller_params
 
 LENGTHS = ("flag_leaf_length_cm", "panicle_length_cm", "first_internode_length_cm", "stem_length_cm")
 ANGLES = ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg")
@@ -189,12 +185,7 @@ def test_an_erect_flag_leaf_the_axis_first_follows_is_found_again_on_a_second_lo
     value more than 3 % (or 5 degrees) off carries a flag."""
     settings = small_capture_config()
     cloud = simulated_scene_cloud(np.random.default_rng(seed), ERECT_FLAG_LEAF, settings["capture"])
-    iso = isolate_tiller(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
-    skel = skeleton_from_base(iso.points_mm, iso.base_mm, tiller_params())
-    children = skel.children()
-    first_look = organs_along_axis(main_axis(skel, children, tiller_params()), children, iso.points_mm, iso.colors,
-                                   skel, tiller_params())
-    assert "axis_along_blade" in first_look.flags["panicle"]
+    assert "axis_along_blade" in first_look_flags(cloud.points_mm, cloud.colors / 255.0)["panicle"]
     result = measure_auto(cloud.points_mm, cloud.colors / 255.0, tiller_params(), "erect flag leaf")
     truth = traits_from_landmarks(cloud.landmarks)
     for name in ("stem_length_cm", "first_internode_length_cm", "flag_leaf_length_cm", "panicle_length_cm",

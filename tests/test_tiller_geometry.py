@@ -38,6 +38,17 @@ def tiller_params(**overrides) -> TillerParams:
                    **{"clamp_grip_mm": 0.0, "slicing_check_phases_mm": (), **overrides})
 
 
+def first_look_flags(points_mm: np.ndarray, colors: np.ndarray) -> dict[str, list[str]]:
+    """The flags of the organs found along the skeleton's first axis, before any second look: for
+    tests whose draw must be one where the first look goes wrong."""
+    params = tiller_params()
+    iso = isolate_tiller(points_mm, colors, params, "first look")
+    skel = skeleton_from_base(iso.points_mm, iso.base_mm, params)
+    children = skel.children()
+    return organs_along_axis(main_axis(skel, children, params), children, iso.points_mm, iso.colors, skel,
+                             params).flags
+
+
 BENT = TillerSpec(
     internodes_mm=(80.0, 120.0, 160.0, 200.0, 300.0),
     bends_deg=(0.0, 8.0, -8.0, 6.0, -5.0),
@@ -384,14 +395,8 @@ def test_a_panicle_branch_the_first_look_follows_does_not_lose_the_panicle():
     base = TillerSpec()
     fourth = LeafSpec(sheath_mm=80.0, blade_mm=300.0, width_mm=11.0, angle_deg=55.0, azimuth_deg=20.0)
     scene = make_scene(np.random.default_rng(20), SceneSpec(tiller=replace(base, leaves=(*base.leaves, fourth))))
-    params = tiller_params()
-    iso = isolate_tiller(scene.points_mm, scene.colors / 255.0, params, "branch followed")
-    skel = skeleton_from_base(iso.points_mm, iso.base_mm, params)
-    children = skel.children()
-    first_look = organs_along_axis(main_axis(skel, children, params), children, iso.points_mm, iso.colors, skel,
-                                   params)
-    assert "panicle_not_found" in first_look.flags["panicle"]
-    result = measure_auto(scene.points_mm, scene.colors / 255.0, params, "branch followed")
+    assert "panicle_not_found" in first_look_flags(scene.points_mm, scene.colors / 255.0)["panicle"]
+    result = measure_auto(scene.points_mm, scene.colors / 255.0, tiller_params(), "branch followed")
     truth = traits_from_landmarks(scene.landmarks)
     for name in ("panicle_length_cm", "first_internode_length_cm", "stem_length_cm", "tiller_length_cm"):
         assert result.traits[name].value == pytest.approx(truth[name], rel=0.03), name
