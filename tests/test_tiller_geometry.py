@@ -301,6 +301,20 @@ def test_a_wobble_of_the_axis_over_a_hole_does_not_stop_the_stem_short_of_the_cl
     assert stem_start(stem, tiller_params()) == 0
 
 
+def test_a_wobble_wider_than_the_line_tolerance_does_not_stop_the_stem_short_of_the_clamp():
+    """As on demo capture D01: the axis swings 9 mm sideways (more than base_line_tol_mm) for a
+    few centimetres just before the search starts, then comes back onto the stem's line. The old
+    rule stopped there and cut 14 cm off the stem; the wobble is shorter than base_wobble_mm
+    off the line, and the stem is followed back to its root."""
+    stem = _bent_line(400, 0.0)
+    s = -stem[:, 2]
+    stem[:, 0] += np.where((s > 140.0) & (s < 170.0), 9.0 * np.sin(np.pi * (s - 140.0) / 30.0), 0.0)
+    params = tiller_params()
+    assert 9.0 > params.base_line_tol_mm
+    assert stem_start(stem, params) == 0
+    assert stem_start(stem, tiller_params(base_wobble_mm=0.0)) > 100  # with no wobble allowed, it stops there
+
+
 def test_the_panicle_starts_at_the_first_close_pair_of_branches():
     params = tiller_params()  # min_panicle_branches 2 within collar_fit_mm 30
     assert panicle_start_s([400.0, 700.0, 1000.0, 1020.0, 1040.0], params) == 1000.0

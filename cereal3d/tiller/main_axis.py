@@ -147,22 +147,37 @@ def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
     `base_line_tol_mm` of the line through the stem from half to three times `collar_fit_mm`
     below it (not nearer, so the last points taken do not steer it round the corner; that long,
     so a hole's wobble in the axis does not tilt it): a gently bent stem is followed, and the turn
-    onto the clamp is not.
+    onto the clamp is not. The axis may leave that line for up to `base_wobble_mm` and come back
+    to it (a stereo stem's axis wobbles by more than the tolerance over a hole; on demo capture
+    D01 by 9 mm for 10 mm, and stopping there cut 10 cm off the stem); off it for longer, it has
+    turned onto the clamp, and the stem starts at the last point on it.
     """
     s = arc_length(axis_line)
     start = int(np.searchsorted(s, params.base_search_mm))
     if start >= len(axis_line) - 2:
         return 0
-    while start > 0:
-        ahead = s[start:] - s[start]
-        below = axis_line[start:][(ahead >= params.collar_fit_mm / 2) & (ahead <= 3.0 * params.collar_fit_mm)]
-        if len(below) < 3:
+    on_line = i = start
+    while i > 0:
+        off = _off_stem_line(axis_line, s, i, params)
+        if off is None:
             break
-        centre, direction = principal_axis(below)
-        if np.linalg.norm(np.cross(axis_line[start - 1] - centre, direction)) > params.base_line_tol_mm:
+        i -= 1
+        if off <= params.base_line_tol_mm:
+            on_line = i
+        elif s[on_line] - s[i] > params.base_wobble_mm:
             break
-        start -= 1
-    return start
+    return on_line
+
+
+def _off_stem_line(axis_line: np.ndarray, s: np.ndarray, i: int, params: TillerParams) -> float | None:
+    """How far the axis point before index i lies from the line through the stem from half to three
+    times `collar_fit_mm` past i (stem_start); None when too few points lie there."""
+    ahead = s[i:] - s[i]
+    below = axis_line[i:][(ahead >= params.collar_fit_mm / 2) & (ahead <= 3.0 * params.collar_fit_mm)]
+    if len(below) < 3:
+        return None
+    centre, direction = principal_axis(below)
+    return float(np.linalg.norm(np.cross(axis_line[i - 1] - centre, direction)))
 
 
 def stem_base(points: np.ndarray, axis_line: np.ndarray, params: TillerParams) -> np.ndarray:

@@ -88,6 +88,7 @@ class TillerParams:
     clamp_grip_mm: float
     base_search_mm: float
     base_line_tol_mm: float
+    base_wobble_mm: float
     # QC
     slicing_check_phases_mm: tuple[float, ...]
     slicing_tolerance_rel: float
