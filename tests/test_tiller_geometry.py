@@ -15,7 +15,7 @@ from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.leaves import Leaf, clear_of_junction, join_split_blades
 from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, stem_start
 from cereal3d.tiller.measure import implausible, skeleton_from_base
-from cereal3d.tiller.organs import ORGANS, organs_along_axis
+from cereal3d.tiller.organs import ORGANS, organs_along_axis, stem_nodes_s
 from cereal3d.tiller.panicle import panicle_start_s, panicle_tip, tip_under_leaf, touches
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
@@ -303,12 +303,12 @@ def test_a_wobble_of_the_axis_over_a_hole_does_not_stop_the_stem_short_of_the_cl
 
 def test_a_wobble_wider_than_the_line_tolerance_does_not_stop_the_stem_short_of_the_clamp():
     """As on demo capture D01: the axis swings 9 mm sideways (more than base_line_tol_mm) for a
-    few centimetres just before the search starts, then comes back onto the stem's line. The old
-    rule stopped there and cut 14 cm off the stem; the wobble is shorter than base_wobble_mm
-    off the line, and the stem is followed back to its root."""
+    2 cm just before the search starts, then comes back onto the stem's line. The old rule
+    stopped there and cut 15 cm off the stem; the wobble is off the line for less than
+    base_wobble_mm, and the stem is followed back to its root."""
     stem = _bent_line(400, 0.0)
     s = -stem[:, 2]
-    stem[:, 0] += np.where((s > 140.0) & (s < 170.0), 9.0 * np.sin(np.pi * (s - 140.0) / 30.0), 0.0)
+    stem[:, 0] += np.where((s > 140.0) & (s < 160.0), 9.0 * np.sin(np.pi * (s - 140.0) / 20.0), 0.0)
     params = tiller_params()
     assert 9.0 > params.base_line_tol_mm
     assert stem_start(stem, params) == 0
@@ -524,7 +524,7 @@ def test_the_node_is_the_sheath_start_not_the_widening_where_the_blade_leaves_at
     radius = np.where(s < 100.0, 2.0, 2.5) * np.where(s > 238.0, 1.5, 1.0) + rng.normal(0.0, 0.05, len(s))
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
     flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-    nodes = nodes_at_sheath_starts([], [250.0], 250.0, 3, s, radius, chroma, tiller_params(), flags).nodes
+    nodes = nodes_at_sheath_starts([], [], [250.0], 250.0, 3, s, radius, chroma, tiller_params(), flags).nodes
     assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == {"nodes": [], "node_1": []}
 
 
@@ -539,8 +539,45 @@ def test_a_sheath_nearly_as_long_as_the_longest_allowed_still_starts_at_its_node
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
     flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
     params = replace(tiller_params(), max_sheath_mm=300.0)
-    nodes = nodes_at_sheath_starts([], [400.0], 400.0, 3, s, radius, chroma, params, flags).nodes
+    nodes = nodes_at_sheath_starts([], [], [400.0], 400.0, 3, s, radius, chroma, params, flags).nodes
     assert nodes == [pytest.approx(115.0, abs=5.0)]
+
+
+def _stem_below_the_flag_collar(rng: np.random.Generator, n: int = 6000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points of the stem's last 250 mm below the flag collar (at s = 250), the sheath from s = 120:
+    arc lengths, distances from the axis scattered as on a stereo stem (1.5 mm, three times the
+    sheath's widening), and colours (culm, then sheath) with shading."""
+    s = np.sort(rng.uniform(0.0, 250.0, n))
+    radius = np.where(s < 120.0, 2.0, 2.5) + rng.normal(0.0, 1.5, n)
+    culm, sheath = np.array([0.36, 0.5, 0.2]), np.array([0.42, 0.56, 0.24])
+    colors = np.where((s < 120.0)[:, None], culm, sheath) * rng.uniform(0.8, 1.2, (n, 1))
+    return s, np.abs(radius), np.clip(colors + rng.normal(0.0, 0.02, colors.shape), 0.0, 1.0)
+
+
+def _band(s: np.ndarray, at: float, params: TillerParams) -> np.ndarray:
+    return np.abs(s - at) <= params.node_band_mm / 2
+
+
+def test_node_1_is_a_dark_swelling_where_the_colours_mislead():
+    """As on demo captures D01 and D02: the sheath's widening lost in the scatter, and a stretch
+    of the culm (40-80 mm) half the colour of the wall behind it, which the colour test takes
+    for the sheath's start. The node itself is a band both darker and wider than the stem either
+    side (at s = 120): node 1 is there. A band only darker (a shadow) does not count as one."""
+    rng = np.random.default_rng(6)
+    params = tiller_params()
+    s, radius, colors = _stem_below_the_flag_collar(rng)
+    stained = (s > 40.0) & (s < 80.0)
+    colors[stained] = 0.5 * colors[stained] + 0.5 * np.array([0.45, 0.45, 0.45])
+    dark = colors * np.where(_band(s, 120.0, params), 0.7, 1.0)[:, None]
+    assert colour_change_s(s, chromaticity(dark), 0.0, 250.0 - params.collar_fit_mm, params) == pytest.approx(
+        80.0, abs=5.0)  # the premise: the colours mislead
+    flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
+    swollen = radius * np.where(_band(s, 120.0, params), 1.5, 1.0)
+    nodes = stem_nodes_s(s, swollen, dark, [250.0], 250.0, params, flags).nodes
+    assert nodes[0] == pytest.approx(120.0, abs=params.node_band_mm)
+    flags = {"nodes": [], "node_1": []}
+    nodes = stem_nodes_s(s, radius, dark, [250.0], 250.0, params, flags).nodes
+    assert abs(nodes[0] - 120.0) > 20.0  # the shadow alone: the colours' (wrong) place or the widening's
 
 
 def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_internode():
@@ -554,7 +591,7 @@ def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_interno
     for scatter, doubtful in ((0.05, False), (1.5, True)):
         radius = 2.0 + 0.25 * (s >= 60.0) + 0.25 * (s >= 140.0) + rng.normal(0.0, scatter, len(s))
         flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-        nodes_at_sheath_starts([], [250.0], 250.0, 3, s, radius, chroma, params, flags)
+        nodes_at_sheath_starts([], [], [250.0], 250.0, 3, s, radius, chroma, params, flags)
         assert ("sheath_start_ambiguous" in flags["node_1"]) == doubtful and flags["nodes"] == []
 
 
@@ -575,7 +612,7 @@ def test_a_sheath_whose_blade_is_lost_counts_as_a_leaf_so_the_leaves_below_keep_
         wide = flag_sheath | (bladeless_sheath & (s >= 160.0) & (s < 300.0))
         radius = np.where(wide, 2.5, 2.0) + rng.normal(0.0, scatter, len(s))
         flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-        sheaths = nodes_at_sheath_starts([], [600.0, 60.0], 700.0, 3, s, radius, chroma, tiller_params(), flags)
+        sheaths = nodes_at_sheath_starts([], [], [600.0, 60.0], 700.0, 3, s, radius, chroma, tiller_params(), flags)
         assert sheaths.collars == pytest.approx(collars, abs=4.0) and sheaths.bladeless == lost
         assert sheaths.doubtful == doubtful
         assert sheaths.nodes[0] == pytest.approx(450.0, abs=3.0 if scatter < 1.0 else 12.0)

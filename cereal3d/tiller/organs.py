@@ -25,7 +25,8 @@ from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, smooth_axis,
 from cereal3d.tiller.panicle import AlongAxis, find_panicle, panicle_start_s
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.polyline import NEAR_AXIS_RADII, arc_length, point_at_s, project_on_polyline
-from cereal3d.tiller.profile import Sheaths, chromaticity, luminance, node_bands, nodes_at_sheath_starts
+from cereal3d.tiller.profile import (Sheaths, band_scores, chromaticity, luminance, node_bands,
+                                     nodes_at_sheath_starts)
 from cereal3d.tiller.skeleton import Skeleton
 
 
@@ -164,6 +165,13 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     return Organs(landmarks, point_organ, edges, flags)
 
 
+def _off_collars(bands: list[tuple[float, float]], collars: list[float], params: TillerParams
+                 ) -> list[tuple[float, float]]:
+    """The bands (arc length, score) farther than `node_band_mm` from every collar (a blade leaving
+    the stem widens it there)."""
+    return [band for band in bands if all(abs(band[0] - c) > params.node_band_mm for c in collars)]
+
+
 def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars: list[float], s_stem_end: float,
                  params: TillerParams, flags: dict[str, list[str]]) -> Sheaths:
     """The nodes, and the collars with those of sheaths whose blade is lost, from the stem's points
@@ -173,10 +181,10 @@ def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars:
     radii: farther is a leaf alongside). Flags go to flags["nodes"] and flags["node_1"]."""
     close = radius <= NEAR_AXIS_RADII * (float(np.median(radius)) if len(radius) else 0.0)
     s, radius, colors = s[close], radius[close], colors[close]
-    bands = node_bands(s, luminance(colors), radius, s_stem_end, params)
-    bands = [b for b in bands if all(abs(b - c) > params.node_band_mm for c in collars)]
-    sheaths = nodes_at_sheath_starts(bands, collars[:len(LEAVES)], s_stem_end, len(LEAVES), s, radius,
-                                     chromaticity(colors), params, flags)
+    scores = band_scores(s, luminance(colors), radius, s_stem_end, params)
+    bands, swellings = (_off_collars(node_bands(scores, params, both), collars, params) for both in (False, True))
+    sheaths = nodes_at_sheath_starts([at for at, _ in bands], swellings, collars[:len(LEAVES)], s_stem_end,
+                                     len(LEAVES), s, radius, chromaticity(colors), params, flags)
     if not sheaths.nodes:
         flags["nodes"].append("node_not_found")
     elif sheaths.collars and sheaths.collars[0] - max(sheaths.nodes) > params.max_sheath_mm:

@@ -29,35 +29,56 @@ def chromaticity(colors: np.ndarray) -> np.ndarray:
     return colors[:, :2] / np.maximum(colors.sum(axis=1, keepdims=True), 1e-6)
 
 
-def node_bands(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
-               params: TillerParams) -> list[float]:
-    """Arc lengths of the dark bands or swellings along the stem (candidate nodes), base first.
+class BandScores(NamedTuple):
+    """Per bin of arc length along the stem (centres, mm): how much darker and how much wider it is
+    than the stem on both sides of it, in units of `node_darkness` and `node_swelling` (1 = just
+    a band)."""
+
+    centres: np.ndarray
+    dark: np.ndarray
+    swell: np.ndarray
+
+
+def band_scores(s: np.ndarray, lum: np.ndarray, radius: np.ndarray, s_max: float,
+                params: TillerParams) -> BandScores | None:
+    """How band-like each bin `node_band_mm` / 2 long is (BandScores), from the stem's points' arc
+    lengths, brightnesses and distances from the axis; None when the stem is too short or too
+    empty to compare each bin with `node_window_mm` either side.
 
     A band is darker (or wider) than the stem on BOTH sides of it, so the step where a sheath
-    starts or a colour changes is not taken for a node.
-    """
+    starts or a colour changes is not taken for one."""
     step = params.node_band_mm / 2
     edges = np.arange(0.0, s_max + step, step)
     n_bins = len(edges) - 1
     gap, window = int(np.ceil(params.node_band_mm / step)), int(np.ceil(params.node_window_mm / step))
     if n_bins < 2 * window + 3:
-        return []
+        return None
     count, profiles = bin_medians(s, [lum, radius], edges)
     if np.count_nonzero(count) < 2 * window:
-        return []
-    centres = 0.5 * (edges[:-1] + edges[1:])
+        return None
     dark_side, wide_side = (_side_medians(p, gap, window) for p in profiles)
     dark = (np.min(dark_side, axis=0) - profiles[0]) / np.maximum(np.min(dark_side, axis=0), 1e-6)
     swell = (profiles[1] - np.max(wide_side, axis=0)) / np.maximum(np.max(wide_side, axis=0), 1e-6)
-    score = np.maximum(dark / params.node_darkness, swell / params.node_swelling)
-    half = max(1, int(params.node_min_internode_mm / step))
+    for score in (dark, swell):  # too near an end to compare both sides
+        score[:window], score[n_bins - window:] = -np.inf, -np.inf
+    return BandScores(0.5 * (edges[:-1] + edges[1:]), dark / params.node_darkness, swell / params.node_swelling)
+
+
+def node_bands(scores: BandScores | None, params: TillerParams, both: bool = False) -> list[tuple[float, float]]:
+    """The dark bands or swellings along the stem (candidate nodes; with `both`, the bands both
+    darker and wider, as a node is): (arc length, score), base first, at least
+    `node_min_internode_mm` apart, each the strongest near it."""
+    if scores is None:
+        return []
+    score = np.minimum(scores.dark, scores.swell) if both else np.maximum(scores.dark, scores.swell)
+    half = max(1, int(params.node_min_internode_mm / (params.node_band_mm / 2)))
     peaks: list[int] = []
     for i in np.argsort(-score, kind="stable"):
         if score[i] < 1.0:
             break
-        if window <= i < n_bins - window and all(abs(i - j) > half for j in peaks):
+        if all(abs(i - j) > half for j in peaks):
             peaks.append(i)
-    return sorted(float(centres[i]) for i in peaks)
+    return sorted((float(scores.centres[i]), float(score[i])) for i in peaks)
 
 
 def bin_medians(s: np.ndarray, values: list[np.ndarray], edges: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -95,15 +116,20 @@ class Sheaths(NamedTuple):
     doubtful: list[int]  # ranks from which on the numbering is in doubt: maybe such a sheath there
 
 
-def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_panicle: float, n_leaves: int,
-                           s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, params: TillerParams,
-                           flags: dict[str, list[str]]) -> Sheaths:
+def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float, float]], collars: list[float],
+                           s_panicle: float, n_leaves: int, s: np.ndarray, radius: np.ndarray, chroma: np.ndarray,
+                           params: TillerParams, flags: dict[str, list[str]]) -> Sheaths:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
     leaf down, the first `n_leaves`; a sheath is at most `max_sheath_mm` long), and above the next
-    collar down, the node is where the stem's colour changes to the sheath's when it clearly does;
-    otherwise the candidate band nearest the place where the stem widens into the sheath, or the
-    widening itself when no band is near. Bands inside a sheath, or above the flag collar, are not
-    nodes.
+    collar down, the node is the strongest of the `swellings` there (bands both darker and wider
+    than the stem either side, node_bands with `both`: a node's ring, which neither a shadow nor a
+    blade lying against the stem is); without one, where the stem's colour changes to the
+    sheath's when it clearly does; otherwise the candidate band (`candidates`, darker or wider)
+    nearest the place where the stem widens into the sheath, or the widening itself when no band
+    is near. On a stereo stem the node's ring is the surest of these cues: on demo captures D01
+    and D02 the sheath's widening fitted as well 8 cm from the node, and a stretch of culm
+    tinted by the wall behind it passed the colour test 4 cm from it. Bands inside a sheath, or
+    above the flag collar, are not nodes.
 
     A leaf whose blade is lost (broken off, or not reconstructed) leaves its sheath: one is sought
     between each node and the next collar down, and between the flag collar and the panicle base
@@ -125,7 +151,9 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_pani
         # still has a lower stretch to be told from
         reach = params.max_sheath_mm + 2 * params.node_window_mm
         lo = max(collar - reach, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
-        node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
+        node = strongest_between(swellings, lo + params.node_band_mm, collar - params.collar_fit_mm)
+        if node is None:
+            node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
         if node is None:
             node = _node_at_widening(below, s, radius, lo, collar, params, flags["nodes"],
@@ -140,6 +168,13 @@ def nodes_at_sheath_starts(candidates: list[float], collars: list[float], s_pani
                                 params, sheaths)
         k += 1
     return sheaths._replace(nodes=nodes + remaining)
+
+
+def strongest_between(bands: list[tuple[float, float]], s_lo: float, s_hi: float) -> float | None:
+    """Arc length of the strongest of the bands (arc length, score) between s_lo and s_hi; None
+    when there is none."""
+    inside = [(score, at) for at, score in bands if s_lo <= at <= s_hi]
+    return max(inside)[1] if inside else None
 
 
 def _lost_blade_between(rank: int, s_lo: float, s_hi: float, s: np.ndarray, radius: np.ndarray,
