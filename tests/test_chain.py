@@ -4,8 +4,8 @@ The shared `small_sfm` run (ingest and SfM with config/config.yaml) goes on thro
 backend, the depth-frame scale and the automatic tiller measurement, each with the default config,
 as the workflow's rules run them; only the checks read the truth. The traits this chain measures
 within issue 6's must-tolerances are asserted; those it does not yet reach on this small capture
-(stem, panicle and first internode lengths, the third leaf's angle) are measured and reported in
-the issues' notes, not asserted here.
+(panicle and first internode lengths: +14 % and -7 % on this release) are measured and reported
+in the issues' notes, not asserted here.
 """
 
 from __future__ import annotations
@@ -76,12 +76,13 @@ def test_chain_isolates_the_tiller_as_one_structure_holding_the_whole_stem(chain
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("trait, tolerance", [("tiller_length_cm", 0.024), ("flag_leaf_length_cm", 0.03)])
-def test_chain_measures_tiller_and_flag_leaf_length_within_issue_6s_tolerance(chain, trait, tolerance):
+@pytest.mark.parametrize("trait, tolerance", [("tiller_length_cm", 0.024), ("flag_leaf_length_cm", 0.03),
+                                              ("stem_length_cm", 0.03)])
+def test_chain_measures_tiller_flag_leaf_and_stem_length_within_issue_6s_tolerance(chain, trait, tolerance):
     assert chain.traits[trait] == pytest.approx(chain.true_traits[trait], rel=tolerance)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("trait", ["flag_leaf_angle_deg", "second_leaf_angle_deg"])
-def test_chain_measures_the_upper_leaf_angles_within_5_degrees(chain, trait):
+@pytest.mark.parametrize("trait", ["flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg"])
+def test_chain_measures_the_leaf_angles_within_5_degrees(chain, trait):
     assert chain.traits[trait] == pytest.approx(chain.true_traits[trait], abs=5.0)
