@@ -302,7 +302,7 @@ def test_a_wobble_of_the_axis_over_a_hole_does_not_stop_the_stem_short_of_the_cl
 
 
 def test_a_wobble_wider_than_the_line_tolerance_does_not_stop_the_stem_short_of_the_clamp():
-    """As on demo capture D01: the axis swings 9 mm sideways (more than base_line_tol_mm) for a
+    """As on demo capture D01: the axis swings 9 mm sideways (more than base_line_tol_mm) for
     2 cm just before the search starts, then comes back onto the stem's line. The old rule
     stopped there and cut 15 cm off the stem; the wobble is off the line for less than
     base_wobble_mm, and the stem is followed back to its root."""

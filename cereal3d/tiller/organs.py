@@ -182,7 +182,8 @@ def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars:
     close = radius <= NEAR_AXIS_RADII * (float(np.median(radius)) if len(radius) else 0.0)
     s, radius, colors = s[close], radius[close], colors[close]
     scores = band_scores(s, luminance(colors), radius, s_stem_end, params)
-    bands, swellings = (_off_collars(node_bands(scores, params, both), collars, params) for both in (False, True))
+    bands = _off_collars(node_bands(scores, params), collars, params)
+    swellings = _off_collars(node_bands(scores, params, both=True), collars, params)
     sheaths = nodes_at_sheath_starts([at for at, _ in bands], swellings, collars[:len(LEAVES)], s_stem_end,
                                      len(LEAVES), s, radius, chromaticity(colors), params, flags)
     if not sheaths.nodes:

@@ -151,9 +151,10 @@ def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float,
         # still has a lower stretch to be told from
         reach = params.max_sheath_mm + 2 * params.node_window_mm
         lo = max(collar - reach, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
-        node = strongest_between(swellings, lo + params.node_band_mm, collar - params.collar_fit_mm)
+        s_lo, s_hi = lo + params.node_band_mm, collar - params.collar_fit_mm
+        node = strongest_between(swellings, s_lo, s_hi)
         if node is None:
-            node = colour_change_s(s, chroma, lo + params.node_band_mm, collar - params.collar_fit_mm, params)
+            node = colour_change_s(s, chroma, s_lo, s_hi, params)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
         if node is None:
             node = _node_at_widening(below, s, radius, lo, collar, params, flags["nodes"],
