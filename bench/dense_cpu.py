@@ -23,7 +23,8 @@ import yaml
 
 from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
 from cereal3d.dense.views import load_views
-from cereal3d.validate_dense import dense_accuracy, render_cylinder_scene
+from cereal3d.evaluation.dense import dense_accuracy
+from fixtures.cylinder_scene import render_cylinder_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE_S_PER_MP = 16.0 / 0.8

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import yaml
 
-from cereal3d.ingest import IngestParams, check_usable, stage_capture
+from cereal3d.ingest.capture import IngestParams, check_usable, stage_capture
 from cereal3d.io import write_json
-from cereal3d.sfm import SfmParams, extract_features, match_and_map
+from cereal3d.sfm.run import SfmParams, extract_features, match_and_map
 from cereal3d.simulate.capture import CaptureConfig, write_capture
-from cereal3d.validate_sfm import camera_centre_error, model_camera_centres, read_true_cameras
+from cereal3d.evaluation.sfm import camera_centre_error, model_camera_centres, read_true_cameras
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -21,7 +21,7 @@ import pycolmap
 import yaml
 
 from cereal3d.io import read_json
-from cereal3d.scale_outputs import measure_scale
+from cereal3d.scale.outputs import measure_scale
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 2.0

@@ -26,11 +26,11 @@ import yaml
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from cereal3d.io import read_json  # noqa: E402
-from cereal3d.landmarks import TRAITS, traits_from_landmarks  # noqa: E402
+from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks  # noqa: E402
 from cereal3d.tiller import TillerParams, measure_auto  # noqa: E402
 from cereal3d.tiller.measure import moves_under_slicing  # noqa: E402
-from cereal3d.simulate.tiller_clouds import simulated_scene_cloud  # noqa: E402
-from cereal3d.validate import agreement_table  # noqa: E402
+from fixtures.tiller_clouds import simulated_scene_cloud  # noqa: E402
+from cereal3d.evaluation.tiller import agreement_table  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 30.0

@@ -1,5 +1,5 @@
 # Tiller traits from the actual-size model (automatic) or from CloudCompare picks (landmarks column).
-from cereal3d.landmarks import sample_picks_path
+from cereal3d.tiller.landmarks import sample_picks_path
 
 
 rule tiller:

@@ -1,6 +1,6 @@
 # Validation of the tiller traits: against the sheet's manual tiller length and, for simulated
 # captures, against their truth (the only rule besides simulation that reads truth/ folders).
-from cereal3d.validate import manual_tiller_lengths, truth_files
+from cereal3d.evaluation.tiller import manual_tiller_lengths, truth_files
 
 MANUAL_TILLER_LENGTHS = manual_tiller_lengths(SAMPLES)
 TILLER_TRUTH = (

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from cereal3d.ingest import IngestParams, check_usable, stage_capture
+from cereal3d.ingest.capture import IngestParams, check_usable, stage_capture
 from cereal3d.io import script_logger, write_json
 
 log = script_logger(snakemake.log[0], "ingest")  # noqa: F821 (snakemake injects it)

@@ -1,7 +1,7 @@
 """Rule model: the actual-size models: dense cloud and sparse model scaled to mm."""
 
 from cereal3d.io import read_json, script_logger
-from cereal3d.scale_model import scale_point_cloud, scale_sparse_model
+from cereal3d.scale.model import scale_point_cloud, scale_sparse_model
 
 smk = snakemake  # noqa: F821 (snakemake injects it)
 log = script_logger(smk.log[0], "model")

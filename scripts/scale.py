@@ -4,7 +4,7 @@ import pycolmap
 
 from cereal3d.errors import InputError
 from cereal3d.io import read_json, script_logger, write_json
-from cereal3d.scale_outputs import measure_scale, plot_scale, scale_summary
+from cereal3d.scale.outputs import measure_scale, plot_scale, scale_summary
 
 smk = snakemake  # noqa: F821 (snakemake injects it)
 log = script_logger(smk.log[0], "scale")

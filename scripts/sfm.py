@@ -5,7 +5,7 @@ from pathlib import Path
 
 from cereal3d.io import atomic_directory
 from cereal3d.io import read_json, script_logger, write_json
-from cereal3d.sfm import SfmParams, check_registration, run_sfm
+from cereal3d.sfm.run import SfmParams, check_registration, run_sfm
 
 log = script_logger(snakemake.log[0], "sfm")  # noqa: F821 (snakemake injects it)
 sample = snakemake.wildcards.sample  # noqa: F821

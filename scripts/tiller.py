@@ -5,7 +5,7 @@ import open3d as o3d
 
 from cereal3d.errors import InputError
 from cereal3d.io import script_logger
-from cereal3d.landmarks import read_picked_points
+from cereal3d.tiller.landmarks import read_picked_points
 from cereal3d.tiller import TillerParams, measure_sample
 from cereal3d.tiller.measure import failed_sample
 from cereal3d.tiller.export import (landmark_edges, write_organs_ply, write_skeleton_ply,

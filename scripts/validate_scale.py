@@ -5,7 +5,7 @@ from pathlib import Path
 import pycolmap
 
 from cereal3d.io import read_json, script_logger, write_json
-from cereal3d.validate_scale import scale_error
+from cereal3d.evaluation.scale import scale_error
 
 smk = snakemake  # noqa: F821 (snakemake injects it)
 log = script_logger(smk.log[0], "validate_scale")

@@ -5,7 +5,7 @@ from pathlib import Path
 import pycolmap
 
 from cereal3d.io import script_logger, write_json
-from cereal3d.validate_sfm import camera_centre_error, model_camera_centres, read_true_cameras
+from cereal3d.evaluation.sfm import camera_centre_error, model_camera_centres, read_true_cameras
 
 log = script_logger(snakemake.log[0], "validate_sfm")  # noqa: F821 (snakemake injects it)
 reconstruction = pycolmap.Reconstruction(snakemake.input.sparse)  # noqa: F821

@@ -1,7 +1,7 @@
 """Rule validate_tiller: measured tiller traits against manual lengths and, for the demo, the truth."""
 
 from cereal3d.io import script_logger, write_tsv
-from cereal3d.validate import agreement_table, collect_pairs, scatter
+from cereal3d.evaluation.tiller import agreement_table, collect_pairs, scatter
 
 log = script_logger(snakemake.log[0], "validate_tiller")  # noqa: F821 (snakemake injects it)
 pairs = collect_pairs(snakemake.input.table, snakemake.params.manual,  # noqa: F821

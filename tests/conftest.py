@@ -69,8 +69,8 @@ SFM_THREADS = 2
 
 def ingest_and_map(capture: Path, out: Path, ingest: Any, sfm: Any) -> SfmRun:
     """Stage `capture` for COLMAP and map it (cereal3d.ingest, cereal3d.sfm), as the rules do."""
-    from cereal3d.ingest import check_usable, stage_capture
-    from cereal3d.sfm import run_sfm
+    from cereal3d.ingest.capture import check_usable, stage_capture
+    from cereal3d.sfm.run import run_sfm
 
     staging = out / "images"
     manifest = stage_capture(capture.name, capture / "images", capture / "depth", staging, ingest)
@@ -82,8 +82,8 @@ def ingest_and_map(capture: Path, out: Path, ingest: Any, sfm: Any) -> SfmRun:
 @pytest.fixture(scope="session")
 def small_sfm(small_capture: Path, tmp_path_factory: pytest.TempPathFactory) -> SfmRun:
     """The shared small capture through ingest and SfM with config/config.yaml, once per session."""
-    from cereal3d.ingest import IngestParams
-    from cereal3d.sfm import SfmParams
+    from cereal3d.ingest.capture import IngestParams
+    from cereal3d.sfm.run import SfmParams
 
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     return ingest_and_map(small_capture, tmp_path_factory.mktemp("sfm"),

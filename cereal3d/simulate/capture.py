@@ -26,7 +26,7 @@ from PIL import Image
 from PIL.TiffImagePlugin import IFDRational
 
 from cereal3d.io import write_json
-from cereal3d.landmarks import TRAITS, traits_from_landmarks, write_picked_points
+from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks, write_picked_points
 from cereal3d.simulate.camera import PinholeCamera, focal_px_from_35mm, look_at
 from cereal3d.simulate.depth import DepthModel, simulate_depth
 from cereal3d.simulate.render import RenderOptions, render, sensor_image

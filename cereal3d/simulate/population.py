@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from cereal3d.gwas.plink import FAM_COLUMNS, MISSING, Genotypes, minor_allele_frequency
-from cereal3d.landmarks import TRAITS
+from cereal3d.tiller.landmarks import TRAITS
 from cereal3d.simulate.genome import IRGSP1_CHROMOSOME_LENGTHS_BP, synthetic_genes
 
 #: The seven GWAS traits (tiller length is derived, stem + panicle, and not simulated on its own).

@@ -1,6 +1,6 @@
 """A rice tiller built from its trait values, with the named landmarks the traits are defined on.
 
-The geometry is made so that the paper's definitions (cereal3d.landmarks.traits_from_landmarks)
+The geometry is made so that the paper's definitions (cereal3d.tiller.landmarks.traits_from_landmarks)
 applied to its landmarks give back the trait values it was built from: internodes are straight
 between nodes (bends happen at nodes, so the stem polyline through the nodes is the stem), each
 blade is straight for its first few cm (so the three-point collar angle is the blade's angle) and
@@ -22,7 +22,7 @@ import numpy as np
 import open3d as o3d
 from scipy.optimize import brentq
 
-from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, Landmarks
+from cereal3d.tiller.landmarks import ANGLE_TRAITS, LEAVES, Landmarks
 from cereal3d.simulate.scene import Surface, tube, vertex_colours
 
 MM_PER_CM = 10.0

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from cereal3d.io import atomic_path, read_json, write_json
-from cereal3d.landmarks import TRAITS, Landmarks
+from cereal3d.tiller.landmarks import TRAITS, Landmarks
 from cereal3d.tiller.measure import Trait
 from cereal3d.tiller.organs import ORGANS
 
@@ -57,7 +57,7 @@ def write_skeleton_ply(path: str | Path, edges: list[tuple[np.ndarray, np.ndarra
 
 def landmark_edges(landmarks: Landmarks) -> list[tuple[np.ndarray, np.ndarray, str]]:
     """Polylines through picked landmarks (stem, panicle, leaves), for a skeleton.ply of picks."""
-    from cereal3d.landmarks import LEAVES, stem_polyline
+    from cereal3d.tiller.landmarks import LEAVES, stem_polyline
 
     edges = []
     if {"stem_base", "panicle_base"} <= set(landmarks):

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cereal3d.landmarks import LEAVES
+from cereal3d.tiller.landmarks import LEAVES
 from cereal3d.tiller.blade_trace import first_stretch, trace_course
 from cereal3d.tiller.branches import Branch, branch_origin, level_centroids
 from cereal3d.tiller.main_axis import blade_like

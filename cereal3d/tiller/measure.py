@@ -1,7 +1,7 @@
 """Tiller traits, automatically from the actual-size model or from CloudCompare picks.
 
 Both modes end in the same place: a set of named landmarks fed to
-`cereal3d.landmarks.traits_from_landmarks`, so a trait means the same thing whichever way it was
+`cereal3d.tiller.landmarks.traits_from_landmarks`, so a trait means the same thing whichever way it was
 measured. Every trait carries its unit, its method and its QC flags; a trait that could not be
 measured is None with a flag saying why, never a silent number.
 """
@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cereal3d.errors import InputError
-from cereal3d.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
+from cereal3d.tiller.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
 from cereal3d.tiller.holes import hole_bridges
 from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
 from cereal3d.tiller.organs import ORGANS, Organs, find_organs

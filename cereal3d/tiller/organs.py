@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cereal3d.landmarks import LEAVES, Landmarks
+from cereal3d.tiller.landmarks import LEAVES, Landmarks
 from cereal3d.tiller.branches import side_branches
 from cereal3d.tiller.leaves import (join_split_blades, leaf_landmarks, leaf_names, leaves_and_others,
                                     numbering_in_doubt, one_leaf_per_collar)
@@ -57,7 +57,7 @@ class Organs:
 
 
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
-    """Landmarks (names as in cereal3d.landmarks), organ label per point, skeleton, and flags.
+    """Landmarks (names as in cereal3d.tiller.landmarks), organ label per point, skeleton, and flags.
 
     Two second looks, each kept when its axis does not look like a blade and reaches a panicle:
     - where no panicle was found, on an axis that prefers the round branch carrying most of each

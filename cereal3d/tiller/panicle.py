@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from cereal3d.landmarks import LEAVES
+from cereal3d.tiller.landmarks import LEAVES
 from cereal3d.tiller.blade_trace import traced_blade
 from cereal3d.tiller.branches import Branch, branch_origin, level_centroids
 from cereal3d.tiller.leaves import Leaf

@@ -23,9 +23,10 @@ from cereal3d.dense.planesweep import DepthMap, plane_homography
 from cereal3d.dense.ply import ply_vertex_count, write_cloud_ply
 from cereal3d.dense.region import RegionParams, tiller_region, view_depth_limits
 from cereal3d.dense.views import View, load_views
-from cereal3d.validate_dense import dense_accuracy, render_cylinder_scene
+from cereal3d.evaluation.dense import dense_accuracy
+from fixtures.cylinder_scene import render_cylinder_scene
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DENSE_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["dense"]
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cereal3d.landmarks import LENGTH_TRAITS, traits_from_landmarks
+from cereal3d.tiller.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.leaves import Leaf, clear_of_junction, join_split_blades
@@ -21,9 +21,9 @@ from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
 from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_sheath_starts, panicle_base_s,
                                      radius_step, sheath_start_s)
 from cereal3d.tiller.skeleton import Skeleton
-from cereal3d.simulate.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
+from fixtures.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 CONFIG_AUTO = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["tiller"]["auto"]

@@ -17,7 +17,7 @@ import open3d as o3d
 import pytest
 from PIL import Image
 
-from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
+from cereal3d.tiller.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.simulate.camera import PinholeCamera, focal_px_from_35mm
 from cereal3d.simulate.capture import CaptureConfig, build_capture_scene, write_capture
 from cereal3d.simulate.depth import depth_edge_band

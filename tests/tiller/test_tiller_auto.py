@@ -10,10 +10,10 @@ import pandas as pd
 import pytest
 
 from cereal3d.io import write_tsv
-from cereal3d.landmarks import TRAITS, read_picked_points, traits_from_landmarks
+from cereal3d.tiller.landmarks import TRAITS, read_picked_points, traits_from_landmarks
 from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
 from cereal3d.tiller.export import traits_table, write_traits_json
-from cereal3d.simulate.tiller_clouds import CloudNoise, simulated_scene_cloud
+from fixtures.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config
 from test_tiller_geometry import CONFIG_AUTO, first_look_flags, tiller_params
 

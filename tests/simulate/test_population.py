@@ -16,7 +16,7 @@ from cereal3d.simulate.population import (
     GWAS_TRAITS, NULL_TRAIT, PopulationConfig, simulate_population,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 N_SNPS = 6000
 SEED = 20261214
 

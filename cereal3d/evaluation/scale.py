@@ -14,7 +14,7 @@ from typing import Any
 
 import pycolmap
 
-from cereal3d.validate_sfm import camera_centre_error, model_camera_centres, read_true_cameras
+from cereal3d.evaluation.sfm import camera_centre_error, model_camera_centres, read_true_cameras
 
 
 @dataclass(frozen=True)

@@ -21,14 +21,14 @@ from scipy.spatial import cKDTree
 from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
 from cereal3d.dense.views import load_views
 from cereal3d.io import read_json
-from cereal3d.landmarks import traits_from_landmarks
-from cereal3d.scale_outputs import measure_scale, scale_summary
+from cereal3d.tiller.landmarks import traits_from_landmarks
+from cereal3d.scale.outputs import measure_scale, scale_summary
 from cereal3d.tiller import TillerParams, measure_sample
-from cereal3d.validate_dense import (
+from cereal3d.evaluation.dense import (
     DenseAccuracy, capture_dense_accuracy, sample_polyline, stem_centreline_mm, to_truth_frame,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
 
@@ -64,7 +64,7 @@ def chain(small_sfm, small_capture: Path) -> ChainRun:
 
 @pytest.mark.slow
 def test_chain_dense_cloud_covers_the_whole_stem_within_2mm(chain):
-    """Issue 4's coverage target, on the stem's surface (cereal3d.validate_dense says why)."""
+    """Issue 4's coverage target, on the stem's surface (cereal3d.evaluation.dense says why)."""
     assert chain.accuracy.surface_fraction_within >= 0.95, chain.accuracy
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cereal3d.errors import InputError
-from cereal3d.landmarks import read_picked_points, traits_from_landmarks, write_picked_points
+from cereal3d.tiller.landmarks import read_picked_points, traits_from_landmarks, write_picked_points
 
 
 def _bent_tiller() -> dict[str, np.ndarray]:

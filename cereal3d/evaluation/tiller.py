@@ -110,7 +110,7 @@ def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | No
     `truth_files` maps a sample to its truth.json (simulated captures only; validation alone reads it).
     """
     from cereal3d.io import read_json
-    from cereal3d.landmarks import TRAITS
+    from cereal3d.tiller.landmarks import TRAITS
 
     table = pd.read_csv(table_path, sep="\t", dtype={"sample": str})
     rows = []

@@ -8,13 +8,13 @@ from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
 from cereal3d.errors import InputError
-from cereal3d.landmarks import traits_from_landmarks
+from cereal3d.tiller.landmarks import traits_from_landmarks
 from cereal3d.tiller import measure_auto
 from cereal3d.tiller.colours import wall_gains
 from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.tiller.support import bridges_tiller
-from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
+from fixtures.tiller_clouds import SceneSpec, make_scene
 from test_tiller_geometry import tiller_params
 
 

@@ -8,8 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cereal3d.landmarks import traits_from_landmarks
-from cereal3d.simulate.tiller_clouds import simulated_scene_cloud
+from cereal3d.tiller.landmarks import traits_from_landmarks
+from fixtures.tiller_clouds import simulated_scene_cloud
 from cereal3d.tiller import measure_auto
 from cereal3d.tiller.blade_trace import trace_course, traced_blade
 from cereal3d.tiller.isolate import isolate_tiller

@@ -14,9 +14,9 @@ import yaml
 from PIL import Image
 
 from cereal3d.errors import InputError
-from cereal3d.ingest import IngestParams, check_usable, stage_capture
+from cereal3d.ingest.capture import IngestParams, check_usable, stage_capture
 
-CONFIG = yaml.safe_load(Path(__file__).parents[1].joinpath("config/config.yaml").read_text())
+CONFIG = yaml.safe_load(Path(__file__).parents[2].joinpath("config/config.yaml").read_text())
 PARAMS = dataclasses.replace(IngestParams.from_config(CONFIG["ingest"]), min_images=5)
 SIZE = (480, 360)
 

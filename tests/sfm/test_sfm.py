@@ -16,13 +16,13 @@ from PIL import Image
 
 from cereal3d.errors import InputError
 from cereal3d.io import read_json
-from cereal3d.ingest import IngestParams
+from cereal3d.ingest.capture import IngestParams
 from cereal3d.io import atomic_directory
-from cereal3d.sfm import SfmParams, check_registration, choose_pairs
-from cereal3d.validate_sfm import camera_centre_error, model_camera_centres, read_true_cameras
+from cereal3d.sfm.run import SfmParams, check_registration, choose_pairs
+from cereal3d.evaluation.sfm import camera_centre_error, model_camera_centres, read_true_cameras
 from conftest import ingest_and_map
 
-CONFIG = yaml.safe_load(Path(__file__).parents[1].joinpath("config/config.yaml").read_text())
+CONFIG = yaml.safe_load(Path(__file__).parents[2].joinpath("config/config.yaml").read_text())
 INGEST = IngestParams.from_config(CONFIG["ingest"])
 SFM = SfmParams.from_config(CONFIG["sfm"])  # the defaults the demo runs with
 

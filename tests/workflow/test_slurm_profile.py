@@ -19,8 +19,8 @@ from helpers_workflow import copy_workflow, dry_run, snakemake, write_yaml
 
 pytestmark = pytest.mark.workflow
 
-FAKESLURM = Path(__file__).resolve().parent / "fakeslurm"
-PROFILE = Path(__file__).resolve().parents[1] / "profiles" / "slurm" / "config.yaml"
+FAKESLURM = Path(__file__).resolve().parents[1] / "fakeslurm"
+PROFILE = Path(__file__).resolve().parents[2] / "profiles" / "slurm" / "config.yaml"
 ACCOUNT = "rice_lab"
 TINY_POPULATION = {"n_landraces": 20, "n_snps": 300}
 # What a user adds for a rule that needs more than it declares (README: "Cluster use (SLURM)").

@@ -13,13 +13,13 @@ import yaml
 from scipy.stats import norm
 
 from cereal3d.errors import InputError
-from cereal3d.scale import KdeSettings, estimate_scale, pool_frames
-from cereal3d.scale_model import scale_point_cloud, scale_sparse_model
-from cereal3d.scale_outputs import measure_scale, plot_scale, scale_summary
-from cereal3d.scale_samples import SampleSettings, collect_depth_points
-from cereal3d.validate_scale import scale_error
+from cereal3d.scale.estimate import KdeSettings, estimate_scale, pool_frames
+from cereal3d.scale.model import scale_point_cloud, scale_sparse_model
+from cereal3d.scale.outputs import measure_scale, plot_scale, scale_summary
+from cereal3d.scale.samples import SampleSettings, collect_depth_points
+from cereal3d.evaluation.scale import scale_error
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCALE_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["scale"]
 KDE = KdeSettings.from_config(SCALE_CONFIG)
 SAMPLING = SampleSettings.from_config(SCALE_CONFIG)

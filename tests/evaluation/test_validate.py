@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cereal3d.validate import agreement, agreement_table, collect_pairs, scatter
+from cereal3d.evaluation.tiller import agreement, agreement_table, collect_pairs, scatter
 
 
 def test_length_metrics_on_known_vectors():

@@ -26,7 +26,7 @@ from PIL import Image, ImageOps, UnidentifiedImageError
 
 from cereal3d.errors import InputError
 from cereal3d.io import atomic_directory
-from cereal3d.video import VideoParams, candidate_frames, sharpness, thumbnail, thumbnail_difference
+from cereal3d.ingest.video import VideoParams, candidate_frames, sharpness, thumbnail, thumbnail_difference
 
 pillow_heif.register_heif_opener()
 

@@ -16,14 +16,14 @@ import numpy as np  # noqa: E402
 import pycolmap  # noqa: E402
 
 from cereal3d.io import atomic_path  # noqa: E402
-from cereal3d.scale import (
+from cereal3d.scale.estimate import (
     KdeSettings,
     PooledScale,
     ScaleEstimate,
     kde_density,
     pool_frames,
 )  # noqa: E402
-from cereal3d.scale_samples import (  # noqa: E402
+from cereal3d.scale.samples import (  # noqa: E402
     REJECTION_REASONS,
     DepthFramePoints,
     SampleSettings,

@@ -10,8 +10,8 @@ import open3d as o3d
 import pandas as pd
 import pytest
 
-from cereal3d.landmarks import TRAITS, traits_from_landmarks, write_picked_points
-from cereal3d.simulate.tiller_clouds import SceneSpec, make_scene
+from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks, write_picked_points
+from fixtures.tiller_clouds import SceneSpec, make_scene
 from helpers_workflow import copy_workflow, snakemake, write_yaml
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]

@@ -1,0 +1,1 @@
+"""Everything that reads ground truth or manual measurements: the processing stages never import it."""

@@ -1,0 +1,1 @@
+"""Structure from motion with pycolmap: SIFT features, pair selection, matching, incremental mapping."""
