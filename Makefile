@@ -33,8 +33,9 @@ lint: setup
 format: setup
 	$(BIN)/snakefmt Snakefile rules
 
+# `make bench` runs every self-contained benchmark; `make bench BENCH="tiller_traits --tillers 6"` one.
 bench: setup
-	$(BIN)/python -m bench
+	$(BIN)/python -m bench $(BENCH)
 
 clean:
 	rm -rf results logs benchmarks .snakemake

@@ -21,10 +21,12 @@ from pathlib import Path
 import pycolmap
 import yaml
 
-from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
-from cereal3d.dense.views import load_views
-from cereal3d.evaluation.dense import dense_accuracy
-from fixtures.cylinder_scene import render_cylinder_scene
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from cereal3d.dense.cpu import CpuParams, run_cpu_mvs  # noqa: E402
+from cereal3d.dense.views import load_views  # noqa: E402
+from cereal3d.evaluation.dense import dense_accuracy  # noqa: E402
+from fixtures.cylinder_scene import render_cylinder_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE_S_PER_MP = 16.0 / 0.8
