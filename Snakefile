@@ -1,8 +1,15 @@
 # cereal3d: photos and scans of cereal organs -> measured traits -> genes.
 # Usage: snakemake --cores 2   (runs the built-in demo batch with the default config)
+#        snakemake --cores 2 --configfile my_batch.yaml   (a lab's batch: config/batch.example.yaml)
+# The defaults load from this workflow's folder, so it runs from any working directory
+# (snakemake -s path/to/Snakefile, or --directory DIR); relative paths in config files and
+# sheets resolve against the working directory.
 
 
-configfile: "config/config.yaml"
+import os
+
+
+configfile: os.path.join(workflow.basedir, "config", "config.yaml")
 
 
 include: "rules/common.smk"
@@ -13,7 +20,11 @@ include: "rules/dense.smk"
 include: "rules/scale.smk"
 include: "rules/tiller.smk"
 include: "rules/validate.smk"
-include: "rules/gwas.smk"
+if config["gwas"]["genotypes"]:  # null: a batch without GWAS
+
+    include: "rules/gwas.smk"
+
+
 include: "rules/report.smk"
 
 

@@ -6,7 +6,7 @@ The table is assembled from whatever each stage wrote for a sample, so that a ba
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -28,15 +28,19 @@ COLUMNS: tuple[str, ...] = (
     "images_accepted", "images_rejected", "images_registered", "images_total",
     "depth_frame_registered", "mean_reprojection_error_px", "dense_backend", "dense_points",
     "mm_per_sfm_unit", "scale_ci_width_rel", "scale_flags", "wall_colour_cast", "traits_measured", "trait_flags",
+    "notes",
 )
 
 
-def sample_qc(sample: str, landrace: str, results: Path, logs: Path) -> dict[str, Any]:
-    """One row: the stages a sample completed, and the key figures each of them recorded."""
+def sample_qc(
+    sample: str, landrace: str, results: Path, logs: Path, stages: Sequence[str] = tuple(STAGE_FILES)
+) -> dict[str, Any]:
+    """One row: the stages a sample completed of those it goes through (`stages`: an SfM-only
+    sample ends at scale, a given model goes to tiller alone), and the key figures of each."""
     row: dict[str, Any] = {"sample": sample, "landrace": landrace}
     done = {stage: data for stage, path in _stage_paths(sample, results).items()
             if (data := _read_summary(path)) is not None}
-    stages = list(STAGE_FILES)
+    stages = [stage for stage in STAGE_FILES if stage in stages]
     reached = [stage for stage in stages if stage in done]
     row["last_stage"] = reached[-1] if reached else ""
     missing = [stage for stage in stages if stage not in done]
@@ -62,8 +66,11 @@ def _stage_figures(done: dict[str, dict[str, Any]]) -> dict[str, Any]:
         row.update(dense_backend=done["dense"]["backend"], dense_points=done["dense"]["n_points"])
     if "scale" in done:
         scale = done["scale"]
+        ci = scale.get("ci") or {}
         row.update(mm_per_sfm_unit=scale["mm_per_sfm_unit"],
-                   scale_ci_width_rel=scale["ci"]["width_rel"], scale_flags=";".join(scale["flags"]))
+                   scale_ci_width_rel=ci.get("width_rel"), scale_flags=";".join(scale["flags"]))
+        if scale.get("note"):  # e.g. no depth frame: the model is left in SfM units
+            row["notes"] = scale["note"]
     if "tiller" in done:
         traits = done["tiller"]["traits"]
         gains = done["tiller"].get("qc", {}).get("colour_gains")
@@ -75,9 +82,19 @@ def _stage_figures(done: dict[str, dict[str, Any]]) -> dict[str, Any]:
     return row
 
 
-def qc_table(samples: Iterable[tuple[str, str]], results: str | Path, logs: str | Path) -> pd.DataFrame:
-    """The QC table for (sample, landrace) pairs, one row each, in the order given."""
-    rows = [sample_qc(sample, landrace, Path(results), Path(logs)) for sample, landrace in samples]
+def qc_table(
+    samples: Iterable[tuple[str, str]],
+    results: str | Path,
+    logs: str | Path,
+    stages: Mapping[str, Sequence[str]] | None = None,
+) -> pd.DataFrame:
+    """The QC table for (sample, landrace) pairs, one row each, in the order given; `stages` maps
+    a sample to the stages it goes through (every stage where it is not given)."""
+    stages = stages or {}
+    rows = [
+        sample_qc(sample, landrace, Path(results), Path(logs), stages.get(sample, tuple(STAGE_FILES)))
+        for sample, landrace in samples
+    ]
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 

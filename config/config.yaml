@@ -2,8 +2,9 @@
 # Each key is documented in config/README.md and validated by config/schemas/config.schema.yaml.
 # The defaults run the built-in demo batch, which the simulate rules generate under resources/demo/.
 
-samples: config/samples.tsv
-grain_scans: config/grain_scans.tsv
+# Relative paths (here and in the sheets) resolve against the working directory.
+samples: config/samples.tsv       # null: no tiller captures (e.g. a GWAS-only batch)
+grain_scans: config/grain_scans.tsv   # null: no grain scans
 
 # ---------------------------------------------------------------- demo (simulate)
 demo:
@@ -155,6 +156,7 @@ sfm:
   max_num_features: 8192          # SIFT features per image
   phone_camera_model: SIMPLE_RADIAL
   depth_camera_intrinsics: fixed  # fixed | prior: how calibration.json intrinsics are used
+  phone_intrinsics: fixed         # fixed | prior: how a sample's phone calibration.json is used
   min_registered_fraction: 0.8    # fewer registered images than this fraction fails the sample
   seed: 0                         # RANSAC, mapper and retrieval-vocabulary seed
   deterministic_mapping: true     # map on one thread, so the model does not depend on `threads`
@@ -345,7 +347,7 @@ validation:
 
 # ---------------------------------------------------------------- gwas
 gwas:
-  genotypes: resources/demo/population/genotypes   # PLINK prefix (.bed/.bim/.fam)
+  genotypes: resources/demo/population/genotypes   # PLINK prefix (.bed/.bim/.fam); null: no GWAS
   annotation: resources/demo/population/genes.gff3
   known_genes: resources/demo/population/known_genes.tsv   # null: no known-genes table
   gemma: gemma                  # GEMMA 0.98.5 executable

@@ -44,8 +44,16 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
     return sheet.set_index(index, drop=False)
 
 
-SAMPLES = read_sheet(config["samples"], "../config/schemas/samples.schema.yaml", "sample")
-GRAIN_SCANS = read_sheet(config["grain_scans"], "../config/schemas/grain_scans.schema.yaml", "scan")
+def read_optional_sheet(key: str, schema: str, index: str) -> pd.DataFrame:
+    """The sheet that config key `key` names, or an empty one when the key is null (a batch
+    without tiller captures, or without grain scans)."""
+    if config.get(key):
+        return read_sheet(config[key], schema, index)
+    return pd.DataFrame(columns=[index]).set_index(index, drop=False)
+
+
+SAMPLES = read_optional_sheet("samples", "../config/schemas/samples.schema.yaml", "sample")
+GRAIN_SCANS = read_optional_sheet("grain_scans", "../config/schemas/grain_scans.schema.yaml", "scan")
 DEMO_OUTDIR = config["demo"]["outdir"]
 
 
@@ -54,20 +62,59 @@ def is_demo_path(path: str) -> bool:
     return config["demo"]["enabled"] and Path(path).is_relative_to(DEMO_OUTDIR)
 
 
+def cell(row, column: str) -> str | None:
+    """A sheet cell as a path, or None when the cell is empty or the column absent."""
+    value = row.get(column)
+    return value if isinstance(value, str) and value.strip() else None
+
+
+def sample_kind(row) -> str:
+    """What a sample's row asks for: `capture` (photos and a depth frame: every stage, traits in
+    mm), `sfm` (photos alone: ingest, SfM, dense; the model stays in SfM units, so no traits) or
+    `model` (an existing cloud in mm: traits alone)."""
+    images, depth, model = cell(row, "images"), cell(row, "depth"), cell(row, "model")
+    if model and (images or depth):
+        raise WorkflowError(
+            f"sample {row['sample']}: both a model and images/depth are given in {config['samples']}; "
+            "leave images and depth empty to measure the model, or the model empty to reconstruct"
+        )
+    if not model and not images:
+        raise WorkflowError(
+            f"sample {row['sample']}: neither images nor model is given in {config['samples']}; "
+            "fill the images column (photos or a video) or the model column (a PLY in mm)"
+        )
+    if model:
+        return "model"
+    return "capture" if depth else "sfm"
+
+
 def check_inputs_exist() -> None:
-    """Fail at load time, naming the sample and column, for a user input that is missing."""
+    """Fail at load time, naming the sample and column, for a user input that is missing
+    (relative paths resolve against the working directory)."""
     for row in SAMPLES.to_dict("records"):
         sample = row["sample"]
-        for column in ("images", "depth", "landmarks"):
-            path = row.get(column)
-            if isinstance(path, str) and not is_demo_path(path) and not os.path.exists(path):
+        for column in ("images", "depth", "model", "calibration", "landmarks"):
+            path = cell(row, column)
+            if path and not is_demo_path(path) and not os.path.exists(path):
                 raise WorkflowError(
-                    f"sample {sample}: {column} path '{path}' does not exist; "
+                    f"sample {sample}: {column} path '{path}' does not exist (relative paths "
+                    f"resolve against the working directory {os.getcwd()}); "
                     f"fix the '{column}' column of {config['samples']}"
                 )
 
 
 check_inputs_exist()
+SAMPLE_KINDS = {row["sample"]: sample_kind(row) for row in SAMPLES.to_dict("records")}
+# Samples by the stages they go through: photos are reconstructed, depth frames give the scale,
+# and traits are measured on models in mm (scaled captures and given models).
+RECONSTRUCTED = [s for s, kind in SAMPLE_KINDS.items() if kind in ("capture", "sfm")]
+SCALED = [s for s, kind in SAMPLE_KINDS.items() if kind == "capture"]
+MEASURED = [s for s, kind in SAMPLE_KINDS.items() if kind in ("capture", "model")]
+STAGES_BY_KIND = {
+    "capture": ("ingest", "sfm", "dense", "scale", "tiller"),
+    "sfm": ("ingest", "sfm", "dense", "scale"),
+    "model": ("tiller",),
+}
 
 
 wildcard_constraints:
@@ -90,8 +137,19 @@ def get_images(wildcards) -> str:
     return get_sample(wildcards)["images"]
 
 
-def get_depth(wildcards) -> str:
-    return get_sample(wildcards)["depth"]
+def get_depth(wildcards) -> list[str]:
+    """The sample's depth folder, or nothing for an SfM-only sample."""
+    return list(filter(None, [cell(get_sample(wildcards), "depth")]))
+
+
+def get_calibration(wildcards) -> list[str]:
+    """The sample's phone calibration.json, or nothing (intrinsics from EXIF and the SfM)."""
+    return list(filter(None, [cell(get_sample(wildcards), "calibration")]))
+
+
+def get_model(wildcards) -> str:
+    """The model the tiller traits are measured on: the sheet's model (in mm) or the scaled one."""
+    return cell(get_sample(wildcards), "model") or f"results/models/{wildcards.sample}.ply"
 
 
 def dense_uses_gpu() -> bool:
@@ -116,6 +174,28 @@ def get_gwas_phenotype_sources(wildcards) -> dict[str, str]:
     if config["gwas"]["phenotypes"]["external"]:
         sources["external"] = config["gwas"]["phenotypes"]["external"]
     return sources
+
+
+def check_gwas_phenotype_sources() -> None:
+    """A GWAS needs phenotypes: measured ones need samples measured in mm, else an external table."""
+    gwas = config["gwas"]
+    if not gwas["genotypes"]:
+        return
+    phenotypes = gwas["phenotypes"]
+    if phenotypes["measured"] and not MEASURED:
+        raise WorkflowError(
+            "gwas.phenotypes.measured is true but no sample is measured in mm (no sample sheet, "
+            "or only samples without a depth frame); set gwas.phenotypes.measured: false to run "
+            "the GWAS on gwas.phenotypes.external alone, or gwas.genotypes: null for no GWAS"
+        )
+    if not phenotypes["measured"] and not phenotypes["external"]:
+        raise WorkflowError(
+            "the GWAS has no phenotypes: gwas.phenotypes.measured is false and "
+            "gwas.phenotypes.external is null; name a phenotype table, or set gwas.genotypes: null"
+        )
+
+
+check_gwas_phenotype_sources()
 
 
 def get_known_genes(wildcards) -> list[str]:

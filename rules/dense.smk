@@ -28,4 +28,4 @@ rule dense:
         "../scripts/dense.py"
 
 
-FINAL_TARGETS.extend(expand(rules.dense.output.json, sample=SAMPLES.index))
+FINAL_TARGETS.extend(expand(rules.dense.output.json, sample=RECONSTRUCTED))

@@ -6,6 +6,7 @@ rule ingest:
     input:
         images=get_images,
         depth=get_depth,
+        calibration=get_calibration,
     output:
         manifest="results/ingest/{sample}/manifest.json",
         images=directory("results/ingest/{sample}/images"),
@@ -25,4 +26,4 @@ rule ingest:
         "../scripts/ingest.py"
 
 
-FINAL_TARGETS.extend(expand(rules.ingest.output.manifest, sample=SAMPLES.index))
+FINAL_TARGETS.extend(expand(rules.ingest.output.manifest, sample=RECONSTRUCTED))

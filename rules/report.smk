@@ -5,7 +5,8 @@ from cereal3d.qc import qc_table
 
 
 def write_qc_table() -> None:
-    table = qc_table(zip(SAMPLES["sample"], SAMPLES["landrace"]), "results", "logs")
+    stages = {sample: STAGES_BY_KIND[kind] for sample, kind in SAMPLE_KINDS.items()}
+    table = qc_table(zip(SAMPLES["sample"], SAMPLES["landrace"]), "results", "logs", stages)
     write_tsv("results/tables/qc.tsv", table)
     failed = table[table["failed_stage"] != ""]
     for row in failed.itertuples():

@@ -72,7 +72,9 @@ rule validate_scale:
         "../scripts/validate_scale.py"
 
 
-FINAL_TARGETS.extend(expand(rules.scale.output.json, sample=SAMPLES.index))
-FINAL_TARGETS.extend(expand(rules.model.output.ply, sample=SAMPLES.index))
+# Every reconstructed sample gets a scale.json (one without depth frames: a note that its model
+# stays in SfM units); only those with a scale get a model in mm.
+FINAL_TARGETS.extend(expand(rules.scale.output.json, sample=RECONSTRUCTED))
+FINAL_TARGETS.extend(expand(rules.model.output.ply, sample=SCALED))
 if config["demo"]["enabled"]:
-    FINAL_TARGETS.extend(expand(rules.validate_scale.output.json, sample=SAMPLES.index))
+    FINAL_TARGETS.extend(expand(rules.validate_scale.output.json, sample=SCALED))

@@ -45,6 +45,6 @@ rule validate_sfm:
         "../scripts/validate_sfm.py"
 
 
-FINAL_TARGETS.extend(expand(rules.sfm.output.json, sample=SAMPLES.index))
+FINAL_TARGETS.extend(expand(rules.sfm.output.json, sample=RECONSTRUCTED))
 if config["demo"]["enabled"]:
-    FINAL_TARGETS.extend(expand(rules.validate_sfm.output.json, sample=SAMPLES.index))
+    FINAL_TARGETS.extend(expand(rules.validate_sfm.output.json, sample=SCALED))

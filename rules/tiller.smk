@@ -4,7 +4,7 @@ from cereal3d.tiller.landmarks import sample_picks_path
 
 rule tiller:
     input:
-        model="results/models/{sample}.ply",
+        model=get_model,
         landmarks=lambda wildcards: list(filter(None, [sample_picks_path(get_sample(wildcards))])),
     output:
         traits="results/tiller/{sample}/traits.json",
@@ -30,7 +30,7 @@ rule tiller:
 
 rule tiller_table:
     input:
-        traits=expand("results/tiller/{sample}/traits.json", sample=SAMPLES.index),
+        traits=expand("results/tiller/{sample}/traits.json", sample=MEASURED),
     output:
         tsv="results/tables/tiller_traits.tsv",
     log:
@@ -47,4 +47,5 @@ rule tiller_table:
         "../scripts/tiller_table.py"
 
 
-FINAL_TARGETS.extend(rules.tiller_table.output)
+if MEASURED:
+    FINAL_TARGETS.extend(rules.tiller_table.output)

@@ -2,10 +2,10 @@
 # captures, against their truth (the only rule besides simulation that reads truth/ folders).
 from cereal3d.evaluation.tiller import manual_tiller_lengths, truth_files
 
-MANUAL_TILLER_LENGTHS = manual_tiller_lengths(SAMPLES)
+MANUAL_TILLER_LENGTHS = manual_tiller_lengths(SAMPLES.loc[MEASURED])
 TILLER_TRUTH = (
     truth_files(
-        list(SAMPLES.index),
+        MEASURED,
         config["validation"]["truth_root"],
         DEMO_OUTDIR if config["demo"]["enabled"] else None,
     )

@@ -1,8 +1,10 @@
 """Ingest one tiller capture: check every input file, and stage the usable ones for COLMAP.
 
-A capture is a folder of phone photos (or a phone video) plus a folder of depth frames, each a
-uint16 PNG in mm aligned to its own colour frame (`<frame>.depth.png` with `<frame>.color.<ext>`),
-and optionally the depth camera's `calibration.json`. Every input file ends up in the manifest,
+A capture is a folder of phone photos (or a phone video) plus, optionally, a folder of depth
+frames, each a uint16 PNG in mm aligned to its own colour frame (`<frame>.depth.png` with
+`<frame>.color.<ext>`), and optionally the depth camera's `calibration.json`. Without depth frames
+the capture has no scale: structure from motion and dense stereo run, and the model stays in SfM
+units. Every input file ends up in the manifest,
 accepted or rejected with a reason, and the accepted images are laid out in the staging folder
 that structure from motion reads: `phone/<name>` and `depth/<frame>.color.<ext>`. Staged images
 are symlinks to the inputs; only HEIC photos, photos that EXIF says are rotated, and video
@@ -25,6 +27,7 @@ import pillow_heif
 from PIL import Image, ImageOps, UnidentifiedImageError
 
 from cereal3d.errors import InputError
+from cereal3d.ingest.calibration import check_photo_size, read_phone_calibration
 from cereal3d.io import atomic_directory
 from cereal3d.ingest.video import VideoParams, candidate_frames, sharpness, thumbnail, thumbnail_difference
 
@@ -92,17 +95,32 @@ class Candidate:
 
 
 def ingest_capture(
-    sample: str, images_path: Path, depth_path: Path, staging: Path, params: IngestParams
+    sample: str,
+    images_path: Path,
+    depth_path: Path | None,
+    staging: Path,
+    params: IngestParams,
+    phone_calibration: Path | None = None,
 ) -> dict[str, Any]:
     """Check all inputs of one capture, stage the usable images under `staging`, return the manifest.
 
+    `depth_path` None is a capture without depth frames (an SfM-only sample);
+    `phone_calibration` a calibration.json with the phone's intrinsics, checked against the photos.
     The manifest is returned even when too few images are usable; `check_usable` turns that into
     the error, so the caller can log the per-file verdicts first.
     """
     records: list[FileRecord] = []
     phone = _phone_candidates(Path(images_path), params, records)
     phone = _reject_blurred(phone, params.blur_relative_min)
-    depth_frames, depth_colour, calibration = _depth_candidates(Path(depth_path), params, records)
+    calibration_of_phone = None
+    if phone_calibration is not None:
+        calibration_of_phone = read_phone_calibration(phone_calibration)
+        for candidate in phone:
+            if candidate.record.status == "accepted":
+                check_photo_size(calibration_of_phone, _stored_size(candidate), candidate.record.path)
+    depth_frames, depth_colour, calibration = [], [], None
+    if depth_path is not None:
+        depth_frames, depth_colour, calibration = _depth_candidates(Path(depth_path), params, records)
     staging.mkdir(parents=True, exist_ok=True)
     for group, candidates in ((PHONE, phone), (DEPTH, depth_colour)):
         (staging / group).mkdir()
@@ -116,29 +134,42 @@ def ingest_capture(
     return {
         "sample": sample,
         "images_input": os.fspath(images_path),
-        "depth_input": os.fspath(depth_path),
+        "depth_input": os.fspath(depth_path) if depth_path is not None else None,
         "groups": _group_summary(images, records),
         "images": images,
         "depth_frames": depth_frames,
         "calibration": calibration,
+        "phone_calibration": calibration_of_phone,
         "files": [asdict(r) for r in records],
     }
 
 
 def stage_capture(
-    sample: str, images_path: Path, depth_path: Path, staging: Path, params: IngestParams
+    sample: str,
+    images_path: Path,
+    depth_path: Path | None,
+    staging: Path,
+    params: IngestParams,
+    phone_calibration: Path | None = None,
 ) -> dict[str, Any]:
     """`ingest_capture` into a sibling of `staging` that is renamed into place when complete."""
     return atomic_directory(
-        lambda tmp: ingest_capture(sample, images_path, depth_path, tmp, params), staging
+        lambda tmp: ingest_capture(
+            sample, images_path, depth_path, tmp, params, phone_calibration
+        ),
+        staging,
     )
 
 
 def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
-    """Fail with one message naming the sample, folders and counts when a capture is unusable."""
+    """Fail with one message naming the sample, folders and counts when a capture is unusable.
+
+    A capture given a depth folder needs a usable depth frame in it; one without is SfM-only.
+    """
     phone = manifest["groups"][PHONE]
     n_depth = len(manifest["depth_frames"])
-    if phone["accepted"] >= params.min_images and n_depth >= 1:
+    depth_missing = manifest["depth_input"] is not None and n_depth == 0
+    if phone["accepted"] >= params.min_images and not depth_missing:
         return
     reasons = Counter(
         r["reason"] for r in manifest["files"] if r["status"] == "rejected" and r["kind"] != "other"
@@ -150,7 +181,7 @@ def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
             f"only {phone['accepted']} usable images in {manifest['images_input']} "
             f"(at least {params.min_images} needed)"
         )
-    if n_depth == 0:
+    if depth_missing:
         problems.append(f"no usable depth frame in {manifest['depth_input']}")
     raise InputError(
         f"sample {manifest['sample']}",
@@ -446,9 +477,16 @@ def _read_candidate(record: FileRecord, group: str, params: IngestParams) -> Can
         height,
         sharpness(gray, params.sharpness_max_side_px),
         hashlib.sha1(gray.tobytes()).hexdigest(),
-        exif=_camera_exif(exif, width, height),
+        exif={**_camera_exif(exif, width, height), "exif_orientation": orientation},
         needs_conversion=extension in CONVERTED_EXTENSIONS or orientation != 1,
     )
+
+
+def _stored_size(candidate: Candidate) -> tuple[int, int]:
+    """Width and height of the pixels as stored: the upright size, unturned for EXIF's quarter turns."""
+    if candidate.exif.get("exif_orientation", 1) in (5, 6, 7, 8):
+        return candidate.height, candidate.width
+    return candidate.width, candidate.height
 
 
 def _camera_exif(exif: Image.Exif, width: int, height: int) -> dict[str, Any]:

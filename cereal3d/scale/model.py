@@ -17,6 +17,20 @@ from cereal3d.io import atomic_directory
 from cereal3d.io import atomic_path
 
 
+def mm_per_sfm_unit_of(scale_summary: dict, sample: str) -> float:
+    """The scale from a scale.json; a sample without one (no depth frame) has no model in mm."""
+    value = scale_summary.get("mm_per_sfm_unit")
+    if value is None:
+        raise InputError(
+            f"sample {sample}",
+            f"{scale_summary.get('note', 'no scale')}: it has no size in mm, so no model in mm "
+            f"and no tiller traits (its dense cloud in SfM units: results/dense/{sample}/fused.ply)",
+            "add a depth frame to the sample's depth column, or give a model already in mm in "
+            "the sheet's model column",
+        )
+    return float(value)
+
+
 def scale_point_cloud(source: str | Path, target: str | Path, mm_per_sfm_unit: float) -> int:
     """Write the PLY at `source` scaled to mm as a binary PLY at `target` (CloudCompare opens it).
 

@@ -173,3 +173,35 @@ def plot_scale(result: SampleScale, path: str | Path) -> None:
     with atomic_path(path) as tmp:
         figure.savefig(tmp, dpi=110, format="png")
     plt.close(figure)
+
+
+NO_DEPTH_NOTE = "no depth frame: model left in SfM units"
+
+
+def unscaled_summary(sample: str) -> dict[str, Any]:
+    """The scale.json of a capture without depth frames: no scale, and a note saying so.
+
+    Without a depth frame nothing in the capture fixes the size: the SfM model's unit is
+    arbitrary, so no mm figure may be derived from it (the model rule refuses such a sample).
+    """
+    return {
+        "sample": sample,
+        "mm_per_sfm_unit": None,
+        "sfm_units_per_mm": None,
+        "ci": None,
+        "model_units": "sfm",
+        "skipped": True,
+        "note": NO_DEPTH_NOTE,
+        "flags": ["no_depth_frame"],
+        "frames": [],
+        "method": METHOD,
+    }
+
+
+def plot_unscaled(sample: str, path: str | Path) -> None:
+    """The kde.png of a sample without depth frames: the note instead of a KDE."""
+    figure = plt.figure(figsize=(6, 2))
+    figure.text(0.5, 0.5, f"sample {sample}: {NO_DEPTH_NOTE}", ha="center", va="center")
+    with atomic_path(path) as tmp:
+        figure.savefig(tmp, dpi=110, format="png")
+    plt.close(figure)

@@ -7,7 +7,8 @@ features (VLAD on a vocabulary clustered from those features), which closes loop
 comes back to a viewpoint. The depth camera's colour frame is a single image with another lens,
 so it is matched with every phone image (or with its most similar ones). Exhaustive matching stays
 available (`sfm.pairing: exhaustive`). The depth colour camera takes its factory intrinsics from
-calibration.json, held fixed or used as a prior.
+calibration.json, and the phone those of the sample's own calibration.json where the sheet gives
+one (else its EXIF focal length as a start); each is held fixed or used as a prior by config.
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ import numpy as np
 import pycolmap
 
 from cereal3d.errors import InputError
+from cereal3d.ingest.calibration import colmap_camera
 
 PHONE, DEPTH = "phone", "depth"
+CALIBRATED_PHONE = "phone_calibrated"  # camera_ids key of phone cameras from a calibration.json
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,7 @@ class SfmParams:
     max_num_features: int
     phone_camera_model: str
     depth_camera_intrinsics: str  # fixed | prior
+    phone_intrinsics: str  # fixed | prior: a sample's phone calibration.json, where given
     min_registered_fraction: float
     seed: int
     deterministic_mapping: bool  # map (bundle-adjust) on one thread: same model for any `threads`
@@ -129,8 +133,9 @@ def extract_features(
 ) -> dict[str, list[int]]:
     """SIFT for every staged image, one camera per group and image size; returns group -> camera ids.
 
-    Phone images share a camera per (size, EXIF focal) with the EXIF focal length as a prior; the
-    depth colour frames share one PINHOLE camera with the calibration.json intrinsics.
+    Phone images share a camera per (size, EXIF focal) with the EXIF focal length as a prior, or,
+    with a phone calibration, one per EXIF orientation with the calibrated intrinsics turned to
+    match; the depth colour frames share one PINHOLE camera with the calibration.json intrinsics.
     """
     extraction = pycolmap.FeatureExtractionOptions(
         max_image_size=params.max_image_size_px, num_threads=threads, use_gpu=False
@@ -159,7 +164,10 @@ def extract_features(
             device=pycolmap.Device.cpu,
         )
         with pycolmap.Database.open(database) as db:
-            camera_ids[group].append(db.read_image_with_name(names[0]).camera_id)
+            camera_id = db.read_image_with_name(names[0]).camera_id
+        camera_ids[group].append(camera_id)
+        if group == PHONE and manifest.get("phone_calibration") is not None:
+            camera_ids[CALIBRATED_PHONE].append(camera_id)
     return dict(camera_ids)
 
 
@@ -167,16 +175,28 @@ def _camera_batches(
     manifest: dict[str, Any], params: SfmParams
 ) -> list[tuple[str, list[str], pycolmap.ImageReaderOptions]]:
     """Images grouped by the camera they share, each with the reader options that create it."""
+    phone_calibration = manifest.get("phone_calibration")
     batches: dict[tuple, list[str]] = defaultdict(list)
     for image in manifest["images"]:
         focal = image.get("focal_px") if image["group"] == PHONE else None
-        key = (image["group"], image["width"], image["height"], round(focal, 1) if focal else None)
+        if image["group"] == PHONE and phone_calibration is not None:
+            focal = None  # the calibration, not EXIF, gives the focal length
+        orientation = image.get("exif_orientation", 1) if phone_calibration is not None else 1
+        key = (
+            image["group"], image["width"], image["height"],
+            round(focal, 1) if focal else None, orientation,
+        )
         batches[key].append(image["name"])
     result = []
-    for (group, width, height, focal), names in sorted(batches.items(), key=lambda kv: str(kv[0])):
+    for key, names in sorted(batches.items(), key=lambda kv: str(kv[0])):
+        group, width, height, focal, orientation = key
         reader = pycolmap.ImageReaderOptions(camera_model=params.phone_camera_model)
         calibration = manifest.get("calibration")
-        if group == DEPTH and calibration is not None:
+        if group == PHONE and phone_calibration is not None:
+            model, values = colmap_camera(phone_calibration, orientation)
+            reader.camera_model = model
+            reader.camera_params = ",".join(str(v) for v in values)
+        elif group == DEPTH and calibration is not None:
             reader.camera_model = "PINHOLE"
             reader.camera_params = ",".join(
                 str(float(calibration[k])) for k in ("fx", "fy", "cx", "cy")
@@ -332,8 +352,7 @@ def map_largest_model(
     options.mapper.num_threads = threads
     options.mapper.random_seed = params.seed
     options.triangulation.random_seed = params.seed
-    if params.depth_camera_intrinsics == "fixed":
-        options.constant_cameras = set(camera_ids.get(DEPTH, []))
+    options.constant_cameras = fixed_cameras(camera_ids, params)
     models_dir = work_dir / "models"
     models_dir.mkdir(exist_ok=True)
     models = pycolmap.incremental_mapping(database, image_dir, models_dir, options=options)
@@ -363,13 +382,24 @@ def refine_robustly(
     config = pycolmap.BundleAdjustmentConfig()
     for image_id in reconstruction.reg_image_ids():
         config.add_image(image_id)
-    if params.depth_camera_intrinsics == "fixed":
-        for camera_id in camera_ids.get(DEPTH, []):
-            if camera_id in reconstruction.cameras:
-                config.set_constant_cam_intrinsics(camera_id)
+    for camera_id in fixed_cameras(camera_ids, params):
+        if camera_id in reconstruction.cameras:
+            config.set_constant_cam_intrinsics(camera_id)
     config.fix_gauge(pycolmap.BundleAdjustmentGauge.THREE_POINTS)
     pycolmap.create_default_bundle_adjuster(options, config, reconstruction).solve()
     reconstruction.update_point_3d_errors()
+
+
+def fixed_cameras(camera_ids: dict[str, list[int]], params: SfmParams) -> set[int]:
+    """The cameras whose intrinsics bundle adjustment holds: the depth camera's and the calibrated
+    phone's, each where config says fixed (`camera_ids` holds the calibrated phone cameras under
+    "phone_calibrated")."""
+    fixed: set[int] = set()
+    if params.depth_camera_intrinsics == "fixed":
+        fixed.update(camera_ids.get(DEPTH, []))
+    if params.phone_intrinsics == "fixed":
+        fixed.update(camera_ids.get(CALIBRATED_PHONE, []))
+    return fixed
 
 
 def _n_exhaustive(n_images: int) -> int:
@@ -441,7 +471,11 @@ def _or_none(reconstruction: pycolmap.Reconstruction, method: str) -> float | No
 
 
 def check_registration(summary: dict[str, Any], image_dir: Path, params: SfmParams) -> None:
-    """Fail, naming the sample and the counts, when too few images or no depth frame registered."""
+    """Fail, naming the sample and the counts, when too few images or no depth frame registered.
+
+    A capture without depth frames (SfM-only) needs no registered depth frame: its model stays in
+    SfM units.
+    """
     sample = f"sample {summary['sample']}"
     counts = ", ".join(f"{g}: {v['registered']}/{v['total']}" for g, v in summary["groups"].items())
     if summary["registered_fraction"] < params.min_registered_fraction:
@@ -454,7 +488,7 @@ def check_registration(summary: dict[str, Any], image_dir: Path, params: SfmPara
             "existing ones, keep the marker wall in frame, avoid motion blur; or try "
             "sfm.pairing: exhaustive",
         )
-    if not summary["depth_frame_registered"]:
+    if summary["depth_frames"] and not summary["depth_frame_registered"]:
         raise InputError(
             sample,
             f"no depth-camera colour frame registered in the model ({counts}); the scale comes "

@@ -5,11 +5,17 @@ additionalProperties: false
 required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, validation, gwas]
 properties:
   samples:
-    type: string
-    description: path of the tiller-capture sample sheet (TSV)
+    type: [string, "null"]
+    default: config/samples.tsv
+    description: >-
+      path of the tiller-capture sample sheet (TSV); null for a batch without captures (GWAS on
+      an external phenotype table alone). Relative paths, here and in every path key and sheet
+      cell, resolve against the working directory (where snakemake runs, or --directory DIR),
+      not against the config file's folder
   grain_scans:
-    type: string
-    description: path of the grain-scan sheet (TSV)
+    type: [string, "null"]
+    default: config/grain_scans.tsv
+    description: path of the grain-scan sheet (TSV); null for a batch without grain scans
 
   # ---------------------------------------------------------------- demo (simulate)
   demo:
@@ -234,7 +240,8 @@ properties:
     additionalProperties: false
     required: [pairing, sequential_overlap, retrieval_neighbors, retrieval_words,
                retrieval_descriptors_per_image, depth_pairs, max_image_size_px, max_num_features,
-               phone_camera_model, depth_camera_intrinsics, min_registered_fraction, seed,
+               phone_camera_model, depth_camera_intrinsics, phone_intrinsics,
+               min_registered_fraction, seed,
                deterministic_mapping, final_ba_cauchy_scale_px]
     properties:
       pairing: {type: string, enum: [sequential_loop, exhaustive]}
@@ -249,6 +256,14 @@ properties:
         type: string
         enum: [SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV]
       depth_camera_intrinsics: {type: string, enum: [fixed, prior]}
+      phone_intrinsics:
+        type: string
+        enum: [fixed, prior]
+        default: fixed
+        description: >-
+          how a sample's phone calibration.json (the sheet's calibration column) is used: fixed
+          (held constant in bundle adjustment) or prior (the start value, refined); samples
+          without one start from the EXIF focal length with sfm.phone_camera_model
       min_registered_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       seed: {type: integer, minimum: 0}
       deterministic_mapping: {type: boolean}
@@ -509,7 +524,10 @@ properties:
     required: [genotypes, annotation, known_genes, gemma, traits, maf, max_missing, phenotypes, lmm,
                significance, clump]
     properties:
-      genotypes: {type: string, description: PLINK prefix (.bed/.bim/.fam)}
+      genotypes:
+        type: [string, "null"]
+        default: resources/demo/population/genotypes
+        description: PLINK prefix (.bed/.bim/.fam); null for a batch without GWAS (no gwas rules)
       annotation: {type: string, description: GFF3 gene annotation for candidate genes}
       known_genes: {type: [string, "null"], description: TSV with gene_id and symbol columns}
       gemma: {type: string, description: GEMMA executable}
