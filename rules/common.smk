@@ -44,16 +44,23 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
     return sheet.set_index(index, drop=False)
 
 
-def read_optional_sheet(key: str, schema: str, index: str) -> pd.DataFrame:
-    """The sheet that config key `key` names, or an empty one when the key is null (a batch
-    without tiller captures, or without grain scans)."""
+def read_optional_sheet(key: str, schema: str, required: list[str]) -> pd.DataFrame:
+    """The sheet that config key `key` names, indexed by its first required column, or an empty
+    one with the required columns when the key is null (a batch without tiller captures, or
+    without grain scans)."""
     if config.get(key):
-        return read_sheet(config[key], schema, index)
-    return pd.DataFrame(columns=[index]).set_index(index, drop=False)
+        return read_sheet(config[key], schema, required[0])
+    return pd.DataFrame(columns=required).set_index(required[0], drop=False)
 
 
-SAMPLES = read_optional_sheet("samples", "../config/schemas/samples.schema.yaml", "sample")
-GRAIN_SCANS = read_optional_sheet("grain_scans", "../config/schemas/grain_scans.schema.yaml", "scan")
+SAMPLES = read_optional_sheet(
+    "samples", "../config/schemas/samples.schema.yaml", ["sample", "landrace"]
+)
+GRAIN_SCANS = read_optional_sheet(
+    "grain_scans",
+    "../config/schemas/grain_scans.schema.yaml",
+    ["scan", "ply", "species", "variety", "subspecies"],
+)
 DEMO_OUTDIR = config["demo"]["outdir"]
 
 

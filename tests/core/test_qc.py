@@ -4,6 +4,7 @@ from pathlib import Path
 
 from cereal3d.io import write_json
 from cereal3d.qc import qc_table
+from cereal3d.scale.outputs import unscaled_summary
 
 
 def _write_stages(results: Path, sample: str, stages: set[str]) -> None:
@@ -55,3 +56,15 @@ def test_qc_treats_an_empty_or_truncated_summary_as_not_done(tmp_path: Path) -> 
     row = qc_table([("A", "L001")], results, tmp_path / "logs").iloc[0]
     assert row["last_stage"] == "ingest"
     assert row["failed_stage"] == "sfm"
+
+
+def test_an_sfm_only_sample_is_complete_at_scale_with_its_note(tmp_path: Path) -> None:
+    results = tmp_path / "results"
+    _write_stages(results, "S", {"ingest", "sfm"})
+    write_json(results / "dense/S/dense.json", {"backend": "cpu", "n_points": 1000})
+    write_json(results / "scale/S/scale.json", unscaled_summary("S"))
+    stages = {"S": ("ingest", "sfm", "dense", "scale")}
+    row = qc_table([("S", "L001")], results, tmp_path / "logs", stages).iloc[0]
+    assert (row["last_stage"], row["failed_stage"]) == ("scale", "")
+    assert row["notes"] == "no depth frame: model left in SfM units"
+    assert row["scale_flags"] == "no_depth_frame"

@@ -14,8 +14,8 @@ from scipy.stats import norm
 
 from cereal3d.errors import InputError
 from cereal3d.scale.estimate import KdeSettings, estimate_scale, pool_frames
-from cereal3d.scale.model import scale_point_cloud, scale_sparse_model
-from cereal3d.scale.outputs import measure_scale, plot_scale, scale_summary
+from cereal3d.scale.model import mm_per_sfm_unit_of, scale_point_cloud, scale_sparse_model
+from cereal3d.scale.outputs import measure_scale, plot_scale, scale_summary, unscaled_summary
 from cereal3d.scale.samples import SampleSettings, collect_depth_points
 from cereal3d.evaluation.scale import scale_error
 
@@ -335,3 +335,8 @@ def test_scale_within_0p5_percent_on_simulated_capture(small_sfm, small_capture)
     error = scale_error(summary, reconstruction, small_capture / "truth" / "cameras.json")
     assert abs(error.error_rel) <= 0.005
     assert summary["n_used"] >= SCALE_CONFIG["min_points"]
+
+
+def test_a_sample_without_a_depth_frame_has_no_model_in_mm():
+    with pytest.raises(InputError, match="no depth frame: model left in SfM units: it has no size in mm"):
+        mm_per_sfm_unit_of(unscaled_summary("S1"), "S1")

@@ -1,0 +1,63 @@
+"""A GWAS-only batch: no sample sheet, no captures; a lab's own PLINK set and phenotype table in a
+project folder that `snakemake --directory` points at (relative paths resolve against it).
+
+The PLINK set is a small panel (80 landraces x 1,500 SNPs) from the demo's population simulator.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import pandas as pd
+import pytest
+import yaml
+
+from cereal3d.gwas.plink import write_plink
+from cereal3d.io import write_tsv
+from cereal3d.simulate.genome import write_gff3
+from cereal3d.simulate.population import PopulationConfig, simulate_population
+from helpers_workflow import REPO, copy_workflow, dry_run, snakemake, write_yaml
+
+pytestmark = [pytest.mark.workflow, pytest.mark.slow]
+
+TRAITS = ["stem_length_cm", "null_trait"]
+
+
+@pytest.fixture(scope="module")
+def gwas_batch(tmp_path_factory):
+    workflow = copy_workflow(tmp_path_factory.mktemp("cereal3d"))
+    project = tmp_path_factory.mktemp("gwas_project")
+    cfg = copy.deepcopy(yaml.safe_load((REPO / "config" / "config.yaml").read_text())["demo"]["population"])
+    cfg.update(n_landraces=80, n_snps=1500, polygenic_n_snps=50)
+    population = simulate_population(PopulationConfig.from_config(cfg), seed=1)
+    write_plink(project / "genotypes" / "panel", population.genotypes)
+    write_gff3(project / "genotypes" / "genes.gff3", population.genes)
+    write_tsv(project / "field_traits.tsv", population.measured_traits[["landrace", *TRAITS]])
+    config = write_yaml(project / "gwas_batch.yaml", {
+        "samples": None, "grain_scans": None, "demo": {"enabled": False},
+        "gwas": {"genotypes": "genotypes/panel", "annotation": "genotypes/genes.gff3",
+                 "known_genes": None, "traits": TRAITS,
+                 "phenotypes": {"measured": False, "external": "field_traits.tsv"}},
+    })
+    args = ("--directory", str(project), "--configfile", str(config))
+    plan = dry_run(workflow, *args)
+    result = snakemake(workflow, *args, "--cores", "2", timeout_s=600)
+    return project, plan, result, population
+
+
+def test_without_a_sample_sheet_only_the_gwas_rules_are_planned(gwas_batch):
+    _, plan, _, _ = gwas_batch
+    assert plan.rules() - {"all"} and all(rule.startswith("gwas_") for rule in plan.rules() - {"all"})
+    assert plan.counts()["gwas_lmm"] == len(TRAITS) and plan.counts()["gwas_kinship"] == 1
+
+
+def test_the_gwas_runs_on_the_external_phenotypes_from_the_project_folder(gwas_batch):
+    project, _, result, population = gwas_batch
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    phenotypes = pd.read_csv(project / "results" / "tables" / "phenotypes.tsv", sep="\t")
+    assert len(phenotypes) == population.genotypes.n_individuals
+    summary = pd.read_csv(project / "results" / "tables" / "gwas_summary.tsv", sep="\t")
+    assert sorted(summary["trait"]) == sorted(TRAITS)
+    assoc = pd.read_csv(project / "results" / "gwas" / "stem_length_cm" / "assoc.tsv", sep="\t")
+    assert 1000 <= len(assoc) <= population.genotypes.n_snps  # after MAF / missingness QC
+    assert not (project / "results" / "ingest").exists()
