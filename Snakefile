@@ -20,6 +20,8 @@ include: "rules/dense.smk"
 include: "rules/scale.smk"
 include: "rules/tiller.smk"
 include: "rules/validate.smk"
+
+
 if config["gwas"]["genotypes"]:  # null: a batch without GWAS
 
     include: "rules/gwas.smk"

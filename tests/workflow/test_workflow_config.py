@@ -72,9 +72,23 @@ def test_config_value_outside_its_choices_fails_naming_the_key(workflow: Path) -
 
 
 def test_sample_sheet_missing_a_column_fails_naming_it(workflow: Path) -> None:
-    message = sheet_error(workflow, "no_depth", demo_sheet(workflow).drop(columns="depth"))
-    assert "no_depth.tsv" in message
-    assert "'depth' is a required property" in message
+    message = sheet_error(workflow, "no_landrace", demo_sheet(workflow).drop(columns="landrace"))
+    assert "no_landrace.tsv" in message
+    assert "'landrace' is a required property" in message
+
+
+def test_a_sample_with_neither_images_nor_model_fails_naming_it(workflow: Path) -> None:
+    sheet = demo_sheet(workflow)
+    sheet.loc[0, "images"] = None
+    message = sheet_error(workflow, "no_images", sheet)
+    assert f"sample {sheet.loc[0, 'sample']}: neither images nor model is given" in message
+
+
+def test_a_sample_with_both_a_model_and_images_fails_naming_it(workflow: Path) -> None:
+    sheet = demo_sheet(workflow).assign(model=None)
+    sheet.loc[0, "model"] = "config/samples.tsv"  # any existing file: the conflict is the error
+    message = sheet_error(workflow, "model_and_images", sheet)
+    assert f"sample {sheet.loc[0, 'sample']}: both a model and images/depth are given" in message
 
 
 def test_duplicate_sample_fails_naming_it(workflow: Path) -> None:
