@@ -95,11 +95,7 @@ class Candidate:
 
 
 def ingest_capture(
-    sample: str,
-    images_path: Path,
-    depth_path: Path | None,
-    staging: Path,
-    params: IngestParams,
+    sample: str, images_path: Path, depth_path: Path | None, staging: Path, params: IngestParams,
     phone_calibration: Path | None = None,
 ) -> dict[str, Any]:
     """Check all inputs of one capture, stage the usable images under `staging`, return the manifest.
@@ -145,18 +141,12 @@ def ingest_capture(
 
 
 def stage_capture(
-    sample: str,
-    images_path: Path,
-    depth_path: Path | None,
-    staging: Path,
-    params: IngestParams,
+    sample: str, images_path: Path, depth_path: Path | None, staging: Path, params: IngestParams,
     phone_calibration: Path | None = None,
 ) -> dict[str, Any]:
     """`ingest_capture` into a sibling of `staging` that is renamed into place when complete."""
     return atomic_directory(
-        lambda tmp: ingest_capture(
-            sample, images_path, depth_path, tmp, params, phone_calibration
-        ),
+        lambda tmp: ingest_capture(sample, images_path, depth_path, tmp, params, phone_calibration),
         staging,
     )
 
