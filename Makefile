@@ -37,5 +37,10 @@ format: setup
 bench: setup
 	$(BIN)/python -m bench $(BENCH)
 
+# docs/validation.md from the last run's results/validation/ and benchmarks/.
+.PHONY: validation
+validation: setup
+	$(BIN)/python tools/write_validation.py
+
 clean:
 	rm -rf results logs benchmarks .snakemake
