@@ -21,7 +21,7 @@ import re
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import pandas as pd
 
@@ -29,6 +29,7 @@ from cereal3d.errors import InputError
 from cereal3d.io import atomic_path
 
 ROOT = Path(__file__).resolve().parents[1]
+RowOf = Callable[[dict[str, Any]], list[Any]]
 
 #: Tiller-trait bars: (figure, threshold, source). The paper reports tiller length only (2.40 %
 #: rRMSE against manual measurement); the other bars are the project's targets.
@@ -52,6 +53,21 @@ CLASSIFY_PAPER = (
     "paper, filled vs unfilled accuracy: CART 85.4 %, RF 88.6 %, SVM 89.7 %, NB 88.1 %, "
     "MLP 88.1 %, XGBoost 90.2 %; indica vs japonica ≥ 99.8 %; ten varieties ≤ 47 %"
 )
+#: Keys that rules validate_sfm and validate_scale write (cereal3d/evaluation/sfm.py, scale.py).
+SFM_KEYS = [
+    "sample",
+    "n_cameras",
+    "rms_fraction_of_radius",
+    "max_fraction_of_radius",
+    "capture_radius_mm",
+]
+SCALE_KEYS = [
+    "sample",
+    "estimated_mm_per_sfm_unit",
+    "true_mm_per_sfm_unit",
+    "error_rel",
+    "ci_covers_truth",
+]
 #: Speed bars per rule (seconds per job).
 RULE_BARS: dict[str, str] = {"tiller": "≤ 30 s per tiller (target)"}
 
@@ -88,20 +104,27 @@ def read_table(path: Path, columns: list[str]) -> pd.DataFrame:
     table = pd.read_csv(path, sep="\t")
     missing = [c for c in columns if c not in table.columns]
     if missing:
-        raise InputError(str(path), f"lacks the columns {', '.join(missing)}",
-                         "rerun the rule that writes it with this version of cereal3d")
+        raise InputError(
+            str(path),
+            f"lacks the columns {', '.join(missing)}",
+            "rerun the rule that writes it with this version of cereal3d",
+        )
     return table
 
 
 def read_jsons(folder: Path, keys: list[str]) -> list[dict[str, Any]]:
-    """Every *.json in `folder`, sorted by name, each required to hold `keys`."""
+    """Every *.json in `folder` (none when it is missing), sorted by name, each required to hold
+    `keys`."""
     records = []
-    for path in sorted(folder.glob("*.json")):
+    for path in sorted(folder.glob("*.json")) if folder.exists() else []:
         record = json.loads(path.read_text())
         missing = [k for k in keys if k not in record]
         if missing:
-            raise InputError(str(path), f"lacks the keys {', '.join(missing)}",
-                             "rerun the rule that writes it with this version of cereal3d")
+            raise InputError(
+                str(path),
+                f"lacks the keys {', '.join(missing)}",
+                "rerun the rule that writes it with this version of cereal3d",
+            )
         records.append(record)
     return records
 
@@ -115,54 +138,117 @@ def tiller_section(results: Path) -> list[str]:
     lines = ["## Tiller traits", ""]
     if not path.exists():
         return lines + skipped(path)
-    table = read_table(path, ["trait", "reference", "subset", "unit", "n", "r2", "rrmse_pct", "mae", "bias"])
-    lines += [f"From `{path}`: lengths in cm (rRMSE = RMSE / mean of the reference), angles in degrees "
-              "(MAE). `unflagged` leaves out the values that carry a QC flag, as the GWAS does.", ""]
+    table = read_table(
+        path, ["trait", "reference", "subset", "unit", "n", "r2", "rrmse_pct", "mae", "bias"]
+    )
+    lines += [
+        f"From `{path}`: lengths in cm (rRMSE = RMSE / mean of the reference), angles in degrees "
+        "(MAE). `unflagged` leaves out the values that carry a QC flag, as the GWAS does.",
+        "",
+    ]
     rows = []
     for row in table.itertuples():
-        figure, bar, source = TILLER_BARS.get(row.trait, ("rrmse_pct" if row.unit != "deg" else "mae", None, ""))
+        figure, bar, source = TILLER_BARS.get(
+            row.trait, ("rrmse_pct" if row.unit != "deg" else "mae", None, "")
+        )
         value = getattr(row, figure)
-        label = "rRMSE %" if figure == "rrmse_pct" else f"MAE {row.unit}"
-        bar_text = "" if bar is None else f"≤ {bar:g}{' %' if figure == 'rrmse_pct' else '°'} ({source})"
-        rows.append([row.trait, row.reference, row.subset, row.n, label, fmt(value), bar_text,
-                     "" if bar is None else meets(value, bar), fmt(row.r2, 3), fmt(row.bias)])
+        label, bar_unit = ("rRMSE %", " %") if figure == "rrmse_pct" else (f"MAE {row.unit}", "°")
+        bar_text = "" if bar is None else f"≤ {bar:g}{bar_unit} ({source})"
+        rows.append(
+            [
+                row.trait,
+                row.reference,
+                row.subset,
+                row.n,
+                label,
+                fmt(value),
+                bar_text,
+                "" if bar is None else meets(value, bar),
+                fmt(row.r2, 3),
+                fmt(row.bias),
+            ]
+        )
     return lines + markdown_table(
-        ["trait", "reference", "subset", "n", "figure", "value", "bar", "meets", "R²", "bias"], rows)
+        ["trait", "reference", "subset", "n", "figure", "value", "bar", "meets", "R²", "bias"], rows
+    )
+
+
+def json_section(
+    title: str, folder: Path, keys: list[str], intro: str, header: list[str], row: RowOf
+) -> list[str]:
+    """A section with one table row per sample JSON in `folder`, or a line saying it is missing."""
+    lines = [f"## {title}", ""]
+    records = read_jsons(folder, keys)
+    if not records:
+        return lines + skipped(folder)
+    return (
+        lines + [f"From `{folder}/`: {intro}", ""] + markdown_table(header, list(map(row, records)))
+    )
+
+
+def sfm_row(r: dict[str, Any]) -> list[Any]:
+    rms_pct = 100 * r["rms_fraction_of_radius"]
+    return [
+        r["sample"],
+        r["n_cameras"],
+        fmt(r["capture_radius_mm"], 1),
+        fmt(rms_pct, 3),
+        f"≤ {SFM_BAR_PCT:g} (target)",
+        meets(rms_pct, SFM_BAR_PCT),
+        fmt(100 * r["max_fraction_of_radius"], 3),
+    ]
+
+
+def scale_row(r: dict[str, Any]) -> list[Any]:
+    error_pct = 100 * r["error_rel"]
+    return [
+        r["sample"],
+        f"{r['estimated_mm_per_sfm_unit']:.6g}",
+        f"{r['true_mm_per_sfm_unit']:.6g}",
+        f"{error_pct:+.3f}",
+        f"≤ {SCALE_BAR_PCT:g} (target)",
+        meets(error_pct, SCALE_BAR_PCT),
+        "yes" if r["ci_covers_truth"] else "no",
+    ]
 
 
 def sfm_section(results: Path) -> list[str]:
-    folder = results / "validation" / "sfm"
-    lines = ["## Structure from motion: camera centres", ""]
-    records = read_jsons(folder, ["sample", "n_cameras", "rms_fraction_of_radius",
-                                  "max_fraction_of_radius", "capture_radius_mm"]) if folder.exists() else []
-    if not records:
-        return lines + skipped(folder)
-    lines += [f"From `{folder}/`: camera centres against the truth after the best similarity, as a "
-              "share of the capture radius.", ""]
-    rows = [[r["sample"], r["n_cameras"], fmt(r["capture_radius_mm"], 1), fmt(100 * r["rms_fraction_of_radius"], 3),
-             f"≤ {SFM_BAR_PCT:g} (target)", meets(100 * r["rms_fraction_of_radius"], SFM_BAR_PCT),
-             fmt(100 * r["max_fraction_of_radius"], 3)] for r in records]
-    return lines + markdown_table(["sample", "cameras", "capture radius mm", "RMS %", "bar %", "meets", "max %"], rows)
+    return json_section(
+        "Structure from motion: camera centres",
+        results / "validation" / "sfm",
+        SFM_KEYS,
+        "camera centres against the truth after the best similarity, as a share of the capture "
+        "radius.",
+        ["sample", "cameras", "capture radius mm", "RMS %", "bar %", "meets", "max %"],
+        sfm_row,
+    )
 
 
 def scale_section(results: Path) -> list[str]:
-    folder = results / "validation" / "scale"
-    lines = ["## Scale from the depth frame", ""]
-    records = read_jsons(folder, ["sample", "estimated_mm_per_sfm_unit", "true_mm_per_sfm_unit",
-                                  "error_rel", "ci_covers_truth"]) if folder.exists() else []
-    if not records:
-        return lines + skipped(folder)
-    lines += [f"From `{folder}/`: the scale against the scale of the similarity from the SfM camera "
-              "centres to the true ones.", ""]
-    rows = [[r["sample"], f"{r['estimated_mm_per_sfm_unit']:.6g}", f"{r['true_mm_per_sfm_unit']:.6g}",
-             f"{100 * r['error_rel']:+.3f}", f"≤ {SCALE_BAR_PCT:g} (target)", meets(100 * r["error_rel"], SCALE_BAR_PCT),
-             "yes" if r["ci_covers_truth"] else "no"] for r in records]
-    return lines + markdown_table(
-        ["sample", "mm per SfM unit", "true", "error %", "bar |error| %", "meets", "CI covers truth"], rows)
+    return json_section(
+        "Scale from the depth frame",
+        results / "validation" / "scale",
+        SCALE_KEYS,
+        "the scale against the scale of the similarity from the SfM camera centres to the true "
+        "ones.",
+        [
+            "sample",
+            "mm per SfM unit",
+            "true",
+            "error %",
+            "bar |error| %",
+            "meets",
+            "CI covers truth",
+        ],
+        scale_row,
+    )
 
 
 def generic_rows(table: pd.DataFrame) -> list[list[str]]:
-    return [[fmt(v, 3) if isinstance(v, float) else v for v in row] for row in table.itertuples(index=False)]
+    return [
+        [fmt(v, 3) if isinstance(v, float) else v for v in row]
+        for row in table.itertuples(index=False)
+    ]
 
 
 def grain_section(results: Path) -> list[str]:
@@ -179,10 +265,16 @@ def grain_section(results: Path) -> list[str]:
         lines += skipped(path)
     spheres = sorted((results / "validation").glob("**/*sphere*.json"))
     if not spheres:
-        return lines + [f"_Skipped: no sphere JSON under `{results / 'validation'}` in this run._", ""]
+        return lines + [
+            f"_Skipped: no sphere JSON under `{results / 'validation'}` in this run._",
+            "",
+        ]
     for sphere in spheres:
         record = json.loads(sphere.read_text())
-        rows = [[key, fmt(value, 3) if isinstance(value, float) else value] for key, value in record.items()]
+        rows = [
+            [key, fmt(value, 3) if isinstance(value, float) else value]
+            for key, value in record.items()
+        ]
         lines += [f"Reference sphere, from `{sphere}` (paper: {SPHERE_PAPER_PCT}):", ""]
         lines += markdown_table(["key", "value"], rows)
     return lines
@@ -215,7 +307,7 @@ def benchmark_patterns(rules: Path) -> list[tuple[str, re.Pattern[str], int]]:
                 expect_path = True
             elif expect_path:
                 expect_path = False
-                path = stripped.strip("\",")
+                path = stripped.strip('",')
                 parts = re.split(r"\{[^}]+\}", path)
                 regex = "[^/]+".join(re.escape(part) for part in parts)
                 patterns.append((rule, re.compile(regex + "$"), len(parts) - 1))
@@ -224,7 +316,9 @@ def benchmark_patterns(rules: Path) -> list[tuple[str, re.Pattern[str], int]]:
 
 def rule_of(relative: str, patterns: list[tuple[str, re.Pattern[str], int]]) -> str | None:
     """The rule whose benchmark pattern matches; a literal path wins over one with wildcards."""
-    matching = sorted((n_wildcards, rule) for rule, regex, n_wildcards in patterns if regex.match(relative))
+    matching = sorted(
+        (n_wildcards, rule) for rule, regex, n_wildcards in patterns if regex.match(relative)
+    )
     return matching[0][1] if matching else None
 
 
@@ -240,28 +334,57 @@ def benchmark_section(sources: Sources) -> list[str]:
         table = read_table(path, ["s", "max_rss"])
         rule = rule_of(relative, patterns) or f"({relative})"
         for row in table.itertuples():
-            jobs.append({"rule": rule, "s": pd.to_numeric(row.s, errors="coerce"),
-                         "max_rss": pd.to_numeric(row.max_rss, errors="coerce")})
+            jobs.append(
+                {
+                    "rule": rule,
+                    "s": pd.to_numeric(row.s, errors="coerce"),
+                    "max_rss": pd.to_numeric(row.max_rss, errors="coerce"),
+                }
+            )
     frame = pd.DataFrame(jobs)
-    lines += [f"From `{sources.benchmarks}/` (Snakemake's per-job benchmarks): wall seconds `s` and peak "
-              "resident memory `max_rss` (MB), medians over a rule's jobs. The sum is every job's wall "
-              "time added up, not the run's wall time (jobs run side by side).", ""]
+    lines += [
+        f"From `{sources.benchmarks}/` (Snakemake's per-job benchmarks): wall seconds `s` and peak "
+        "resident memory `max_rss` (MB), medians over a rule's jobs. The sum is every job's wall "
+        "time added up, not the run's wall time (jobs run side by side).",
+        "",
+    ]
     rows = []
     for rule, group in frame.groupby("rule", sort=True):
-        rows.append([rule, len(group), fmt(group["s"].median(), 1), fmt(group["s"].max(), 1),
-                     fmt(group["max_rss"].median(), 0), fmt(group["max_rss"].max(), 0), RULE_BARS.get(rule, "")])
-    return lines + markdown_table(
-        ["rule", "jobs", "median s", "max s", "median max_rss MB", "max max_rss MB", "bar"], rows) + [
-        f"{len(frame)} jobs, {fmt(frame['s'].sum(), 1)} s of wall time added up.", ""]
+        rows.append(
+            [
+                rule,
+                len(group),
+                fmt(group["s"].median(), 1),
+                fmt(group["s"].max(), 1),
+                fmt(group["max_rss"].median(), 0),
+                fmt(group["max_rss"].max(), 0),
+                RULE_BARS.get(rule, ""),
+            ]
+        )
+    return (
+        lines
+        + markdown_table(
+            ["rule", "jobs", "median s", "max s", "median max_rss MB", "max max_rss MB", "bar"],
+            rows,
+        )
+        + [f"{len(frame)} jobs, {fmt(frame['s'].sum(), 1)} s of wall time added up.", ""]
+    )
 
 
 def run_date(sources: Sources) -> str:
     """The newest modification time of the run's files (UTC), or 'unknown' without any."""
-    times = [p.stat().st_mtime for folder in (sources.results / "validation", sources.benchmarks)
-             if folder.exists() for p in folder.glob("**/*") if p.is_file()]
+    times = [
+        p.stat().st_mtime
+        for folder in (sources.results / "validation", sources.benchmarks)
+        if folder.exists()
+        for p in folder.glob("**/*")
+        if p.is_file()
+    ]
     if not times:
         return "unknown (no files)"
-    return datetime.datetime.fromtimestamp(max(times), datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return datetime.datetime.fromtimestamp(max(times), datetime.timezone.utc).strftime(
+        "%Y-%m-%d %H:%M UTC"
+    )
 
 
 def memory_gib() -> float:
@@ -271,10 +394,18 @@ def memory_gib() -> float:
 def git_commit(repo: Path) -> str:
     """The checked-out commit, marked when the working tree has uncommitted changes."""
     try:
-        commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "HEAD"], capture_output=True,
-                                text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(repo), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
+        commit = subprocess.run(
+            ["git", "-C", str(repo), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(repo), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)"
     return f"{commit} (with uncommitted changes)" if dirty else commit
@@ -284,18 +415,25 @@ def validation_page(sources: Sources, repo: Path) -> str:
     lines = [
         "# Validation: accuracy and speed of one run",
         "",
-        "Written by `tools/write_validation.py` (`make validation`) from a run's `results/validation/` "
+        "Written by `tools/write_validation.py` (`make validation`) from a run's "
+        "`results/validation/` "
         "and `benchmarks/`; do not edit by hand. Bars: the paper's figure where it gives one, "
         "otherwise the project's target.",
         "",
         f"- run: files dated {run_date(sources)}",
-        f"- machine (where this page was written): {os.cpu_count()} CPUs, {memory_gib():.1f} GiB memory",
+        f"- machine (where this page was written): {os.cpu_count()} CPUs, "
+        f"{memory_gib():.1f} GiB memory",
         f"- git commit (of the checkout that wrote this page): {git_commit(repo)}",
         "",
     ]
-    for section in (tiller_section(sources.results), sfm_section(sources.results),
-                    scale_section(sources.results), grain_section(sources.results),
-                    classify_section(sources.results), benchmark_section(sources)):
+    for section in (
+        tiller_section(sources.results),
+        sfm_section(sources.results),
+        scale_section(sources.results),
+        grain_section(sources.results),
+        classify_section(sources.results),
+        benchmark_section(sources),
+    ):
         lines += section
     return "\n".join(lines).rstrip() + "\n"
 

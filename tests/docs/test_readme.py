@@ -19,9 +19,14 @@ def backticked() -> list[str]:
 def repository_paths() -> list[str]:
     """Backticked tokens that name a path: they hold a slash, are not under a generated folder,
     and are not a placeholder pattern (`rules/<stage>.smk`, `results/{sample}`)."""
-    return [t for t in backticked()
-            if "/" in t and not t.startswith(GENERATED) and not re.search(r"[<>{}]", t)
-            and "://" not in t]
+    return [
+        t
+        for t in backticked()
+        if "/" in t
+        and not t.startswith(GENERATED)
+        and not re.search(r"[<>{}]", t)
+        and "://" not in t
+    ]
 
 
 def test_readme_is_at_most_300_lines() -> None:

@@ -30,10 +30,20 @@ def write_run(tmp: Path) -> tuple[Path, Path]:
     results, benchmarks = tmp / "results", tmp / "benchmarks"
     (results / "validation" / "sfm").mkdir(parents=True)
     (results / "validation" / "tiller_metrics.tsv").write_text(TILLER_METRICS)
-    (results / "validation" / "sfm" / "D01.json").write_text(json.dumps({
-        "sample": "D01", "n_cameras": 49, "rms_residual_mm": 0.4, "max_residual_mm": 1.1,
-        "capture_radius_mm": 812.5, "rms_fraction_of_radius": 0.00061, "max_fraction_of_radius": 0.0019,
-        "scale_truth_per_sfm_unit": 120.0}))
+    (results / "validation" / "sfm" / "D01.json").write_text(
+        json.dumps(
+            {
+                "sample": "D01",
+                "n_cameras": 49,
+                "rms_residual_mm": 0.4,
+                "max_residual_mm": 1.1,
+                "capture_radius_mm": 812.5,
+                "rms_fraction_of_radius": 0.00061,
+                "max_fraction_of_radius": 0.0019,
+                "scale_truth_per_sfm_unit": 120.0,
+            }
+        )
+    )
     for sample, seconds, rss in (("D01", 20.0, 900), ("D02", 40.0, 1100), ("D03", 24.0, 1000)):
         (benchmarks / "tiller").mkdir(parents=True, exist_ok=True)
         (benchmarks / "tiller" / f"{sample}.tsv").write_text(bench_row(seconds, rss))
@@ -43,14 +53,32 @@ def write_run(tmp: Path) -> tuple[Path, Path]:
 
 def run_script(tmp: Path, results: Path, benchmarks: Path) -> str:
     out = tmp / "validation.md"
-    subprocess.run([sys.executable, str(SCRIPT), "--results", str(results), "--benchmarks", str(benchmarks),
-                    "--out", str(out)], check=True, capture_output=True, text=True, cwd=ROOT)
+    subprocess.run(
+        [
+            sys.executable,
+            str(SCRIPT),
+            "--results",
+            str(results),
+            "--benchmarks",
+            str(benchmarks),
+            "--out",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     return out.read_text()
 
 
 def row_of(page: str, first_cell: str, *also: str) -> list[str]:
     """The cells of the one table row that starts with `first_cell` and holds every cell of `also`."""
-    rows = [[c.strip() for c in line.strip("|").split("|")] for line in page.splitlines() if line.startswith("| ")]
+    rows = [
+        [c.strip() for c in line.strip("|").split("|")]
+        for line in page.splitlines()
+        if line.startswith("| ")
+    ]
     matching = [r for r in rows if r[0] == first_cell and all(a in r for a in also)]
     assert len(matching) == 1, f"{first_cell} {also}: {matching}"
     return matching[0]
