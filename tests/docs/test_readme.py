@@ -6,22 +6,20 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
 #: Folders a run or setup writes: paths under them need not exist in a checkout.
 GENERATED = ("results/", "logs/", "benchmarks/", "resources/", ".venv/", ".snakemake/")
 
 
-def backticked() -> list[str]:
-    return re.findall(r"`([^`\s]+)`", README)
-
-
-def repository_paths() -> list[str]:
+def repository_paths(text: str) -> list[str]:
     """Backticked tokens that name a path: they hold a slash, are not under a generated folder,
     and are not a placeholder pattern (`rules/<stage>.smk`, `results/{sample}`)."""
     return [
         t
-        for t in backticked()
+        for t in re.findall(r"`([^`\s]+)`", text)
         if "/" in t
         and not t.startswith(GENERATED)
         and not re.search(r"[<>{}]", t)
@@ -37,11 +35,20 @@ def test_readme_gives_make_run_and_make_test() -> None:
     assert "make run" in README and "make test" in README
 
 
+def missing_paths(paths: list[str]) -> list[str]:
+    return [p for p in paths if not (any(ROOT.glob(p)) if "*" in p else (ROOT / p).exists())]
+
+
 def test_every_repository_path_in_readme_exists() -> None:
-    paths = repository_paths()
+    paths = repository_paths(README)
     assert "config/README.md" in paths and "profiles/slurm/" in paths  # the filter keeps real paths
-    missing = [p for p in paths if not (any(ROOT.glob(p)) if "*" in p else (ROOT / p).exists())]
-    assert not missing, f"README.md names paths that do not exist: {missing}"
+    assert not missing_paths(paths), "README.md names paths that do not exist"
+
+
+@pytest.mark.parametrize("page", sorted(p.name for p in (ROOT / "docs" / "methods").glob("*.md")))
+def test_every_repository_path_in_a_method_page_exists(page: str) -> None:
+    text = (ROOT / "docs" / "methods" / page).read_text()
+    assert not missing_paths(repository_paths(text)), f"docs/methods/{page} names missing paths"
 
 
 def tiller_sources() -> str:
