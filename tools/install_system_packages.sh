@@ -7,6 +7,9 @@ missing=()
 # Debian's python3 makes venvs only with python3-venv (ensurepip) installed.
 "$python" -c 'import ensurepip, venv' >/dev/null 2>&1 || missing+=(python3-venv)
 command -v gemma >/dev/null 2>&1 || missing+=(gemma)
+# A headless browser: the tests open the workflow's HTML report in it.
+command -v chromium >/dev/null 2>&1 || missing+=(chromium)
+command -v chromedriver >/dev/null 2>&1 || missing+=(chromium-driver)
 # ldconfig lives in /sbin, which is not on every user's PATH.
 ldconfig="$(command -v ldconfig || echo /sbin/ldconfig)"
 "$ldconfig" -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || missing+=(libusb-1.0-0)
