@@ -3,9 +3,9 @@
 import shutil
 from pathlib import Path
 
-from cereal3d.io import atomic_directory
-from cereal3d.io import read_json, script_logger, write_json
+from cereal3d.io import atomic_directory, read_json, script_logger, write_json
 from cereal3d.sfm.run import SfmParams, check_registration, run_sfm
+from cereal3d.verify import check_colmap_model
 
 log = script_logger(snakemake.log[0], "sfm")  # noqa: F821 (snakemake injects it)
 sample = snakemake.wildcards.sample  # noqa: F821
@@ -33,5 +33,6 @@ log.info(
     summary["timings_s"],
 )
 check_registration(summary, image_dir, params)
-atomic_directory(result.reconstruction.write, sparse)
+model = result.reconstruction
+atomic_directory(model.write, sparse, check_colmap_model(model.num_images(), model.num_points3D()))
 write_json(snakemake.output.json, summary)  # noqa: F821

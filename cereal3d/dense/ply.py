@@ -10,6 +10,7 @@ import numpy as np
 
 from cereal3d.dense.fusion import DenseCloud
 from cereal3d.io import atomic_path
+from cereal3d.verify import check_ply
 
 VERTEX = np.dtype([
     ("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("nx", "<f4"), ("ny", "<f4"), ("nz", "<f4"),
@@ -18,7 +19,7 @@ VERTEX = np.dtype([
 
 
 def write_cloud_ply(path: str | os.PathLike, cloud: DenseCloud) -> None:
-    """Write `cloud` atomically as binary little-endian PLY."""
+    """Write `cloud` atomically as binary little-endian PLY, checked complete before it is kept."""
     data = np.zeros(len(cloud), VERTEX)
     for i, axis in enumerate("xyz"):
         data[axis] = cloud.xyz[:, i]
@@ -32,7 +33,7 @@ def write_cloud_ply(path: str | os.PathLike, cloud: DenseCloud) -> None:
                   for name, (t, _) in VERTEX.fields.items())
         + "end_header\n"
     )
-    with atomic_path(path) as tmp:
+    with atomic_path(path, check_ply(len(cloud))) as tmp:
         with open(tmp, "wb") as handle:
             handle.write(header.encode("ascii"))
             handle.write(data.tobytes())

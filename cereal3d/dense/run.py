@@ -16,6 +16,7 @@ from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
 from cereal3d.dense.ply import ply_vertex_count, write_cloud_ply
 from cereal3d.dense.views import load_views
 from cereal3d.errors import InputError
+from cereal3d.verify import check_ply
 
 
 def reconstruct_dense(
@@ -41,6 +42,7 @@ def reconstruct_dense(
         with tempfile.TemporaryDirectory(dir=fused_ply.parent, prefix=".mvs_") as workspace:
             partial = Path(workspace) / "fused.ply"
             run_colmap_mvs(sparse_dir, image_dir, Path(workspace) / "mvs", partial, cfg["colmap"], cuda)
+            check_ply()(partial)  # COLMAP's own writer: complete before it takes its name
             fused_ply.parent.mkdir(parents=True, exist_ok=True)
             partial.replace(fused_ply)
         summary["n_points"] = ply_vertex_count(fused_ply)

@@ -13,6 +13,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
+from cereal3d.io import atomic_path
+from cereal3d.verify import check_png
+
 
 @dataclass(frozen=True)
 class Agreement:
@@ -98,7 +101,8 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
         ax.set_xlabel(f"{ref} ({unit})")
         ax.set_ylabel(f"measured ({unit})")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path, check_png) as tmp:
+        fig.savefig(tmp, dpi=120, format="png")
     plt.close(fig)
 
 

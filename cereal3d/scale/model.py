@@ -13,15 +13,16 @@ import open3d as o3d
 import pycolmap
 
 from cereal3d.errors import InputError
-from cereal3d.io import atomic_directory
-from cereal3d.io import atomic_path
+from cereal3d.io import atomic_directory, atomic_path
+from cereal3d.verify import check_colmap_model, check_ply
 
 
 def scale_point_cloud(source: str | Path, target: str | Path, mm_per_sfm_unit: float) -> int:
     """Write the PLY at `source` scaled to mm as a binary PLY at `target` (CloudCompare opens it).
 
     Colours, normals (directions, unchanged by a uniform scale) and any other per-point
-    attributes are kept. Returns the number of points.
+    attributes are kept. Returns the number of points. Open3D reports success on a write cut
+    short (disk full), so the file is read back before it takes its name.
     """
     cloud = o3d.t.io.read_point_cloud(str(source))
     if "positions" not in cloud.point or len(cloud.point.positions) == 0:
@@ -32,7 +33,7 @@ def scale_point_cloud(source: str | Path, target: str | Path, mm_per_sfm_unit: f
         )
     positions = cloud.point.positions.numpy().astype(np.float64) * mm_per_sfm_unit
     cloud.point.positions = o3d.core.Tensor(positions.astype(np.float32))
-    with atomic_path(target) as tmp:
+    with atomic_path(target, check_ply(len(positions))) as tmp:
         if not o3d.t.io.write_point_cloud(str(tmp), cloud, write_ascii=False):
             raise OSError(f"Open3D could not write {target}")
     return len(positions)
@@ -46,7 +47,9 @@ def scaled_reconstruction(source: str | Path, mm_per_sfm_unit: float) -> pycolma
 
 
 def scale_sparse_model(source: str | Path, target: str | Path, mm_per_sfm_unit: float) -> int:
-    """Write the scaled COLMAP binary model to the folder `target`; returns its point count."""
+    """Write the scaled COLMAP binary model to the folder `target`, read back with its counts
+    (pycolmap reports success on a cut write); returns its point count."""
     reconstruction = scaled_reconstruction(source, mm_per_sfm_unit)
-    atomic_directory(lambda folder: reconstruction.write_binary(str(folder)), Path(target))
+    atomic_directory(lambda folder: reconstruction.write_binary(str(folder)), Path(target),
+                     check_colmap_model(reconstruction.num_images(), reconstruction.num_points3D()))
     return reconstruction.num_points3D()

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 import pycolmap  # noqa: E402
 
 from cereal3d.io import atomic_path  # noqa: E402
+from cereal3d.verify import check_png  # noqa: E402
 from cereal3d.scale.estimate import (
     KdeSettings,
     PooledScale,
@@ -170,6 +171,6 @@ def plot_scale(result: SampleScale, path: str | Path) -> None:
         fontsize=9,
     )
     right.legend(fontsize=8)
-    with atomic_path(path) as tmp:
+    with atomic_path(path, check_png) as tmp:
         figure.savefig(tmp, dpi=110, format="png")
     plt.close(figure)

@@ -11,6 +11,7 @@ from cereal3d.io import atomic_path, read_json, write_json
 from cereal3d.tiller.landmarks import TRAITS, Landmarks
 from cereal3d.tiller.measure import Trait
 from cereal3d.tiller.organs import ORGANS
+from cereal3d.verify import check_ply
 
 
 def write_ply(path: str | Path, points: np.ndarray, rgb: np.ndarray, organ: np.ndarray) -> None:
@@ -25,7 +26,7 @@ def write_ply(path: str | Path, points: np.ndarray, rgb: np.ndarray, organ: np.n
               + ", ".join(f"{code}={name}" for name, (code, _) in ORGANS.items())
               + f"\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
               "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar organ\nend_header\n")
-    with atomic_path(path) as tmp:
+    with atomic_path(path, check_ply(n)) as tmp:
         with open(tmp, "wb") as handle:
             handle.write(header.encode("ascii"))
             handle.write(record.tobytes())
