@@ -2,7 +2,6 @@
 
 import pycolmap
 
-from cereal3d.errors import InputError
 from cereal3d.io import read_json, script_logger, write_json
 from cereal3d.scale.outputs import measure_scale, plot_scale, scale_summary
 
@@ -11,11 +10,7 @@ log = script_logger(smk.log[0], "scale")
 sample = smk.wildcards.sample
 depth_frames = read_json(smk.input.manifest)["depth_frames"]
 reconstruction = pycolmap.Reconstruction(smk.input.sparse)
-try:
-    result = measure_scale(reconstruction, depth_frames, smk.params.cfg, sample)
-except InputError as error:
-    log.error("%s", error)  # into the rule's log too, where the failed job points the user
-    raise
+result = measure_scale(reconstruction, depth_frames, smk.params.cfg, sample)
 summary = scale_summary(result)
 write_json(smk.output.json, summary)
 plot_scale(result, smk.output.plot)
