@@ -2,6 +2,19 @@
 # Usage: snakemake --cores 2   (runs the built-in demo batch with the default config)
 
 
+import os
+
+from cereal3d.config_file import check_config_yaml
+from cereal3d.errors import InputError
+from snakemake.exceptions import WorkflowError
+
+try:  # Snakemake's own message for a YAML slip names no line
+    if os.path.exists("config/config.yaml"):
+        check_config_yaml("config/config.yaml")
+except InputError as error:
+    raise WorkflowError(str(error)) from None
+
+
 configfile: "config/config.yaml"
 
 

@@ -4,8 +4,12 @@ import re
 from pathlib import Path
 
 import pandas as pd
+import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
+
+from cereal3d.errors import InputError
+from cereal3d.sheets import check_something_selected, read_sheet_table
 
 min_version("9.0")
 
@@ -19,8 +23,11 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
         raise WorkflowError(
             f"sample sheet {path} does not exist; set its path in config/config.yaml"
         )
-    sheet = pd.read_csv(path, sep="\t", dtype=str, comment="#")
-    sheet = sheet.astype(object).where(sheet.notna(), None)
+    required = yaml.safe_load(Path(workflow.basedir, "rules", schema).read_text())["required"]
+    try:
+        sheet = read_sheet_table(path, required, names=(index, "landrace"))
+    except InputError as error:
+        raise WorkflowError(str(error)) from None
     numeric = [c for c in sheet.columns if c.endswith("_cm")]
     for column in numeric:
         values = pd.to_numeric(sheet[column], errors="coerce")
@@ -46,6 +53,10 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
 
 SAMPLES = read_sheet(config["samples"], "../config/schemas/samples.schema.yaml", "sample")
 GRAIN_SCANS = read_sheet(config["grain_scans"], "../config/schemas/grain_scans.schema.yaml", "scan")
+try:
+    check_something_selected({config["samples"]: SAMPLES, config["grain_scans"]: GRAIN_SCANS})
+except InputError as error:
+    raise WorkflowError(str(error)) from None
 DEMO_OUTDIR = config["demo"]["outdir"]
 
 
