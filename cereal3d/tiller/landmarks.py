@@ -122,7 +122,9 @@ def read_picked_points(path: str | Path) -> Landmarks:
     """Read CloudCompare picks: a .pp XML file, or the ASCII export `name,x,y,z` (.txt/.csv).
 
     Names must be the landmark names above; an unknown or repeated name is an error, since a
-    silently ignored pick would give a wrong trait.
+    silently ignored pick would give a wrong trait. Errors describe what is wrong without quoting
+    the file (a path pointing at another file must not print that file's content), except for a
+    name shaped like a landmark name.
     """
     path = Path(path)
     try:
@@ -130,16 +132,24 @@ def read_picked_points(path: str | Path) -> Landmarks:
     except OSError as error:
         raise InputError(str(path), f"cannot read the picked-points file ({error.strerror})",
                          "check the landmarks column of the sample sheet") from None
+    except UnicodeDecodeError:
+        raise InputError(str(path), "is not a text file, so not CloudCompare picks (.pp or ASCII)",
+                         "check the landmarks column of the sample sheet") from None
     rows = _parse_pp(path, text) if text.lstrip().startswith("<") else _parse_ascii(path, text)
     landmarks: Landmarks = {}
     for name, xyz in rows:
         if not _is_known_name(name):
-            raise InputError(str(path), f"unknown landmark name '{name}'",
+            raise InputError(str(path), f"unknown landmark name {_shown(name)}",
                              "name each pick as listed in README (e.g. stem_base, node_1, flag_leaf_tip)")
         if name in landmarks:
-            raise InputError(str(path), f"landmark '{name}' is picked twice", "keep one pick per name")
+            raise InputError(str(path), f"landmark {_shown(name)} is picked twice", "keep one pick per name")
         landmarks[name] = np.asarray(xyz, dtype=float)
     return landmarks
+
+
+def _shown(name: str) -> str:
+    """A name quoted when it is shaped like a landmark name, else described (never echoed)."""
+    return f"'{name}'" if re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,39}", name) else "(not a landmark-style name)"
 
 
 def _is_known_name(name: str) -> bool:
@@ -160,7 +170,7 @@ def _parse_pp(path: Path, text: str) -> list[tuple[str, list[float]]]:
         try:
             rows.append((point.attrib["name"], [float(point.attrib[k]) for k in ("x", "y", "z")]))
         except (KeyError, ValueError):
-            raise InputError(str(path), f"a <point> lacks a name or numeric x/y/z: {point.attrib}",
+            raise InputError(str(path), f"<point> number {len(rows) + 1} lacks a name or numeric x/y/z",
                              "re-export the picks from CloudCompare") from None
     return rows
 
@@ -176,7 +186,9 @@ def _parse_ascii(path: Path, text: str) -> list[tuple[str, list[float]]]:
             if len(fields) < 4:
                 raise ValueError
         except ValueError:
-            raise InputError(f"{path} line {number}", f"expected 'name,x,y,z', got '{line.strip()}'",
+            raise InputError(f"{path} line {number}",
+                             f"expected 'name,x,y,z', got {len(fields)} fields that are not a name "
+                             "and three numbers",
                              "export picks as ASCII with the label first, or as .pp") from None
     return rows
 

@@ -67,3 +67,24 @@ def test_bad_picks_are_a_clear_error(tmp_path, text, problem):
     path.write_text(text)
     with pytest.raises(InputError, match=problem):
         read_picked_points(path)
+
+
+@pytest.mark.parametrize("text", [
+    "root:x:0:0:secret-token:/root:/bin/bash\n",  # a path pointing at some other file
+    "API_KEY=s3cr3t-value-123 more words here\n",
+    "<config><point name='s3cr3t-value-123' x='a'/></config>",
+])
+def test_an_error_about_another_file_does_not_echo_its_content(tmp_path, text):
+    path = tmp_path / "not_picks.txt"
+    path.write_text(text)
+    with pytest.raises(InputError) as caught:
+        read_picked_points(path)
+    assert str(path) in str(caught.value)
+    assert "secret" not in str(caught.value) and "s3cr3t" not in str(caught.value)
+
+
+def test_a_binary_file_as_landmarks_is_named_not_a_text_file(tmp_path):
+    path = tmp_path / "model.ply"
+    path.write_bytes(b"ply\nformat binary\n\xff\xfe\x00\x81" * 10)
+    with pytest.raises(InputError, match="is not a text file"):
+        read_picked_points(path)
