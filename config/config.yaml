@@ -137,6 +137,10 @@ ingest:
   sharpness_max_side_px: 1024     # sharpness (variance of Laplacian) is measured at this size
   blur_relative_min: 0.3          # reject images under this fraction of the capture's median sharpness
   depth_min_valid_fraction: 0.2   # depth frames with fewer valid (non-zero) pixels are rejected
+  depth_range_mm:                 # a depth frame whose median valid depth is outside is rejected
+    min: 250                      # (Azure Kinect: WFOV from 0.25 m, NFOV unbinned up to 3.86 m)
+    max: 3860
+  max_image_pixels: 200000000     # images with more pixels (by their header) are rejected undecoded
   jpeg_quality: 95                # for video frames and HEIC/rotated photos written to staging
   video:
     target_frames: 300            # frames sampled evenly from a video

@@ -7,6 +7,12 @@ accepted or rejected with a reason, and the accepted images are laid out in the 
 that structure from motion reads: `phone/<name>` and `depth/<frame>.color.<ext>`. Staged images
 are symlinks to the inputs; only HEIC photos, photos that EXIF says are rotated, and video
 frames are written as new JPEG files. Inputs are never modified or moved.
+
+Input paths are judged as what they are: an image's pixel count is read from its header and
+checked against `max_image_pixels` before it is decoded (a decompression bomb is one rejected
+file, not a failed sample), a depth frame's median valid depth must lie in the sensor's working
+range (a frame in other units than mm would give a scale off by that factor), and a symlink whose
+target lies outside the input folder is rejected rather than followed.
 """
 
 from __future__ import annotations
@@ -29,6 +35,9 @@ from cereal3d.io import atomic_directory
 from cereal3d.ingest.video import VideoParams, candidate_frames, sharpness, thumbnail, thumbnail_difference
 
 pillow_heif.register_heif_opener()
+# The pixel limit is ingest.max_image_pixels, checked from the header before decoding; Pillow's
+# own, lower default would raise (not reject) for a large but genuine photo.
+Image.MAX_IMAGE_PIXELS = None
 
 PHOTO_EXTENSIONS = {".jpg", ".jpeg", ".png", ".tif", ".tiff", ".heic", ".heif"}
 VIDEO_EXTENSIONS = {".mp4", ".mov", ".m4v"}
@@ -51,12 +60,15 @@ class IngestParams:
     sharpness_max_side_px: int
     blur_relative_min: float
     depth_min_valid_fraction: float
+    depth_range_mm: tuple[float, float]  # the sensor's working range: a frame's median must lie in it
+    max_image_pixels: int
     jpeg_quality: int
     video: VideoParams
 
     @classmethod
     def from_config(cls, cfg: dict[str, Any]) -> IngestParams:
-        return cls(**{**cfg, "video": VideoParams(**cfg["video"])})
+        depth_range = (float(cfg["depth_range_mm"]["min"]), float(cfg["depth_range_mm"]["max"]))
+        return cls(**{**cfg, "depth_range_mm": depth_range, "video": VideoParams(**cfg["video"])})
 
 
 @dataclass
@@ -144,6 +156,10 @@ def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
         r["reason"] for r in manifest["files"] if r["status"] == "rejected" and r["kind"] != "other"
     )
     rejected = ", ".join(f"{n} {reason}" for reason, n in sorted(reasons.items())) or "none"
+    examples = [f"{r['path']}: {r['reason']}" for r in manifest["files"]
+                if r["status"] == "rejected" and r["kind"] != "other"][:3]
+    if examples:
+        rejected += "; e.g. " + ", ".join(examples)
     problems = []
     if phone["accepted"] < params.min_images:
         problems.append(
@@ -174,6 +190,10 @@ def _phone_candidates(
     seen: dict[str, str] = {}
     for path in paths:
         extension = path.suffix.lower()
+        if _links_outside(path, images_path):
+            records.append(FileRecord(os.fspath(path), "photo").reject(
+                "outside_input", "a symlink to a file outside the images folder; copy the file in"))
+            continue
         if extension in VIDEO_EXTENSIONS:
             candidates += _video_candidates(path, params, records)
             continue
@@ -205,6 +225,10 @@ def _video_candidates(
         frames = list(candidate_frames(path, params.video, params.sharpness_max_side_px))
     except InputError as error:
         video_record.reject("unreadable", error.problem)
+        return []
+    if not frames:
+        video_record.reject("unreadable", "no frame of the video could be decoded (its container "
+                            "announces frames, the codec yields none); re-export it as MP4 (H.264)")
         return []
     for frame in frames:
         record = FileRecord(f"{path}#frame={frame.index}", "video_frame")
@@ -264,7 +288,10 @@ def _depth_candidates(
     calibration = None
     for path in sorted(p for p in depth_path.iterdir() if not p.is_dir()):
         name = path.name
-        if name == CALIBRATION_NAME:
+        if _links_outside(path, depth_path):
+            records.append(FileRecord(os.fspath(path), "other").reject(
+                "outside_input", "a symlink to a file outside the depth folder; copy the file in"))
+        elif name == CALIBRATION_NAME:
             calibration = _read_calibration(path)
             records.append(FileRecord(os.fspath(path), "calibration"))
         elif name.lower().endswith(".depth.png"):
@@ -307,7 +334,7 @@ def _check_depth_pair(
         lone.reject("unpaired", f"no {missing} beside it")
         return None
     colour_candidate = _read_candidate(colour_record, DEPTH, params)
-    depth_image = _open_image(depth_record)
+    depth_image = _open_image(depth_record, params.max_image_pixels)
     if colour_candidate is None or depth_image is None:
         if colour_candidate is None and depth_record.status == "accepted":
             depth_record.reject(
@@ -319,7 +346,8 @@ def _check_depth_pair(
             )
         return None
     depth_mm = np.asarray(depth_image)
-    problem = _depth_problem(depth_mm, colour_candidate, params.depth_min_valid_fraction)
+    problem = _depth_problem(depth_mm, colour_candidate, params.depth_min_valid_fraction,
+                             params.depth_range_mm)
     if problem is not None:
         depth_record.reject(*problem)
         colour_record.reject("unpaired", f"its depth frame was rejected ({problem[0]})")
@@ -341,7 +369,8 @@ def _check_depth_pair(
 
 
 def _depth_problem(
-    depth_mm: np.ndarray, colour: Candidate, min_valid_fraction: float
+    depth_mm: np.ndarray, colour: Candidate, min_valid_fraction: float,
+    depth_range_mm: tuple[float, float],
 ) -> tuple[str, str] | None:
     """Why a decoded depth image cannot be used with its colour frame, or None."""
     if depth_mm.dtype != np.uint16 or depth_mm.ndim != 2:
@@ -360,6 +389,15 @@ def _depth_problem(
     valid = float(np.mean(depth_mm > 0))
     if valid < min_valid_fraction:
         return ("too_few_valid_pixels", f"{valid:.1%} valid pixels, under {min_valid_fraction:.0%}")
+    median = float(np.median(depth_mm[depth_mm > 0]))
+    low, high = depth_range_mm
+    if not low <= median <= high:
+        return (
+            "implausible_depth",
+            f"the median valid depth is {median:.0f}, outside the sensor's working range "
+            f"{low:.0f}-{high:.0f} mm (ingest.depth_range_mm): depth must be in mm; a frame in "
+            "other units would give a scale off by that factor. Export the raw depth in mm",
+        )
     return None
 
 
@@ -377,7 +415,22 @@ def _read_calibration(path: Path) -> dict[str, Any]:
             f"lacks {', '.join(missing)}",
             f"write the colour camera's intrinsics as {{{', '.join(CALIBRATION_KEYS)}}} or remove it",
         )
+    not_numbers = [k for k in CALIBRATION_KEYS if not _is_positive_number(calibration[k])]
+    fractional = [k for k in ("width", "height") if k not in not_numbers
+                  and float(calibration[k]) != int(calibration[k])]
+    if not_numbers or fractional:
+        raise InputError(
+            str(path),
+            f"{', '.join(not_numbers + fractional)} must be positive numbers (width and height "
+            "whole pixels), written without quotes",
+            'write e.g. "width": 1280, "fx": 605.2 (not "1280"), or remove the file',
+        )
     return {k: calibration[k] for k in CALIBRATION_KEYS}
+
+
+def _is_positive_number(value: Any) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and bool(np.isfinite(value)) and value > 0)
 
 
 def _check_calibration(calibration: dict[str, Any], colours: list[Candidate], folder: Path) -> None:
@@ -394,14 +447,25 @@ def _check_calibration(calibration: dict[str, Any], colours: list[Candidate], fo
 # ---------------------------------------------------------------------------- shared image checks
 
 
-def _open_image(record: FileRecord) -> Image.Image | None:
-    """Decode a file fully; on failure reject its record with the reason and return None."""
+def _open_image(record: FileRecord, max_pixels: int) -> Image.Image | None:
+    """Decode a file fully; on failure reject its record with the reason and return None.
+
+    The pixel count comes from the header and is checked before decoding, so an image that would
+    decompress to gigabytes is rejected without being decoded.
+    """
     path = Path(record.path)
     try:
         if path.stat().st_size == 0:
             record.reject("truncated", "the file is empty")
             return None
         image = Image.open(path)
+        width, height = image.size
+        if width * height > max_pixels:
+            image.close()
+            record.reject("too_large", f"{width}x{height} px ({width * height / 1e6:.0f} "
+                          f"megapixels) is over ingest.max_image_pixels ({max_pixels / 1e6:.0f} "
+                          "megapixels): a decompression bomb, or not a photo of this capture")
+            return None
         image.load()
         return image
     except UnidentifiedImageError:
@@ -414,7 +478,7 @@ def _open_image(record: FileRecord) -> Image.Image | None:
             record.reject("truncated", str(error))
         else:
             record.reject("unreadable", str(error))
-    except (ValueError, SyntaxError) as error:  # PIL raises these for some corrupt headers
+    except (ValueError, SyntaxError, RuntimeError) as error:  # corrupt headers (PIL, pillow_heif)
         record.reject("unreadable", str(error))
     return None
 
@@ -426,8 +490,13 @@ def _has_image_signature(path: Path) -> bool:
     return head.startswith(IMAGE_SIGNATURES) or head[4:8] == b"ftyp"
 
 
+def _links_outside(path: Path, folder: Path) -> bool:
+    """True for a symlink whose target lies outside `folder` (inputs are read only from there)."""
+    return path.is_symlink() and not path.resolve().is_relative_to(folder.resolve())
+
+
 def _read_candidate(record: FileRecord, group: str, params: IngestParams) -> Candidate | None:
-    image = _open_image(record)
+    image = _open_image(record, params.max_image_pixels)
     if image is None:
         return None
     exif = image.getexif()

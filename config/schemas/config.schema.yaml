@@ -211,13 +211,33 @@ properties:
     type: object
     additionalProperties: false
     required: [min_images, min_side_px, sharpness_max_side_px, blur_relative_min,
-               depth_min_valid_fraction, jpeg_quality, video]
+               depth_min_valid_fraction, depth_range_mm, max_image_pixels, jpeg_quality, video]
     properties:
       min_images: {type: integer, minimum: 3}
       min_side_px: {type: integer, minimum: 16}
       sharpness_max_side_px: {type: integer, minimum: 64}
       blur_relative_min: {type: number, minimum: 0, maximum: 1}
       depth_min_valid_fraction: {type: number, minimum: 0, maximum: 1}
+      depth_range_mm:
+        type: object
+        additionalProperties: false
+        required: [min, max]
+        description: >-
+          the depth sensor's working range; a depth frame whose median valid depth lies outside it
+          is rejected (implausible_depth), since depth in other units than mm gives a wrong scale
+        default: {min: 250, max: 3860}
+        properties:
+          min: {type: number, exclusiveMinimum: 0, default: 250,
+                description: "nearest plausible median depth, mm (Azure Kinect WFOV: 250)"}
+          max: {type: number, exclusiveMinimum: 0, default: 3860,
+                description: "farthest plausible median depth, mm (Azure Kinect NFOV unbinned: 3860)"}
+      max_image_pixels:
+        type: integer
+        minimum: 1000000
+        default: 200000000
+        description: >-
+          an image with more pixels (read from its header, before decoding) is rejected
+          (too_large): a decompression bomb or not a photo
       jpeg_quality: {type: integer, minimum: 50, maximum: 100}
       video:
         type: object

@@ -214,3 +214,91 @@ def test_no_usable_depth_frame_fails_naming_sample_and_folder(tmp_path):
     message = str(error.value)
     assert "sample T01" in message and f"no usable depth frame in {depth}" in message
     assert "1 too_few_valid_pixels" in message
+
+
+# ------------------------------------------------------------------ hostile and mistaken inputs
+
+
+def write_png_header_only(path: Path, width: int, height: int) -> None:
+    """A PNG whose header announces width x height pixels of 8-bit grey, with no pixel data: what
+    Pillow sees first of a decompression bomb."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IEND", b""))
+
+
+def test_a_decompression_bomb_is_one_rejected_file_and_the_sample_continues(tmp_path):
+    big = texture()
+    write_photo_folder(tmp_path / "photos", big, 6)
+    write_depth_folder(tmp_path / "depth", big)
+    write_png_header_only(tmp_path / "photos" / "IMG_9999.png", 40_000, 40_000)
+    manifest = run_ingest(tmp_path, tmp_path / "photos", tmp_path / "depth")
+    record = next(r for r in manifest["files"] if r["path"].endswith("IMG_9999.png"))
+    assert record["reason"] == "too_large" and "1600 megapixels" in record["detail"]
+    assert manifest["groups"]["phone"]["accepted"] == 6
+    check_usable(manifest, PARAMS)
+
+
+def write_video_without_decodable_frames(path: Path) -> None:
+    """An MP4 whose container announces 20 frames but whose frame data is zeroed out."""
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), 10, SIZE)
+    for i in range(20):
+        writer.write(view(texture(), 10 * i)[:, :, ::-1])
+    writer.release()
+    data = bytearray(path.read_bytes())
+    start, end = data.find(b"mdat") + 4, data.find(b"moov") - 8
+    data[start:end] = bytes(end - start)
+    path.write_bytes(data)
+
+
+def test_a_video_with_no_decodable_frame_is_rejected_and_named_in_the_error(tmp_path):
+    video = tmp_path / "capture.mp4"
+    write_video_without_decodable_frames(video)
+    write_depth_folder(tmp_path / "depth", texture())
+    manifest = run_ingest(tmp_path, video, tmp_path / "depth")
+    record = next(r for r in manifest["files"] if r["kind"] == "video")
+    assert record["reason"] == "unreadable" and "no frame of the video could be decoded" in record["detail"]
+    with pytest.raises(InputError, match=rf"rejected: 1 unreadable; e.g. {video}: unreadable"):
+        check_usable(manifest, PARAMS)
+
+
+def test_a_calibration_with_strings_for_numbers_says_so(tmp_path):
+    big = texture()
+    write_photo_folder(tmp_path / "photos", big, 6)
+    write_depth_folder(tmp_path / "depth", big)
+    calibration = tmp_path / "depth" / "calibration.json"
+    values = json.loads(calibration.read_text())
+    calibration.write_text(json.dumps({**values, "width": "480", "fx": "400.0"}))
+    with pytest.raises(InputError, match=rf"{calibration}: width, fx must be positive numbers"):
+        run_ingest(tmp_path, tmp_path / "photos", tmp_path / "depth")
+
+
+def test_depth_in_quarter_millimetres_is_rejected_as_implausible(tmp_path):
+    big = texture()
+    write_photo_folder(tmp_path / "photos", big, 6)
+    write_depth_folder(tmp_path / "depth", big)
+    depth = tmp_path / "depth" / "frame_000.depth.png"
+    cv2.imwrite(str(depth), np.full(SIZE[::-1], 4 * 1200, np.uint16))  # 1.2 m in 0.25 mm steps
+    manifest = run_ingest(tmp_path, tmp_path / "photos", tmp_path / "depth")
+    assert verdicts(manifest)["frame_000.depth.png"] == ("rejected", "implausible_depth")
+    detail = next(r["detail"] for r in manifest["files"] if r["path"] == str(depth))
+    assert "median valid depth is 4800" in detail and "250-3860 mm" in detail
+    with pytest.raises(InputError, match="no usable depth frame"):
+        check_usable(manifest, PARAMS)
+
+
+def test_a_symlink_leading_outside_the_input_folder_is_rejected_not_followed(tmp_path):
+    big = texture()
+    write_photo_folder(tmp_path / "photos", big, 6)
+    write_depth_folder(tmp_path / "depth", big)
+    elsewhere = tmp_path / "elsewhere"
+    write_photo_folder(elsewhere, texture(5), 1)
+    (tmp_path / "photos" / "IMG_link.jpg").symlink_to(elsewhere / "IMG_0000.jpg")
+    manifest = run_ingest(tmp_path, tmp_path / "photos", tmp_path / "depth")
+    assert verdicts(manifest)["IMG_link.jpg"] == ("rejected", "outside_input")
+    assert manifest["groups"]["phone"]["accepted"] == 6
