@@ -2,6 +2,9 @@
 
 The table is assembled from whatever each stage wrote for a sample, so that a batch run with
 `--keep-going` still records, for a sample that failed, how far it got and where its log is.
+A stage that has a log but no output was started and did not finish (failed, or killed); a stage
+with neither was simply not run (not targeted, or waiting on another sample), and says so rather
+than being reported as a failure.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from typing import Any
 import pandas as pd
 
 from cereal3d.io import read_json
+from cereal3d.verify import check_ply
 
 #: The per-sample summary files in pipeline order, relative to the results folder.
 STAGE_FILES: dict[str, str] = {
@@ -20,11 +24,12 @@ STAGE_FILES: dict[str, str] = {
     "sfm": "sfm/{sample}/sfm.json",
     "dense": "dense/{sample}/dense.json",
     "scale": "scale/{sample}/scale.json",
+    "model": "models/{sample}.ply",
     "tiller": "tiller/{sample}/traits.json",
 }
 
 COLUMNS: tuple[str, ...] = (
-    "sample", "landrace", "last_stage", "failed_stage", "log",
+    "sample", "landrace", "status", "last_stage", "failed_stage", "not_run_stage", "log",
     "images_accepted", "images_rejected", "images_registered", "images_total",
     "depth_frame_registered", "mean_reprojection_error_px", "dense_backend", "dense_points",
     "mm_per_sfm_unit", "scale_ci_width_rel", "scale_flags", "wall_colour_cast", "traits_measured", "trait_flags",
@@ -32,16 +37,21 @@ COLUMNS: tuple[str, ...] = (
 
 
 def sample_qc(sample: str, landrace: str, results: Path, logs: Path) -> dict[str, Any]:
-    """One row: the stages a sample completed, and the key figures each of them recorded."""
+    """One row: the stages a sample completed, where it stopped (failed, or not run), and the key
+    figures each completed stage recorded."""
     row: dict[str, Any] = {"sample": sample, "landrace": landrace}
     done = {stage: data for stage, path in _stage_paths(sample, results).items()
-            if (data := _read_summary(path)) is not None}
+            if (data := _read_output(path)) is not None}
     stages = list(STAGE_FILES)
     reached = [stage for stage in stages if stage in done]
     row["last_stage"] = reached[-1] if reached else ""
     missing = [stage for stage in stages if stage not in done]
-    row["failed_stage"] = missing[0] if missing else ""
-    row["log"] = str(logs / missing[0] / f"{sample}.log") if missing else ""
+    log = logs / missing[0] / f"{sample}.log" if missing else None
+    started = log is not None and log.is_file()
+    row["status"] = "complete" if not missing else "failed" if started else "not run"
+    row["failed_stage"] = missing[0] if started else ""
+    row["not_run_stage"] = missing[0] if missing and not started else ""
+    row["log"] = str(log) if started else ""
     row.update(_stage_figures(done))
     return row
 
@@ -79,6 +89,17 @@ def qc_table(samples: Iterable[tuple[str, str]], results: str | Path, logs: str 
     """The QC table for (sample, landrace) pairs, one row each, in the order given."""
     rows = [sample_qc(sample, landrace, Path(results), Path(logs)) for sample, landrace in samples]
     return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def _read_output(path: Path) -> dict[str, Any] | None:
+    """A stage's summary (JSON), or {} for a complete PLY model; None where it is not done."""
+    if path.suffix == ".ply":
+        try:
+            check_ply()(path)
+        except (OSError, ValueError):  # missing, or cut short (OutputWriteError is an OSError)
+            return None
+        return {}
+    return _read_summary(path)
 
 
 def _read_summary(path: Path) -> dict[str, Any] | None:

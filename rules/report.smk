@@ -7,9 +7,11 @@ from cereal3d.qc import qc_table
 def write_qc_table() -> None:
     table = qc_table(zip(SAMPLES["sample"], SAMPLES["landrace"]), "results", "logs")
     write_tsv("results/tables/qc.tsv", table)
-    failed = table[table["failed_stage"] != ""]
-    for row in failed.itertuples():
-        print(f"cereal3d QC: sample {row.sample} stopped before {row.failed_stage}; see {row.log}")
+    for row in table[table["status"] == "failed"].itertuples():
+        print(f"cereal3d QC: sample {row.sample} failed in {row.failed_stage}; see {row.log}")
+    for row in table[table["status"] == "not run"].itertuples():
+        print(f"cereal3d QC: sample {row.sample} not run past {row.last_stage or 'its inputs'} "
+              f"({row.not_run_stage} not targeted or not reached)")
 
 
 onsuccess:

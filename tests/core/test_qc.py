@@ -16,12 +16,19 @@ def _write_stages(results: Path, sample: str, stages: set[str]) -> None:
             "mean_reprojection_error_px": 0.6})
 
 
-def test_qc_records_the_stage_a_failed_sample_stopped_before(tmp_path: Path) -> None:
-    results = tmp_path / "results"
+def _write_log(logs: Path, stage: str, sample: str) -> None:
+    (logs / stage).mkdir(parents=True, exist_ok=True)
+    (logs / stage / f"{sample}.log").write_text("ERROR cereal3d.x: it went wrong\n")
+
+
+def test_qc_records_the_stage_a_failed_sample_stopped_in(tmp_path: Path) -> None:
+    results, logs = tmp_path / "results", tmp_path / "logs"
     _write_stages(results, "A", {"ingest", "sfm"})
     _write_stages(results, "B", {"ingest"})
-    table = qc_table([("A", "L001"), ("B", "L002")], results, tmp_path / "logs").set_index("sample")
-    assert table.loc["A", "failed_stage"] == "dense"
+    _write_log(logs, "dense", "A")
+    _write_log(logs, "sfm", "B")
+    table = qc_table([("A", "L001"), ("B", "L002")], results, logs).set_index("sample")
+    assert table.loc["A", "failed_stage"] == "dense" and table.loc["A", "status"] == "failed"
     assert table.loc["B", "failed_stage"] == "sfm"
     assert table.loc["B", "log"].endswith("logs/sfm/B.log")
     assert table.loc["A", "images_accepted"] == 39
@@ -52,6 +59,29 @@ def test_qc_treats_an_empty_or_truncated_summary_as_not_done(tmp_path: Path) -> 
     _write_stages(results, "A", {"ingest"})
     (results / "sfm/A").mkdir(parents=True)
     (results / "sfm/A/sfm.json").write_text('{"registered": 3')  # a job killed mid-write
+    _write_log(tmp_path / "logs", "sfm", "A")
     row = qc_table([("A", "L001")], results, tmp_path / "logs").iloc[0]
     assert row["last_stage"] == "ingest"
     assert row["failed_stage"] == "sfm"
+
+
+def test_a_sample_not_targeted_is_not_run_not_failed(tmp_path: Path) -> None:
+    results, logs = tmp_path / "results", tmp_path / "logs"
+    _write_stages(results, "A", {"ingest"})  # e.g. `snakemake results/ingest/A/manifest.json`
+    row = qc_table([("A", "L001")], results, logs).iloc[0]
+    assert row["status"] == "not run"
+    assert row["failed_stage"] == "" and row["not_run_stage"] == "sfm" and row["log"] == ""
+
+
+def test_a_model_cut_short_counts_as_not_done(tmp_path: Path) -> None:
+    results, logs = tmp_path / "results", tmp_path / "logs"
+    _write_stages(results, "A", {"ingest", "sfm"})
+    write_json(results / "dense/A/dense.json", {"backend": "cpu", "n_points": 1000})
+    write_json(results / "scale/A/scale.json", {"mm_per_sfm_unit": 2.5, "ci": {"width_rel": 0.004},
+                                                 "flags": []})
+    (results / "models").mkdir()
+    (results / "models/A.ply").write_bytes(b"ply\nformat binary_little_endian 1.0\n"
+                                           b"element vertex 10\nproperty float x\nend_header\n")
+    _write_log(logs, "model", "A")
+    row = qc_table([("A", "L001")], results, logs).iloc[0]
+    assert row["last_stage"] == "scale" and row["failed_stage"] == "model"
