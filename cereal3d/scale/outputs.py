@@ -24,6 +24,7 @@ from cereal3d.scale.estimate import (
     kde_density,
     pool_frames,
 )  # noqa: E402
+from cereal3d.scale.plausibility import SceneSize, scene_extent  # noqa: E402
 from cereal3d.scale.samples import (  # noqa: E402
     REJECTION_REASONS,
     DepthFramePoints,
@@ -46,6 +47,13 @@ class SampleScale:
     frames: tuple[DepthFramePoints, ...]
     unregistered: tuple[str, ...]
     scale: PooledScale
+    scene_extent_mm: float  # the scaled sparse model's size, checked for plausibility
+    size_flags: tuple[str, ...]
+
+    @property
+    def flags(self) -> tuple[str, ...]:
+        """Every flag of the sample's scale: the estimate's and the model-size check's."""
+        return (*self.scale.flags, *self.size_flags)
 
 
 def measure_scale(
@@ -54,13 +62,18 @@ def measure_scale(
     cfg: Mapping[str, Any],
     sample: str,
 ) -> SampleScale:
-    """Depth pairs of every registered depth frame -> per-frame and pooled KDE-peak scales."""
+    """Depth pairs of every registered depth frame -> per-frame and pooled KDE-peak scales, and
+    the scaled model's size against the range plausible for a tiller scene."""
     frames, unregistered = collect_depth_points(
         reconstruction, depth_frames, SampleSettings.from_config(cfg), sample
     )
     ratios = {f.frame: f.sfm_units_per_mm for f in frames}
     pooled = pool_frames(ratios, KdeSettings.from_config(cfg), sample)
-    return SampleScale(sample, tuple(frames), tuple(unregistered), pooled)
+    xyz = np.array([point.xyz for point in reconstruction.points3D.values()])
+    extent_mm = scene_extent(xyz) * pooled.pooled.mm_per_sfm_unit
+    size = SceneSize.from_config(cfg)
+    return SampleScale(sample, tuple(frames), tuple(unregistered), pooled, extent_mm,
+                       size.flags(extent_mm))
 
 
 def _estimate_entry(estimate: ScaleEstimate | None) -> dict[str, Any]:
@@ -101,7 +114,8 @@ def scale_summary(result: SampleScale) -> dict[str, Any]:
         "n_observed": sum(f.n_observed for f in result.frames),
         "n_used": pooled.n_used,
         "n_rejected": rejected,
-        "flags": list(result.scale.flags),
+        "flags": list(result.flags),
+        "scene_extent_mm": result.scene_extent_mm,
         "max_frame_deviation_rel": result.scale.max_frame_deviation_rel,
         "frames": [
             {
@@ -164,7 +178,7 @@ def plot_scale(result: SampleScale, path: str | Path) -> None:
     right.axvline(k, color="C1", lw=1.5, label=f"peak k = {k:.5g} SfM units / mm")
     right.set_xlabel("k = SfM depth / sensor depth (SfM units per mm)")
     right.set_ylabel("density (ratios shown)")
-    flags = ", ".join(result.scale.flags) or "none"
+    flags = ", ".join(result.flags) or "none"
     right.set_title(
         f"{pooled.mm_per_sfm_unit:.4g} mm per SfM unit "
         f"(CI width {pooled.ci_width_rel:.2%}); flags: {flags}",

@@ -410,11 +410,26 @@ properties:
       flags:
         type: object
         additionalProperties: false
-        required: [max_ci_width_rel, bimodal_min_prominence_rel, max_frame_disagreement_rel]
+        required: [max_ci_width_rel, bimodal_min_prominence_rel, max_frame_disagreement_rel,
+                   scene_extent_mm]
         properties:
           max_ci_width_rel: {type: number, exclusiveMinimum: 0}
           bimodal_min_prominence_rel: {type: number, exclusiveMinimum: 0, maximum: 1}
           max_frame_disagreement_rel: {type: number, exclusiveMinimum: 0}
+          scene_extent_mm:
+            type: object
+            additionalProperties: false
+            required: [min, max]
+            description: >-
+              plausible size of the scaled model (5-95 % span of its sparse points along the
+              principal axis, mm); outside it scale.json and qc.tsv carry model_size_implausible
+              (e.g. depth in other units than mm)
+            default: {min: 150, max: 4000}
+            properties:
+              min: {type: number, exclusiveMinimum: 0, default: 150,
+                    description: smallest plausible scene size, mm}
+              max: {type: number, exclusiveMinimum: 0, default: 4000,
+                    description: largest plausible scene size, mm}
 
   # ---------------------------------------------------------------- tiller
   tiller:

@@ -335,3 +335,19 @@ def test_scale_within_0p5_percent_on_simulated_capture(small_sfm, small_capture)
     error = scale_error(summary, reconstruction, small_capture / "truth" / "cameras.json")
     assert abs(error.error_rel) <= 0.005
     assert summary["n_used"] >= SCALE_CONFIG["min_points"]
+
+
+def test_the_scaled_model_size_is_reported_and_a_depth_unit_slip_is_flagged(tmp_path):
+    k = 0.0042
+    model, frame, _ = hand_built_model(tmp_path, k)
+    xyz_mm = np.array([p.xyz for p in model.points3D.values()]) / k
+    result = measure_scale(model, [frame], SCALE_CONFIG, "D01")
+    centred = xyz_mm - np.median(xyz_mm, axis=0)
+    true_extent = np.ptp(np.percentile(centred @ np.linalg.svd(centred)[2][0], [5, 95]))
+    assert result.scene_extent_mm == pytest.approx(true_extent, rel=0.01)
+    assert "model_size_implausible" not in scale_summary(result)["flags"]
+    depth = cv2.imread(frame["depth"], cv2.IMREAD_UNCHANGED)
+    cv2.imwrite(frame["depth"], np.round(depth / 10.0).astype(np.uint16))  # exported in cm
+    slipped = scale_summary(measure_scale(model, [frame], SCALE_CONFIG, "D01"))
+    assert slipped["scene_extent_mm"] == pytest.approx(true_extent / 10, rel=0.05)
+    assert "model_size_implausible" in slipped["flags"]
