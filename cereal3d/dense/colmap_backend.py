@@ -17,6 +17,8 @@ from typing import Any
 
 import pycolmap
 
+from cereal3d.process import run_tied
+
 
 @dataclass(frozen=True)
 class CudaSupport:
@@ -53,7 +55,7 @@ def detect_cuda() -> CudaSupport:
     binary_cuda = None
     if binary:
         try:
-            banner = subprocess.run(
+            banner = run_tied(
                 [binary, "-h"], capture_output=True, text=True, timeout=30, check=False
             ).stdout
         except (OSError, subprocess.TimeoutExpired):
@@ -145,4 +147,4 @@ def run_colmap_mvs(
         return
     for command in colmap_commands(cuda.colmap_binary, sparse_dir, image_dir, workspace,
                                    fused_ply, cfg):
-        subprocess.run(command, check=True)
+        run_tied(command, check=True)
