@@ -8,6 +8,7 @@ full) leaves a file that a later run would trust.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import logging
 import os
@@ -25,6 +26,10 @@ from cereal3d.errors import InputError, OutputWriteError
 from cereal3d.verify import Verify, check_json, check_tsv
 
 
+#: The errors of a write that the disk, quota or file-size limit refused.
+WRITE_FAILURES = frozenset({errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EROFS, errno.EIO})
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike, verify: Verify | None = None) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds and
@@ -38,6 +43,10 @@ def atomic_path(path: str | os.PathLike, verify: Verify | None = None) -> Iterat
         yield Path(tmp)
         _verified(verify, Path(tmp), target)
         os.replace(tmp, target)
+    except OSError as error:
+        if error.errno in WRITE_FAILURES:  # name the output, not the hidden temporary
+            raise OutputWriteError(target, f"could not be written ({error.strerror})") from error
+        raise
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -28,7 +28,7 @@ def read_sheet_table(path: str | Path, required: Iterable[str], names: Iterable[
     """
     path = Path(path)
     sheet = pd.read_csv(path, sep="\t", dtype=str, comment="#", keep_default_na=False)
-    _refuse_other_separators(path, sheet)
+    refuse_other_separators(path, sheet)
     for column in names:
         if column in sheet.columns:
             words = sheet[column].isin(MISSING_WORDS)
@@ -49,7 +49,7 @@ def read_sheet_table(path: str | Path, required: Iterable[str], names: Iterable[
     return sheet
 
 
-def _refuse_other_separators(path: Path, sheet: pd.DataFrame) -> None:
+def refuse_other_separators(path: Path, sheet: pd.DataFrame) -> None:
     """A one-column header holding commas or semicolons: a CSV saved where a TSV is wanted."""
     if len(sheet.columns) != 1:
         return

@@ -156,7 +156,7 @@ def check_usable(manifest: dict[str, Any], params: IngestParams) -> None:
         r["reason"] for r in manifest["files"] if r["status"] == "rejected" and r["kind"] != "other"
     )
     rejected = ", ".join(f"{n} {reason}" for reason, n in sorted(reasons.items())) or "none"
-    examples = [f"{r['path']}: {r['reason']}" for r in manifest["files"]
+    examples = [f"{r['path']}: {r['reason']} ({(r['detail'] or '')[:100]})" for r in manifest["files"]
                 if r["status"] == "rejected" and r["kind"] != "other"][:3]
     if examples:
         rejected += "; e.g. " + ", ".join(examples)

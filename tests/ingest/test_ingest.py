@@ -263,7 +263,7 @@ def test_a_video_with_no_decodable_frame_is_rejected_and_named_in_the_error(tmp_
     manifest = run_ingest(tmp_path, video, tmp_path / "depth")
     record = next(r for r in manifest["files"] if r["kind"] == "video")
     assert record["reason"] == "unreadable" and "no frame of the video could be decoded" in record["detail"]
-    with pytest.raises(InputError, match=rf"rejected: 1 unreadable; e.g. {video}: unreadable"):
+    with pytest.raises(InputError, match=rf"rejected: 1 unreadable; e.g. {video}: unreadable \(no frame"):
         check_usable(manifest, PARAMS)
 
 
