@@ -511,3 +511,77 @@ def test_fault(fault: Fault, tmp_path: Path) -> None:
 def test_the_matrix_covers_at_least_25_faults_of_every_outcome_class() -> None:
     assert len(FAULTS) >= 25
     assert {f.outcome for f in FAULTS} == {"rejected", "error", "flag"}
+
+
+# ------------------------------------------------------------------ through Snakemake itself
+
+
+@pytest.fixture()
+def batch(tmp_path: Path) -> Path:
+    """A copy of the workflow with a two-sample sheet: A (a good capture) and B (its photos all
+    corrupt), demo off."""
+    work = copy_workflow(tmp_path / "work")
+    capture(work / "captures" / "A", n_photos=6)
+    photos_b, _ = capture(work / "captures" / "B", n_photos=0)
+    for i in range(5):
+        (photos_b / f"IMG_{i:04d}.jpg").write_bytes(b"\xff\xd8\xff" + bytes(100))
+    pd.DataFrame({
+        "sample": ["A", "B"], "landrace": ["L001", "L002"],
+        "images": ["captures/A/photos", "captures/B/photos"],
+        "depth": ["captures/A/depth", "captures/B/depth"],
+    }).to_csv(work / "samples.tsv", sep="\t", index=False)
+    write_yaml(work / "override.yaml", {"samples": "samples.tsv", "demo": {"enabled": False},
+                                        "ingest": {"min_images": 4}})
+    return work
+
+
+def run_batch(work: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return snakemake(work, *args, "--cores", "1", "--configfile", "config/config.yaml",
+                     "override.yaml", env={"PYTHONPATH": str(REPO)})
+
+
+def test_with_keep_going_a_broken_sample_fails_with_its_log_and_the_other_completes(batch: Path):
+    before = digest([batch / "captures"])
+    done = run_batch(batch, "--keep-going", "results/ingest/A/manifest.json",
+                     "results/ingest/B/manifest.json")
+    assert done.returncode != 0
+    manifest = json.loads((batch / "results/ingest/A/manifest.json").read_text())
+    assert manifest["groups"]["phone"]["accepted"] == 6
+    assert not (batch / "results/ingest/B").exists() or not any((batch / "results/ingest/B").iterdir())
+    log = (batch / "logs/ingest/B.log").read_text()
+    assert "ERROR" in log and "sample B: only 0 usable images in captures/B/photos" in log
+    qc = pd.read_csv(batch / "results/tables/qc.tsv", sep="\t", keep_default_na=False).set_index("sample")
+    assert qc.loc["B", "status"] == "failed" and qc.loc["B", "failed_stage"] == "ingest"
+    assert qc.loc["B", "log"] == "logs/ingest/B.log"
+    assert qc.loc["A", "status"] == "not run" and qc.loc["A", "not_run_stage"] == "sfm"
+    assert digest([batch / "captures"]) == before
+
+
+def test_a_job_killed_mid_run_leaves_no_output_and_the_rerun_completes_it(batch: Path):
+    photos = batch / "captures" / "A" / "photos"
+    for i in range(6, 400):  # enough photos (copies: each is decoded, then rejected as duplicate)
+        (photos / f"IMG_{i:04d}.jpg").write_bytes((photos / f"IMG_{i % 6:04d}.jpg").read_bytes())
+    before = digest([batch / "captures"])
+    target = "results/ingest/A/manifest.json"
+    job = subprocess.Popen(
+        [sys.executable, "-m", "snakemake", target, "--cores", "1", "--configfile",
+         "config/config.yaml", "override.yaml"], cwd=batch, start_new_session=True,
+        env={**os.environ, "XDG_CACHE_HOME": str(batch / ".cache"), "PYTHONPATH": str(REPO)},
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log = batch / "logs" / "ingest" / "A.log"
+    deadline = time.monotonic() + 120
+    while not log.exists():  # the script has started (its logger opened the log)
+        assert job.poll() is None and time.monotonic() < deadline, "ingest never started"
+        time.sleep(0.05)
+    os.killpg(job.pid, signal.SIGKILL)  # the node dies: Snakemake and its job at once
+    job.wait(timeout=30)
+    assert not (batch / target).exists()  # nothing a rerun would trust
+    assert not (batch / "results/ingest/A/images").exists()
+    locked = run_batch(batch, target)
+    assert locked.returncode != 0 and "--unlock" in locked.stdout + locked.stderr
+    assert run_batch(batch, "--unlock").returncode == 0
+    rerun = run_batch(batch, target)
+    assert rerun.returncode == 0, rerun.stdout[-3000:]
+    manifest = json.loads((batch / target).read_text())
+    assert manifest["groups"]["phone"]["accepted"] + manifest["groups"]["phone"]["rejected"] == 400
+    assert digest([batch / "captures"]) == before
