@@ -10,8 +10,10 @@ def write_qc_table() -> None:
     for row in table[table["status"] == "failed"].itertuples():
         print(f"cereal3d QC: sample {row.sample} failed in {row.failed_stage}; see {row.log}")
     for row in table[table["status"] == "not run"].itertuples():
-        print(f"cereal3d QC: sample {row.sample} not run past {row.last_stage or 'its inputs'} "
-              f"({row.not_run_stage} not targeted or not reached)")
+        print(
+            f"cereal3d QC: sample {row.sample} not run past {row.last_stage or 'its inputs'} "
+            f"({row.not_run_stage} not targeted or not reached)"
+        )
 
 
 onsuccess:
