@@ -10,11 +10,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from cereal3d.io import atomic_path  # noqa: E402
+from cereal3d.verify import check_png  # noqa: E402
 
 
 def save_figure(fig: plt.Figure, path: str | os.PathLike, dpi: int = 110) -> None:
-    """Write `fig` as PNG, atomically (a failed write leaves no file), and close it."""
+    """Write `fig` as PNG, atomically and decoded back before it is kept (a failed or cut write
+    leaves no file), and close it."""
     fig.tight_layout()
-    with atomic_path(path) as tmp:
+    with atomic_path(path, check_png) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png")
     plt.close(fig)

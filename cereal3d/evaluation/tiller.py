@@ -13,8 +13,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from cereal3d.io import atomic_path
-from cereal3d.verify import check_png
 
 
 @dataclass(frozen=True)
@@ -73,6 +71,8 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from cereal3d.plotting import save_figure
+
     groups = list(pairs.groupby(["reference", "trait"], sort=False))
     n = max(1, len(groups))
     cols = min(4, n)
@@ -100,10 +100,7 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
         ax.set_title(f"{trait} vs {ref}", fontsize=9)
         ax.set_xlabel(f"{ref} ({unit})")
         ax.set_ylabel(f"measured ({unit})")
-    fig.tight_layout()
-    with atomic_path(path, check_png) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | None],
