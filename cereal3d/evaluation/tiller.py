@@ -14,7 +14,6 @@ import numpy as np
 import pandas as pd
 
 
-
 @dataclass(frozen=True)
 class Agreement:
     trait: str
