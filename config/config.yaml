@@ -253,7 +253,7 @@ scale:
     bimodal_min_prominence_rel: 0.1   # flag bimodal: a 2nd KDE peak this prominent (x main peak)
     max_frame_disagreement_rel: 0.01  # flag frames_disagree: a frame this far from the pooled
     scene_extent_mm:              # flag model_size_implausible: the scaled model's size (5-95 % span
-      min: 150                    # of its sparse points along the principal axis) outside this range
+      min: 400                    # of its sparse points along the principal axis) outside this range
       max: 4000                   # (a tiller before its marker wall is about a metre across)
 
 # ---------------------------------------------------------------- tiller

@@ -424,9 +424,9 @@ properties:
               plausible size of the scaled model (5-95 % span of its sparse points along the
               principal axis, mm); outside it scale.json and qc.tsv carry model_size_implausible
               (e.g. depth in other units than mm)
-            default: {min: 150, max: 4000}
+            default: {min: 400, max: 4000}
             properties:
-              min: {type: number, exclusiveMinimum: 0, default: 150,
+              min: {type: number, exclusiveMinimum: 0, default: 400,
                     description: smallest plausible scene size, mm}
               max: {type: number, exclusiveMinimum: 0, default: 4000,
                     description: largest plausible scene size, mm}

@@ -335,6 +335,7 @@ def test_scale_within_0p5_percent_on_simulated_capture(small_sfm, small_capture)
     error = scale_error(summary, reconstruction, small_capture / "truth" / "cameras.json")
     assert abs(error.error_rel) <= 0.005
     assert summary["n_used"] >= SCALE_CONFIG["min_points"]
+    assert "model_size_implausible" not in summary["flags"]  # 1636 mm when measured
 
 
 def test_the_scaled_model_size_is_reported_and_a_depth_unit_slip_is_flagged(tmp_path):
