@@ -8,8 +8,20 @@
 
 import os
 
+from cereal3d.config_file import check_config_yaml
+from cereal3d.errors import InputError
+from snakemake.exceptions import WorkflowError
 
-configfile: os.path.join(workflow.basedir, "config", "config.yaml")
+DEFAULT_CONFIG = os.path.join(workflow.basedir, "config", "config.yaml")
+
+try:  # Snakemake's own message for a YAML slip names no line
+    if os.path.exists(DEFAULT_CONFIG):
+        check_config_yaml(DEFAULT_CONFIG)
+except InputError as error:
+    raise WorkflowError(str(error)) from None
+
+
+configfile: DEFAULT_CONFIG
 
 
 include: "rules/common.smk"

@@ -4,8 +4,12 @@ import re
 from pathlib import Path
 
 import pandas as pd
+import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
+
+from cereal3d.errors import InputError
+from cereal3d.sheets import check_something_selected, read_sheet_table
 
 min_version("9.0")
 
@@ -19,8 +23,11 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
         raise WorkflowError(
             f"sample sheet {path} does not exist; set its path in config/config.yaml"
         )
-    sheet = pd.read_csv(path, sep="\t", dtype=str, comment="#")
-    sheet = sheet.astype(object).where(sheet.notna(), None)
+    required = yaml.safe_load(Path(workflow.basedir, "rules", schema).read_text())["required"]
+    try:
+        sheet = read_sheet_table(path, required, names=(index, "landrace"))
+    except InputError as error:
+        raise WorkflowError(str(error)) from None
     numeric = [c for c in sheet.columns if c.endswith("_cm")]
     for column in numeric:
         values = pd.to_numeric(sheet[column], errors="coerce")
@@ -61,6 +68,16 @@ GRAIN_SCANS = read_optional_sheet(
     "../config/schemas/grain_scans.schema.yaml",
     ["scan", "ply", "species", "variety", "subspecies"],
 )
+GIVEN_SHEETS = {
+    config[key]: sheet
+    for key, sheet in (("samples", SAMPLES), ("grain_scans", GRAIN_SCANS))
+    if config.get(key)
+}
+try:  # sheets that are given but hold only a header would run nothing and report success
+    if GIVEN_SHEETS:
+        check_something_selected(GIVEN_SHEETS)
+except InputError as error:
+    raise WorkflowError(str(error)) from None
 DEMO_OUTDIR = config["demo"]["outdir"]
 
 

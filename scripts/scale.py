@@ -3,7 +3,6 @@ capture without depth frames gets a scale.json that says its model stays in SfM 
 
 import pycolmap
 
-from cereal3d.errors import InputError
 from cereal3d.io import read_json, script_logger, write_json
 from cereal3d.scale.outputs import (
     NO_DEPTH_NOTE, measure_scale, plot_scale, plot_unscaled, scale_summary, unscaled_summary,
@@ -19,11 +18,7 @@ if manifest["depth_input"] is None:
     log.warning("sample %s: %s; no traits in mm are measured on it", sample, NO_DEPTH_NOTE)
 else:
     reconstruction = pycolmap.Reconstruction(smk.input.sparse)
-    try:
-        result = measure_scale(reconstruction, manifest["depth_frames"], smk.params.cfg, sample)
-    except InputError as error:
-        log.error("%s", error)  # into the rule's log too, where the failed job points the user
-        raise
+    result = measure_scale(reconstruction, manifest["depth_frames"], smk.params.cfg, sample)
     summary = scale_summary(result)
     write_json(smk.output.json, summary)
     plot_scale(result, smk.output.plot)

@@ -70,6 +70,8 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from cereal3d.plotting import save_figure
+
     groups = list(pairs.groupby(["reference", "trait"], sort=False))
     n = max(1, len(groups))
     cols = min(4, n)
@@ -97,9 +99,7 @@ def scatter(pairs: pd.DataFrame, metrics: pd.DataFrame, path: str) -> None:
         ax.set_title(f"{trait} vs {ref}", fontsize=9)
         ax.set_xlabel(f"{ref} ({unit})")
         ax.set_ylabel(f"measured ({unit})")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def collect_pairs(table_path: str, manual_tiller_length_cm: dict[str, float | None],
