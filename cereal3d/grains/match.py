@@ -1,0 +1,123 @@
+"""Each cluster matched to its layout position, by fitting the layout's pose to the cluster centres.
+
+The layout (positions with x_mm, y_mm on the stage) is placed on the scan by a rigid map, possibly
+mirrored (a scanner may export a left-handed frame): the grid's angle modulo 90 degrees comes from
+the directions between neighbouring centres, each of the 8 orientations (4 turns, mirrored or not)
+is tried with every translation that puts a position on a centre, and the pose matching the most
+centres within `match_tolerance_mm` (then the smallest residual) wins; it is refined by least
+squares on its matched pairs, and positions and centres are paired one to one by the Hungarian
+assignment (scipy linear_sum_assignment). The lone grain beyond row 1 makes the 8 orientations
+distinguishable; if two orientations match equally well (that grain missing), the scan is refused
+rather than numbered one of two ways.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
+
+from cereal3d.errors import InputError
+
+
+@dataclasses.dataclass(frozen=True)
+class LayoutMatch:
+    """position_of[i]: the layout position of centre i (0: matched to none, an extra object)."""
+
+    position_of: np.ndarray
+    residual_mm: np.ndarray  # distance of each centre from its position (NaN if unmatched)
+    rotation_deg: float
+    mirrored: bool
+
+
+def match_layout(centres: np.ndarray, layout: pd.DataFrame, tolerance_mm: float, what: str) -> LayoutMatch:
+    """Pair cluster centres (m, 2) with the layout's positions (columns position, x_mm, y_mm)."""
+    sites = layout[["x_mm", "y_mm"]].to_numpy(float)
+    positions = layout["position"].to_numpy(int)
+    if len(centres) == 0:
+        raise InputError(what, "no grain stands on the stage (nothing above the plane)",
+                         "check that the scan holds the grains, not only the empty stage")
+    if len(sites) == 1:
+        rotation, offset, mirrored = np.eye(2), centres[0] - sites[0], False
+    else:
+        rotation, offset, mirrored = _best_pose(centres, sites, tolerance_mm, what)
+    placed = _apply(sites, rotation, offset)
+    pairs = _assign(centres, placed, tolerance_mm)
+    if len(pairs) >= 3:  # refine on the matched pairs, keeping the orientation
+        rotation, offset = _rigid_fit(sites[pairs[:, 1]], centres[pairs[:, 0]], mirrored)
+        placed = _apply(sites, rotation, offset)
+        pairs = _assign(centres, placed, tolerance_mm)
+    position_of = np.zeros(len(centres), dtype=int)
+    residual = np.full(len(centres), np.nan)
+    position_of[pairs[:, 0]] = positions[pairs[:, 1]]
+    residual[pairs[:, 0]] = np.linalg.norm(centres[pairs[:, 0]] - placed[pairs[:, 1]], axis=1)
+    angle = float(np.degrees(np.arctan2(rotation[1, 0], rotation[0, 0])))
+    return LayoutMatch(position_of=position_of, residual_mm=residual, rotation_deg=angle, mirrored=mirrored)
+
+
+def grid_angle(centres: np.ndarray) -> float:
+    """The grid's angle modulo 90 degrees, from each centre's direction to its nearest neighbour."""
+    if len(centres) < 2:
+        return 0.0
+    _, nearest = cKDTree(centres).query(centres, k=2)
+    step = centres[nearest[:, 1]] - centres
+    quarter = np.arctan2(step[:, 1], step[:, 0]) * 4  # angles modulo 90 degrees as full turns
+    return float(np.arctan2(np.median(np.sin(quarter)), np.median(np.cos(quarter))) / 4)
+
+
+def _best_pose(centres: np.ndarray, sites: np.ndarray, tolerance_mm: float, what: str):
+    base = grid_angle(centres) - grid_angle(sites)
+    tree = cKDTree(centres)
+    scored = []
+    for mirrored in (False, True):
+        for turn in range(4):
+            rotation = _rotation(base + turn * np.pi / 2, mirrored)
+            turned = sites @ rotation.T
+            best = (-1, np.inf, None)
+            for offset in (centres[:, None, :] - turned[None, :, :]).reshape(-1, 2):
+                distance, _ = tree.query(turned + offset, distance_upper_bound=tolerance_mm)
+                hit = np.isfinite(distance)
+                score = (int(hit.sum()), float(distance[hit].sum()))
+                if score[0] > best[0] or (score[0] == best[0] and score[1] < best[1]):
+                    best = (score[0], score[1], offset)
+            scored.append((best[0], best[1], rotation, best[2], mirrored))
+    scored.sort(key=lambda s: (-s[0], s[1]))
+    first, second = scored[0], scored[1]
+    if second[0] == first[0] and second[1] - first[1] < tolerance_mm / 2:
+        raise InputError(what, f"the layout's orientation is ambiguous: {first[0]} grains match it equally well "
+                               "in two orientations (is the lone grain beyond row 1 missing?)",
+                         "place a grain at the lone position, which marks the layout's orientation")
+    return first[2], first[3], first[4]
+
+
+def _rotation(angle: float, mirrored: bool) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    rotation = np.array([[c, -s], [s, c]])
+    return rotation @ np.diag([1.0, -1.0]) if mirrored else rotation
+
+
+def _apply(sites: np.ndarray, rotation: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    return sites @ rotation.T + offset
+
+
+def _assign(centres: np.ndarray, placed: np.ndarray, tolerance_mm: float) -> np.ndarray:
+    """(centre, site) index pairs of a one-to-one assignment, each closer than the tolerance."""
+    cost = np.linalg.norm(centres[:, None, :] - placed[None, :, :], axis=2)
+    rows, cols = linear_sum_assignment(np.minimum(cost, 10 * tolerance_mm))
+    keep = cost[rows, cols] <= tolerance_mm
+    return np.stack([rows[keep], cols[keep]], axis=1)
+
+
+def _rigid_fit(sites: np.ndarray, centres: np.ndarray, mirrored: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares rotation (mirrored or not) and offset taking sites onto centres (Kabsch)."""
+    flip = np.diag([1.0, -1.0]) if mirrored else np.eye(2)
+    source = sites @ flip
+    s_mean, c_mean = source.mean(axis=0), centres.mean(axis=0)
+    u, _, vt = np.linalg.svd((source - s_mean).T @ (centres - c_mean))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    turn = vt.T @ np.diag([1.0, d]) @ u.T
+    rotation = turn @ flip
+    return rotation, c_mean - s_mean @ turn.T
