@@ -337,6 +337,15 @@ tiller:
     slicing_tolerance_rel: 0.03 # ... a length it moves by more than this (relative) ...
     slicing_tolerance_deg: 5.0  # ... or an angle by more than this is flagged slicing_unstable
 
+# ---------------------------------------------------------------- grains
+grains:
+  layout:                       # the scanner stage (stage layout "grid"; "single" is one object at the origin)
+    rows: 4                     # grid rows (row 1 at the top seen from above)
+    columns: 6                  # grid columns (column 1 on the left)
+    pitch_mm: 20.0              # distance between neighbouring positions
+    single_row: 0               # the single grain's row: 0 = one pitch above row 1 ...
+    single_column: 1            # ... over column 1 (breaks the grid's symmetry)
+
 # ---------------------------------------------------------------- validation
 validation:
   # Ground truth of the simulated demo captures; read by validation rules alone.

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: cereal3d workflow configuration (config/config.yaml). Every key is documented in config/README.md.
 type: object
 additionalProperties: false
-required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, validation, gwas]
+required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, grains, validation, gwas]
 properties:
   samples:
     type: string
@@ -492,6 +492,24 @@ properties:
           slicing_check_phases_mm: {type: array, items: {type: number, exclusiveMinimum: 0}, description: "each below slice_mm"}
           slicing_tolerance_rel: {type: number, exclusiveMinimum: 0}
           slicing_tolerance_deg: {type: number, exclusiveMinimum: 0}
+
+  # ---------------------------------------------------------------- grains
+  grains:
+    type: object
+    additionalProperties: false
+    required: [layout]
+    properties:
+      layout:
+        type: object
+        additionalProperties: false
+        required: [rows, columns, pitch_mm, single_row, single_column]
+        description: the scanner stage's grid of grain positions plus the single grain outside it
+        properties:
+          rows: {type: integer, minimum: 1, default: 4, description: grid rows (row 1 at the top seen from above)}
+          columns: {type: integer, minimum: 1, default: 6, description: grid columns (column 1 on the left)}
+          pitch_mm: {type: number, exclusiveMinimum: 0, default: 20.0, description: distance between neighbouring positions in mm}
+          single_row: {type: integer, default: 0, description: "row of the single grain, outside 1..rows (0: one pitch above row 1)"}
+          single_column: {type: integer, default: 1, description: column of the single grain}
 
   # ---------------------------------------------------------------- validation
   validation:

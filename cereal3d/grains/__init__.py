@@ -1,0 +1,1 @@
+"""Grain scans: reading, segmentation, completion and the 25 traits of each grain."""
