@@ -345,6 +345,28 @@ grains:
     pitch_mm: 20.0              # distance between neighbouring positions
     single_row: 0               # the single grain's row: 0 = one pitch above row 1 ...
     single_column: 1            # ... over column 1 (breaks the grid's symmetry)
+  measure:                      # segmentation and completion (cereal3d.grains.GrainParams)
+    min_scan_points: 1000       # a scan with fewer points is refused (not a full merged cloud)
+    voxel_mm: 0.15              # the cloud is thinned to one centroid per voxel of this side first
+    outlier_neighbours: 20      # statistical outlier removal: neighbours of each point
+    outlier_std: 3.0            # ... a point farther than this many SDs above its neighbours' mean distance is removed
+    plane_distance_mm: 0.15     # RANSAC inlier distance of the stage plane (about 3 x the scanner's noise)
+    plane_iterations: 1000      # RANSAC iterations for the stage plane
+    plane_min_fraction: 0.2     # a largest plane holding a smaller share of the thinned cloud is no stage: the scan is refused
+    above_plane_mm: 0.25        # points this far above the plane belong to grains; below, to the stage (the gap is completed as hidden)
+    cluster_eps_mm: 0.5         # raster cell (seen from above) whose 8-connected islands are the standing objects
+    min_grain_points: 200       # islands with fewer thinned points are stray points, not objects
+    min_grain_height_mm: 1.0    # an object lower than this above the plane is not a grain (flag not_a_grain)
+    max_grain_height_mm: 30.0   # ... nor one taller than this
+    max_grain_width_mm: 25.0    # ... nor one wider than this seen from above
+    match_tolerance_mm: 6.0     # an object farther than this from every fitted layout position matches none (extra object)
+    merged_area_ratio: 1.6      # an island this many times the typical footprint holds round(ratio) touching grains, split apart
+    edge_margin_mm: 0.5         # a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)
+    fit_neighbours: 20          # points in each surface vertex's robust local fit (fewer: sharper creases, more noise)
+    mesh_azimuth: 96            # vertices around each ring of the completed surface
+    mesh_polar: 64              # rings from pole to pole of the completed surface (even: mirror-symmetric)
+    min_coverage: 0.8           # a grain whose visible part is seen over a smaller share of its surface is flagged low_coverage
+    seed: 1                     # seed of RANSAC and of the split of touching grains
 
 # ---------------------------------------------------------------- validation
 validation:

@@ -29,6 +29,7 @@ class LayoutMatch:
 
     position_of: np.ndarray
     residual_mm: np.ndarray  # distance of each centre from its position (NaN if unmatched)
+    sites_xy_mm: np.ndarray  # (n_positions, 2) where the fitted layout puts each position
     rotation_deg: float
     mirrored: bool
 
@@ -55,7 +56,8 @@ def match_layout(centres: np.ndarray, layout: pd.DataFrame, tolerance_mm: float,
     position_of[pairs[:, 0]] = positions[pairs[:, 1]]
     residual[pairs[:, 0]] = np.linalg.norm(centres[pairs[:, 0]] - placed[pairs[:, 1]], axis=1)
     angle = float(np.degrees(np.arctan2(rotation[1, 0], rotation[0, 0])))
-    return LayoutMatch(position_of=position_of, residual_mm=residual, rotation_deg=angle, mirrored=mirrored)
+    return LayoutMatch(position_of=position_of, residual_mm=residual, sites_xy_mm=placed, rotation_deg=angle,
+                       mirrored=mirrored)
 
 
 def grid_angle(centres: np.ndarray) -> float:

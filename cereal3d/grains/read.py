@@ -88,3 +88,8 @@ def _read_text(path: Path) -> np.ndarray:
             except ValueError:
                 continue
     return np.asarray(rows, dtype=np.float64).reshape(-1, 3)
+
+
+def layout_extent_mm(sites_xy_mm: np.ndarray, pitch_mm: float) -> float:
+    """The extent a scan of this layout should have in mm: the positions' span plus a pitch each side."""
+    return float(np.ptp(sites_xy_mm, axis=0).max()) + 2 * pitch_mm

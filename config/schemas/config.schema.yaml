@@ -497,7 +497,7 @@ properties:
   grains:
     type: object
     additionalProperties: false
-    required: [layout]
+    required: [layout, measure]
     properties:
       layout:
         type: object
@@ -510,6 +510,33 @@ properties:
           pitch_mm: {type: number, exclusiveMinimum: 0, default: 20.0, description: distance between neighbouring positions in mm}
           single_row: {type: integer, default: 0, description: "row of the single grain, outside 1..rows (0: one pitch above row 1)"}
           single_column: {type: integer, default: 1, description: column of the single grain}
+      measure:
+        type: object
+        additionalProperties: false
+        description: segmentation of a scan into grains and completion of each grain's surface
+        required: [min_scan_points, voxel_mm, outlier_neighbours, outlier_std, plane_distance_mm, plane_iterations, plane_min_fraction, above_plane_mm, cluster_eps_mm, min_grain_points, min_grain_height_mm, max_grain_height_mm, max_grain_width_mm, match_tolerance_mm, merged_area_ratio, edge_margin_mm, fit_neighbours, mesh_azimuth, mesh_polar, min_coverage, seed]
+        properties:
+          min_scan_points: {type: integer, minimum: 1, default: 1000, description: "a scan with fewer points is refused (not a full merged cloud)"}
+          voxel_mm: {type: number, exclusiveMinimum: 0, default: 0.15, description: "the cloud is thinned to one centroid per voxel of this side first"}
+          outlier_neighbours: {type: integer, minimum: 1, default: 20, description: "statistical outlier removal: neighbours of each point"}
+          outlier_std: {type: number, exclusiveMinimum: 0, default: 3.0, description: "... a point farther than this many SDs above its neighbours' mean distance is removed"}
+          plane_distance_mm: {type: number, exclusiveMinimum: 0, default: 0.15, description: "RANSAC inlier distance of the stage plane (about 3 x the scanner's noise)"}
+          plane_iterations: {type: integer, minimum: 1, default: 1000, description: "RANSAC iterations for the stage plane"}
+          plane_min_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2, description: "a largest plane holding a smaller share of the thinned cloud is no stage: the scan is refused"}
+          above_plane_mm: {type: number, exclusiveMinimum: 0, default: 0.25, description: "points this far above the plane belong to grains; below, to the stage (the gap is completed as hidden)"}
+          cluster_eps_mm: {type: number, exclusiveMinimum: 0, default: 0.5, description: "raster cell (seen from above) whose 8-connected islands are the standing objects"}
+          min_grain_points: {type: integer, minimum: 1, default: 200, description: "islands with fewer thinned points are stray points, not objects"}
+          min_grain_height_mm: {type: number, exclusiveMinimum: 0, default: 1.0, description: "an object lower than this above the plane is not a grain (flag not_a_grain)"}
+          max_grain_height_mm: {type: number, exclusiveMinimum: 0, default: 30.0, description: "... nor one taller than this"}
+          max_grain_width_mm: {type: number, exclusiveMinimum: 0, default: 25.0, description: "... nor one wider than this seen from above"}
+          match_tolerance_mm: {type: number, exclusiveMinimum: 0, default: 6.0, description: "an object farther than this from every fitted layout position matches none (extra object)"}
+          merged_area_ratio: {type: number, exclusiveMinimum: 1, default: 1.6, description: "an island this many times the typical footprint holds round(ratio) touching grains, split apart"}
+          edge_margin_mm: {type: number, minimum: 0, default: 0.5, description: "a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)"}
+          fit_neighbours: {type: integer, minimum: 4, default: 20, description: "points in each surface vertex's robust local fit (fewer: sharper creases, more noise)"}
+          mesh_azimuth: {type: integer, minimum: 8, default: 96, description: "vertices around each ring of the completed surface"}
+          mesh_polar: {type: integer, minimum: 4, default: 64, description: "rings from pole to pole of the completed surface (even: mirror-symmetric)"}
+          min_coverage: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "a grain whose visible part is seen over a smaller share of its surface is flagged low_coverage"}
+          seed: {type: integer, minimum: 0, default: 1, description: "seed of RANSAC and of the split of touching grains"}
 
   # ---------------------------------------------------------------- validation
   validation:
