@@ -2,7 +2,7 @@
 
 The layout (positions with x_mm, y_mm on the stage) is placed on the scan by a rigid map, possibly
 mirrored (a scanner may export a left-handed frame): the grid's angle modulo 90 degrees comes from
-the directions between neighbouring centres, each of the 8 orientations (4 turns, mirrored or not)
+the directions between centres one pitch apart, each of the 8 orientations (4 turns, mirrored or not)
 is tried with every translation that puts a position on a centre, and the pose matching the most
 centres within `match_tolerance_mm` (then the smallest residual) wins; it is refined by least
 squares on its matched pairs, and positions and centres are paired one to one by the Hungarian
@@ -60,18 +60,34 @@ def match_layout(centres: np.ndarray, layout: pd.DataFrame, tolerance_mm: float,
                        mirrored=mirrored)
 
 
-def grid_angle(centres: np.ndarray) -> float:
-    """The grid's angle modulo 90 degrees, from each centre's direction to its nearest neighbour."""
-    if len(centres) < 2:
+def grid_angle(points: np.ndarray, pitch_mm: float) -> float:
+    """The grid's angle modulo 90 degrees: the most common direction of the pairs one pitch apart.
+
+    Each pair of points within 15 % of the pitch votes for its direction modulo 90 degrees; the
+    direction with most votes within 5 degrees wins (an extra object or a missing grain only adds
+    or removes a few votes), and its supporters' circular mean is returned.
+    """
+    distance = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    i, j = np.nonzero(np.triu(np.abs(distance - pitch_mm) < 0.15 * pitch_mm, k=1))
+    if len(i) == 0:
         return 0.0
-    _, nearest = cKDTree(centres).query(centres, k=2)
-    step = centres[nearest[:, 1]] - centres
-    quarter = np.arctan2(step[:, 1], step[:, 0]) * 4  # angles modulo 90 degrees as full turns
-    return float(np.arctan2(np.median(np.sin(quarter)), np.median(np.cos(quarter))) / 4)
+    step = points[j] - points[i]
+    quarter = np.arctan2(step[:, 1], step[:, 0]) * 4  # modulo 90 degrees as full turns
+    gap = np.abs(np.angle(np.exp(1j * (quarter[:, None] - quarter[None, :]))))
+    support = gap < np.radians(20.0)  # 5 degrees, times 4
+    best = support[np.argmax(support.sum(axis=1))]
+    return float(np.angle(np.exp(1j * quarter[best]).mean()) / 4)
+
+
+def layout_pitch(sites: np.ndarray) -> float:
+    """The layout's pitch: the median distance from each position to its nearest neighbour."""
+    distance, _ = cKDTree(sites).query(sites, k=2)
+    return float(np.median(distance[:, 1]))
 
 
 def _best_pose(centres: np.ndarray, sites: np.ndarray, tolerance_mm: float, what: str):
-    base = grid_angle(centres) - grid_angle(sites)
+    pitch = layout_pitch(sites)
+    base = grid_angle(centres, pitch) - grid_angle(sites, pitch)
     tree = cKDTree(centres)
     scored = []
     for mirrored in (False, True):

@@ -80,12 +80,18 @@ def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, 
     qc = {"n_points": len(points), "n_thinned": len(stage), "plane_rms_mm": frame.plane_rms_mm,
           "plane_fraction": frame.plane_fraction, "n_clusters": len(clusters),
           "n_missing": sum("missing" in r["flags"].split(";") for r in rows),
-          "extra_objects": [{"x_mm": float(c.centre_xy_mm[0]), "y_mm": float(c.centre_xy_mm[1]),
-                             "n_points": len(c.index)} for c in extra],
+          "extra_objects": [_describe_extra(c, match, layout) for c in extra],
           "layout_rotation_deg": match.rotation_deg, "layout_mirrored": match.mirrored,
           "layout_residual_mm": float(np.nanmax(match.residual_mm)) if by_position else None}
     labels = label_points(frame.to_stage(points), stage, stage_labels, params)
     return ScanResult(pd.DataFrame(rows), labels, stage, stage_labels, match, surfaces, qc)
+
+
+def _describe_extra(cluster: Cluster, match: LayoutMatch, layout: pd.DataFrame) -> dict:
+    """Where an object matching no position stands: its nearest position and how far from it."""
+    distance = np.linalg.norm(match.sites_xy_mm - cluster.centre_xy_mm, axis=1)
+    return {"nearest_position": int(layout["position"].iloc[int(np.argmin(distance))]),
+            "distance_mm": float(distance.min()), "height_mm": cluster.height_mm, "n_points": len(cluster.index)}
 
 
 def _cluster_flags(cluster: Cluster, grain: np.ndarray, low: np.ndarray, high: np.ndarray,
