@@ -10,13 +10,13 @@ local enough to keep dents and a wheat crease (a convex hull would bridge them a
 and V).
 
 The grain stands upright with its bottom hidden below the stage (in its fixture) and just above it
-(the points within `above_plane_mm` of the plane are the stage's). Its hidden part is the mirror
-image of its top about the mid-height plane: the grid is symmetric about its equator, so a hidden
-vertex takes the radius of its mirror vertex. With the fixture depth known, the bottom is at
--fixture_depth_mm and the mid-height is halfway between it and the fitted top (two passes: the top
-from the first); without it, the mid-height is taken where the visible horizontal section is widest
-(flagged bottom_extrapolated). Vertices seen neither directly nor through their mirror are filled
-from their grid neighbours.
+(its holder's, see support.py). The grain's axis is fitted first (grains stand a few degrees off
+vertical). Its hidden part is the mirror image of its top about the mid-height plane across the
+axis: the grid is symmetric about its equator, so a hidden vertex (below the support, or unseen
+in the lower half) is its mirror vertex reflected. The mid-height is halfway between the top and
+the bottom tip, which lies `fixture_depth_mm` below the support when the sheet gives the depth, and
+else where a fitted profile (Profile) of the visible part places it (flagged bottom_extrapolated).
+Vertices seen neither directly nor through their mirror are filled from their grid neighbours.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy.optimize import least_squares
 from scipy.spatial import cKDTree
 
 from cereal3d.grains.params import GrainParams
@@ -32,6 +33,8 @@ from cereal3d.grains.params import GrainParams
 _MAX_ANGLE = 0.35
 #: A vertex whose direction lies this close (normalised height) above the cut counts as hidden.
 _CUT_MARGIN = 0.02
+#: Height of the slices whose median distance from the axis gives the grain's profile (mm).
+_SLICE_MM = 0.2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -72,41 +75,106 @@ def mirror_index(n_azimuth: int, n_polar: int) -> np.ndarray:
     return np.concatenate([[1, 0], rings])
 
 
-def complete_grain(points: np.ndarray, fixture_depth_mm: float | None, params: GrainParams) -> GrainSurface:
-    """The closed surface of one upright grain from its points in the stage frame (z = 0: plane)."""
+def complete_grain(points: np.ndarray, support_mm: float, fixture_depth_mm: float | None,
+                   params: GrainParams) -> GrainSurface:
+    """The closed surface of one upright grain from its points in the stage frame (z = 0: plane),
+    standing in a support whose top is at `support_mm` (0: the plate)."""
     directions, triangles = sphere_grid(params.mesh_azimuth, params.mesh_polar)
     mirror = mirror_index(params.mesh_azimuth, params.mesh_polar)
-    centre_xy, axes_xy = _horizontal_frame(points)
-    local = np.column_stack([(points[:, :2] - centre_xy) @ axes_xy.T, points[:, 2]])
+    cut = support_mm + params.above_plane_mm
+    base, axes = grain_frame(points, cut)
+    local = (points - base) @ axes.T  # z along the grain's axis, 0 where it leaves its support
     half_xy = 0.5 * (np.percentile(local[:, :2], 99.5, axis=0) - np.percentile(local[:, :2], 0.5, axis=0))
-    top = float(np.percentile(local[:, 2], 99.9))
-    cut = params.above_plane_mm
-    extrapolated = fixture_depth_mm is None
-    bottom = -fixture_depth_mm if fixture_depth_mm is not None else cut - 0.5 * (top - cut)
-    for _ in range(2):
-        half = np.array([*half_xy, 0.5 * (top - bottom)])
-        centre_z = 0.5 * (top + bottom)
-        radius, seen = _radial_fit(local - [0.0, 0.0, centre_z], half, directions, params.fit_neighbours)
-        hidden = directions[:, 2] * half[2] + centre_z < cut + _CUT_MARGIN * half[2]
-        radius, seen = np.where(hidden, radius[mirror], radius), np.where(hidden, seen[mirror], seen)
-        radius = _fill_unseen(radius, seen, params.mesh_azimuth, params.mesh_polar)
-        vertices = directions * radius[:, None] * half + [0.0, 0.0, centre_z]
-        top = float(vertices[:, 2].max())
-        if extrapolated:
-            bottom = 2 * _widest_height(vertices, ~hidden & seen, params) - top
+    bottom = None if fixture_depth_mm is None else -params.above_plane_mm - fixture_depth_mm
+    profile = fit_profile(local, 0.0, bottom)
+    half = np.array([*half_xy, profile.half_length_mm])
+    radius, seen = _radial_fit(local - [0.0, 0.0, profile.centre_mm], half, directions, params.fit_neighbours)
+    heights = directions[:, 2] * half[2] + profile.centre_mm
+    hidden = (heights < _CUT_MARGIN * half[2]) | (~seen & (directions[:, 2] < 0))
+    radius = _fill_unseen(radius, seen | hidden, params.mesh_azimuth, params.mesh_polar)
+    vertices = directions * radius[:, None] * half + [0.0, 0.0, profile.centre_mm]
+    vertices[hidden] = profile.mirrored(vertices[mirror[hidden]])
     coverage = float(seen[~hidden].mean()) if (~hidden).any() else 0.0
-    world = np.column_stack([vertices[:, :2] @ axes_xy + centre_xy, vertices[:, 2]])
-    return GrainSurface(world, triangles, coverage, float(vertices[:, 2].min()), extrapolated)
+    world = vertices @ axes + base
+    return GrainSurface(world, triangles, coverage, float(world[:, 2].min()), fixture_depth_mm is None)
 
 
-def _horizontal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Centre and principal axes (rows) of the grain's footprint seen from above."""
-    centre = points[:, :2].mean(axis=0)
-    _, vectors = np.linalg.eigh(np.cov((points[:, :2] - centre).T))
-    axes = vectors[:, ::-1].T
-    if np.linalg.det(axes) < 0:
-        axes[1] *= -1
-    return centre, axes
+def grain_frame(points: np.ndarray, cut_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Base point (where the axis leaves the support) and axes (rows x, y, z; z up the grain).
+
+    The axis is the line through the centroids of horizontal slices over the well-seen middle of
+    the visible part (from a quarter above the cut to a tenth below the top): grains stand a few
+    degrees off vertical, and the hidden part is mirrored about a plane across the axis.
+    """
+    z = points[:, 2]
+    top = float(np.percentile(z, 99.9))
+    edges = np.linspace(cut_mm + 0.25 * (top - cut_mm), top - 0.1 * (top - cut_mm), 9)
+    which = np.digitize(z, edges) - 1
+    rows = [(points[which == k].mean(axis=0), (which == k).sum()) for k in range(len(edges) - 1)
+            if (which == k).sum() >= 10]
+    if len(rows) >= 3:
+        centroids = np.array([c for c, _ in rows])
+        slope_x, x0 = np.polyfit(centroids[:, 2], centroids[:, 0], 1)
+        slope_y, y0 = np.polyfit(centroids[:, 2], centroids[:, 1], 1)
+    else:
+        (x0, y0), slope_x, slope_y = points[:, :2].mean(axis=0), 0.0, 0.0
+    axis = np.array([slope_x, slope_y, 1.0]) / np.linalg.norm([slope_x, slope_y, 1.0])
+    base = np.array([x0 + slope_x * cut_mm, y0 + slope_y * cut_mm, cut_mm])
+    across = (points - base) - np.outer((points - base) @ axis, axis)
+    _, vectors = np.linalg.eigh(np.cov(across.T))
+    x_axis = vectors[:, 2] - (vectors[:, 2] @ axis) * axis
+    x_axis /= np.linalg.norm(x_axis)
+    return base, np.stack([x_axis, np.cross(axis, x_axis), axis])
+
+
+@dataclasses.dataclass(frozen=True)
+class Profile:
+    """The grain's size along its axis: r(z) = R (1 - u^2)^(p/2), u = (z - centre) / half_length.
+
+    Sections of rice, wheat and maize grains scale roughly so from tip to tip (a blunt tip for p
+    below 1), which lets the visible part place the hidden tip. The profile is symmetric: a taper
+    term (one end fuller) trades off against the hidden tip's place and made the fit unstable on
+    the visible 80-90 % of a grain, so the hidden part is the visible one mirrored.
+    """
+
+    centre_mm: float
+    half_length_mm: float
+    exponent: float
+
+    def size(self, z: np.ndarray) -> np.ndarray:
+        u = np.clip((z - self.centre_mm) / self.half_length_mm, -1.0, 1.0)
+        return (1 - u**2) ** (self.exponent / 2)
+
+    def mirrored(self, vertices: np.ndarray) -> np.ndarray:
+        """Points reflected about the mid-height plane across the axis."""
+        return np.column_stack([vertices[:, :2], 2 * self.centre_mm - vertices[:, 2]])
+
+
+def fit_profile(local: np.ndarray, cut_mm: float, bottom_mm: float | None) -> Profile:
+    """The grain's profile (see Profile) from the median distance of its points from its axis in
+    slices along it; the bottom tip fixed at `bottom_mm` when the fixture depth is known."""
+    z, distance = local[:, 2], np.linalg.norm(local[:, :2], axis=1)
+    top = float(np.percentile(z, 99.9))
+    edges = np.arange(cut_mm, top + _SLICE_MM, _SLICE_MM)
+    which = np.digitize(z, edges) - 1
+    slices = [(np.median(z[which == k]), np.median(distance[which == k]))
+              for k in range(len(edges) - 1) if (which == k).sum() >= 8]
+    centres, sizes = np.asarray(slices).T
+
+    def unpack(x: np.ndarray) -> tuple[float, Profile]:
+        radius, bottom, tip, exponent = x
+        bottom = bottom if bottom_mm is None else bottom_mm
+        return radius, Profile(0.5 * (tip + bottom), 0.5 * (tip - bottom), exponent)
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        radius, profile = unpack(x)
+        return radius * profile.size(centres) - sizes
+
+    start = [float(sizes.max()), cut_mm - 0.15 * (top - cut_mm), top, 0.6]
+    lower = [0.0, cut_mm - (top - cut_mm), top - 1.0, 0.1]
+    upper = [np.inf, cut_mm, top + 1.0, 2.0]
+    fit = least_squares(residual, start, bounds=(lower, upper), loss="soft_l1", f_scale=0.05)
+    return unpack(fit.x)[1]
 
 
 def _radial_fit(points: np.ndarray, half: np.ndarray, directions: np.ndarray,
@@ -167,13 +235,3 @@ def _fill_unseen(radius: np.ndarray, seen: np.ndarray, n_azimuth: int, n_polar: 
         if not seen[pole]:
             poles[pole] = grid[ring].mean()
     return np.concatenate([poles, grid.ravel()])
-
-
-def _widest_height(vertices: np.ndarray, usable: np.ndarray, params: GrainParams) -> float:
-    """Height of the ring whose horizontal section (shoelace area) is largest among usable rings."""
-    rings = vertices[2:].reshape(params.mesh_polar - 1, params.mesh_azimuth, 3)
-    ok = usable[2:].reshape(params.mesh_polar - 1, params.mesh_azimuth).all(axis=1)
-    x, y = rings[..., 0], rings[..., 1]
-    area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
-    area[~ok] = -1.0
-    return float(rings[np.argmax(area), :, 2].mean())

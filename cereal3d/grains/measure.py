@@ -21,7 +21,8 @@ from cereal3d.grains.clusters import Cluster, find_clusters
 from cereal3d.grains.complete import GrainSurface, complete_grain
 from cereal3d.grains.match import LayoutMatch, match_layout
 from cereal3d.grains.params import GrainParams
-from cereal3d.grains.plane import StageFrame, fit_stage, pca_frame, thin
+from cereal3d.grains.plane import fit_stage, pca_frame, thin
+from cereal3d.grains.support import support_height
 from cereal3d.grains.traits import TRAIT_COLUMNS, traits_from_mesh
 
 ID_COLUMNS = ("scan", "position", "row", "column")
@@ -63,12 +64,14 @@ def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, 
             flags.append("missing")
         else:
             cluster = clusters[by_position[site.position]]
-            stage_labels[cluster.index] = site.position
-            grain = stage[cluster.index]
+            support = support_height(stage[cluster.index], params.above_plane_mm)
+            own = cluster.index[stage[cluster.index, 2] > support + params.above_plane_mm]
+            stage_labels[own] = site.position
+            grain = stage[own]
             n_points = len(grain)
-            flags += _cluster_flags(cluster, grain, low, high, params)
+            flags += _cluster_flags(cluster, stage[cluster.index], low, high, params)
             if not {"not_a_grain", "cut_by_edge"} & set(flags):
-                surface = complete_grain(grain, fixture_depth_mm, params)
+                surface = complete_grain(grain, support, fixture_depth_mm, params)
                 surfaces[int(site.position)] = surface
                 traits = traits_from_mesh(surface.vertices_mm, surface.triangles)
                 if surface.coverage < params.min_coverage:

@@ -1,0 +1,39 @@
+"""The support a grain stands in: the plate, or the top of its holder (a plasticine mound, the
+reference sphere's ring). Below the support's top the grain is hidden, and the support's own points
+must not be taken for the grain's.
+
+Counted in height bins of 0.05 mm, an upright grain alone gives a steady count per bin (its
+density: the median count over 40-80 % of its height). Over its lower half, a holder shows either
+as bins crowded well beyond that (a mound: its top is the upper edge of the highest bin holding 3 x
+the grain's density) or as a gap of empty bins (a ring under a round object, whose underside the
+scanner cannot see: the ring's top is where the gap begins). The higher of the two is the support.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_BIN_MM = 0.05
+_CROWDED = 3.0
+_GAP_BINS = 4
+
+
+def support_height(points: np.ndarray, above_plane_mm: float) -> float:
+    """Height (stage frame) of the top of what an object stands in; 0.0 when it stands on the plate."""
+    z = points[:, 2]
+    height = float(np.percentile(z, 99.9))
+    edges = np.arange(0.0, height + _BIN_MM, _BIN_MM)
+    counts, edges = np.histogram(z, bins=edges)
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    upper = (mid > 0.4 * height) & (mid < 0.8 * height)
+    density = float(np.median(counts[upper])) if upper.any() else 0.0
+    lower = np.flatnonzero((mid < 0.5 * height) & (mid > above_plane_mm))
+    candidates = [0.0]
+    crowded = lower[counts[lower] > _CROWDED * max(density, 1.0)]
+    if len(crowded):
+        candidates.append(float(edges[crowded.max() + 1]))
+    empty = counts[lower] == 0
+    for k in range(len(lower) - _GAP_BINS + 1):
+        if empty[k:k + _GAP_BINS].all() and (k == 0 or not empty[k - 1]):
+            candidates.append(float(edges[lower[k]]))
+    return max(candidates)
