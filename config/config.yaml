@@ -130,6 +130,53 @@ demo:
       spikelets_per_branch: [7, 11]
       spikelet_size_mm: [7.5, 3.2, 2.3]  # length, width, thickness
 
+  grains:
+    plates_per_variety: 1         # scans (plates of 25 grains) per variety
+    varieties:                    # size [mean, sd] in mm per grain; shape as in cereal3d/simulate/grain_shapes.py
+      R01: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.60, 0.40], width_mm: [2.05, 0.14], thickness_mm: [1.75, 0.13], tip_exponent: 0.55, squareness: 2.2, shape: {taper: 0.05}}
+      R02: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.85, 0.40], width_mm: [2.15, 0.14], thickness_mm: [1.80, 0.13], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.04}}
+      R03: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.05, 0.40], width_mm: [2.08, 0.14], thickness_mm: [1.86, 0.13], tip_exponent: 0.50, squareness: 2.3, shape: {taper: 0.06}}
+      R04: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.25, 0.40], width_mm: [2.25, 0.14], thickness_mm: [1.80, 0.13], tip_exponent: 0.55, squareness: 2.1, shape: {taper: 0.05}}
+      R05: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.45, 0.40], width_mm: [2.12, 0.14], thickness_mm: [1.76, 0.13], tip_exponent: 0.58, squareness: 2.2, shape: {taper: 0.03}}
+      R06: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.00, 0.32], width_mm: [2.85, 0.16], thickness_mm: [2.05, 0.13], tip_exponent: 0.45, squareness: 2.1, shape: {taper: 0.08}}
+      R07: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.15, 0.32], width_mm: [2.95, 0.16], thickness_mm: [2.12, 0.13], tip_exponent: 0.48, squareness: 2.1, shape: {taper: 0.07}}
+      R08: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.30, 0.32], width_mm: [2.82, 0.16], thickness_mm: [2.16, 0.13], tip_exponent: 0.45, squareness: 2.2, shape: {taper: 0.08}}
+      R09: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.45, 0.32], width_mm: [3.05, 0.16], thickness_mm: [2.06, 0.13], tip_exponent: 0.50, squareness: 2.1, shape: {taper: 0.06}}
+      R10: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.10, 0.32], width_mm: [3.08, 0.16], thickness_mm: [2.20, 0.13], tip_exponent: 0.47, squareness: 2.1, shape: {taper: 0.07}}
+      W01: {species: wheat, subspecies: null, unfilled_fraction: 0.0, length_mm: [6.50, 0.30], width_mm: [3.40, 0.15], thickness_mm: [3.00, 0.13], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.10, crease_depth: 0.45, crease_width_rad: 0.25}}
+      M01: {species: maize, subspecies: null, unfilled_fraction: 0.0, length_mm: [10.0, 0.50], width_mm: [8.00, 0.40], thickness_mm: [4.50, 0.30], tip_exponent: 0.40, squareness: 3.0, shape: {taper: 0.30, wedge: 0.60}}
+    unfilled:                     # an unfilled grain against a filled one of its variety, drawn per grain
+      thickness_factor: [0.70, 0.92]
+      width_factor: [0.93, 1.0]
+      dent_depth: [0.25, 0.5]     # fraction of the half thickness
+      dent_length: [0.2, 0.5]     # fraction of the half length (a long dent flattens a side)
+    scanner:
+      point_spacing_mm: 0.17      # the merged cloud's spacing (and each view's ray spacing)
+      noise_mm: 0.05              # sd of each point's distance from the true surface (along its normal)
+      n_views: 8                  # turntable positions, 360 / n_views apart
+      elevation_deg: 45.0         # the scanner looks down at this elevation
+      registration_error_mm: 0.02 # sd of each view's shift ...
+      registration_error_deg: 0.01   # ... and rotation when views are merged
+      outlier_fraction: 0.001     # stray and flung points, as a share of the cloud
+      field_margin_mm: 8.0        # the plate is scanned this far beyond the outermost grains
+    fixture:
+      hidden_depth_mm: [0.6, 1.2] # each grain's bottom is hidden this deep in its holder (drawn per grain)
+      holder_height_mm: 1.5       # plasticine mound height over the plate
+      holder_margin_mm: 0.4       # its flat top reaches this far beyond the grain
+      holder_slope_mm: 2.0        # then falls to the plate over this distance
+      tilt_max_deg: 4.0           # grains stand tilted by up to this from vertical
+    touching:                     # one extra plate where two pairs of grains touch
+      enabled: true
+      variety: R03
+      pairs: [[8, 9], [17, 16]]   # [moved, neighbour]: the first grain is moved until it touches the second
+      gap_mm: 0.02                # surface gap left between them
+    sphere:                       # the reference sphere in a ring holder (layout single)
+      enabled: true
+      radius_mm: 10.0
+      ring_inner_radius_mm: 6.0   # the sphere rests on the ring's inner edge: 2 mm of it hidden
+      ring_height_mm: 4.0
+      ring_wall_mm: 3.0
+
 # ---------------------------------------------------------------- ingest
 ingest:
   min_images: 20                  # fewer usable phone images than this fails the sample

@@ -105,9 +105,8 @@ def principal_frame(vertices: np.ndarray, triangles: np.ndarray) -> PrincipalFra
     a, b, c = a - centroid, b - centroid, c - centroid
     s = a + b + c
     # Second moment of a triangle with uniform density: A/12 (sum_i v_i v_i^T + s s^T).
-    second = np.einsum("t,ti,tj->ij", area / 12, s, s)
-    for corner in (a, b, c):
-        second += np.einsum("t,ti,tj->ij", area / 12, corner, corner)
+    weight = (area / 12)[:, None]
+    second = sum((weight * p).T @ p for p in (s, a, b, c))
     _, vectors = np.linalg.eigh(second / total)
     axes = vectors.T
     extents = np.ptp(v @ axes.T, axis=0)
@@ -129,16 +128,8 @@ def traits_from_mesh(vertices_mm: np.ndarray, triangles: np.ndarray) -> dict[str
     """
     v = np.asarray(vertices_mm, float)
     t = np.asarray(triangles, np.int64)
-    frame = principal_frame(v, t)
-    local = frame.to_frame(v)
-    l, w, h = (float(e) for e in np.ptp(local, axis=0))
-    a, b, c = (local[t[:, k]] for k in range(3))
-    volume = float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6)
-    area = float(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
-    if not volume > 0:
-        raise ValueError(
-            f"the mesh encloses volume {volume:.4g} mm3; it must be closed with outward normals"
-        )
+    local = principal_frame(v, t).to_frame(v)
+    l, w, h, volume, area = solid_traits(local, t)
     sections = {
         plane: silhouette_area_perimeter(local[:, list(axes)], t)
         for plane, axes in _PROJECTIONS.items()
@@ -164,6 +155,21 @@ def traits_from_mesh(vertices_mm: np.ndarray, triangles: np.ndarray) -> dict[str
         section_area, perimeter = sections[plane]
         out[f"c_{plane}"] = perimeter**2 / (4 * math.pi * section_area)
     return {column: out[column] for column in TRAIT_COLUMNS}
+
+
+def solid_traits(vertices_mm: np.ndarray, triangles: np.ndarray) -> tuple[float, float, float, float, float]:
+    """l, w, h (extents along the vertices' own axes: pass them in the principal frame), V and S
+    of a closed, consistently oriented mesh (see `traits_from_mesh`)."""
+    v = np.asarray(vertices_mm, float)
+    l, w, h = (float(e) for e in np.ptp(v, axis=0))
+    a, b, c = (v[triangles[:, k]] for k in range(3))
+    volume = float(np.einsum("ij,ij->i", a - v.mean(axis=0), np.cross(b - a, c - a)).sum() / 6)
+    area = float(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+    if not volume > 0:
+        raise ValueError(
+            f"the mesh encloses volume {volume:.4g} mm3; it must be closed with outward normals"
+        )
+    return l, w, h, volume, area
 
 
 def silhouette_area_perimeter(

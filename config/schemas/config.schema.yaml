@@ -15,7 +15,7 @@ properties:
   demo:
     type: object
     additionalProperties: false
-    required: [enabled, outdir, seed, population, capture]
+    required: [enabled, outdir, seed, population, capture, grains]
     properties:
       enabled:
         type: boolean
@@ -205,6 +205,99 @@ properties:
                 items: {type: number, exclusiveMinimum: 0}
                 minItems: 3
                 maxItems: 3
+
+      grains:
+        type: object
+        additionalProperties: false
+        description: the demo batch of grain scans (cereal3d/simulate/grain_batch.py)
+        required: [plates_per_variety, varieties, unfilled, scanner, fixture, touching, sphere]
+        properties:
+          plates_per_variety: {type: integer, minimum: 1, default: 1, description: scans (plates of 25 grains) per variety}
+          varieties:
+            type: object
+            minProperties: 1
+            description: "the demo's varieties by name (default: ten rice varieties R01-R10, wheat W01, maize M01)"
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [species, subspecies, unfilled_fraction, length_mm, width_mm, thickness_mm, tip_exponent, squareness, shape]
+              properties:
+                species: {type: string, minLength: 1, description: rice, wheat, maize ...}
+                subspecies: {type: [string, "null"], description: "indica or japonica for rice; null otherwise"}
+                unfilled_fraction: {type: number, minimum: 0, maximum: 1, description: share of unfilled grains}
+                length_mm: &mean_sd {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, description: "[mean, sd] over the variety's filled grains"}
+                width_mm: *mean_sd
+                thickness_mm: *mean_sd
+                tip_exponent: {type: number, exclusiveMinimum: 0, maximum: 2, description: "section size = sin(phi)^this along the length (below 1: blunt tips)"}
+                squareness: {type: number, minimum: 1, description: "superellipse exponent of the cross sections (2: ellipse)"}
+                shape:
+                  type: object
+                  additionalProperties: false
+                  description: further GrainShape fields shared by the variety's grains
+                  properties:
+                    taper: {type: number, minimum: -0.5, maximum: 0.5, default: 0.0, description: "one end fuller than the other"}
+                    wedge: {type: number, minimum: 0, maximum: 0.9, default: 0.0, description: "thickness falls towards the tip (maize)"}
+                    crease_depth: {type: number, minimum: 0, maximum: 0.8, default: 0.0, description: "wheat crease depth, fraction of the half thickness"}
+                    crease_width_rad: {type: number, exclusiveMinimum: 0, default: 0.3, description: crease width around the section (Gaussian sigma)}
+          unfilled:
+            type: object
+            additionalProperties: false
+            description: an unfilled grain against a filled one of its variety, ranges drawn per grain
+            required: [thickness_factor, width_factor, dent_depth, dent_length]
+            properties:
+              thickness_factor: {<<: *range_positive, default: [0.70, 0.92], description: thickness x this}
+              width_factor: {<<: *range_positive, default: [0.93, 1.0], description: width x this}
+              dent_depth: {<<: *range_positive, default: [0.25, 0.5], description: "dent depth, fraction of the half thickness"}
+              dent_length: {<<: *range_positive, default: [0.2, 0.5], description: "dent extent along the grain, fraction of the half length (long: a flattened side)"}
+          scanner:
+            type: object
+            additionalProperties: false
+            required: [point_spacing_mm, noise_mm, n_views, elevation_deg, registration_error_mm, registration_error_deg,
+                       outlier_fraction, field_margin_mm]
+            properties:
+              point_spacing_mm: {type: number, exclusiveMinimum: 0, default: 0.17, description: "the merged cloud's point spacing (and each view's ray spacing)"}
+              noise_mm: {type: number, minimum: 0, default: 0.05, description: "sd of each point's distance from the true surface (along its normal)"}
+              n_views: {type: integer, minimum: 1, default: 8, description: "turntable positions, 360 / n_views apart"}
+              elevation_deg: {type: number, exclusiveMinimum: 0, maximum: 90, default: 45.0, description: the scanner looks down at this elevation}
+              registration_error_mm: {type: number, minimum: 0, default: 0.02, description: sd of each view's shift when views are merged}
+              registration_error_deg: {type: number, minimum: 0, default: 0.01, description: sd of each view's rotation when views are merged}
+              outlier_fraction: {type: number, minimum: 0, maximum: 0.1, default: 0.001, description: "stray and flung points, share of the cloud"}
+              field_margin_mm: {type: number, minimum: 0, default: 8.0, description: the plate is scanned this far beyond the outermost objects}
+          fixture:
+            type: object
+            additionalProperties: false
+            required: [hidden_depth_mm, holder_height_mm, holder_margin_mm, holder_slope_mm, tilt_max_deg]
+            properties:
+              hidden_depth_mm: {<<: *range_positive, default: [0.6, 1.2], description: "each grain's bottom is hidden this deep in its holder (drawn per grain)"}
+              holder_height_mm: {type: number, exclusiveMinimum: 0, default: 1.5, description: plasticine mound height over the plate}
+              holder_margin_mm: {type: number, minimum: 0, default: 0.4, description: "the mound's flat top reaches this far beyond the grain"}
+              holder_slope_mm: {type: number, exclusiveMinimum: 0, default: 2.0, description: then falls to the plate over this distance}
+              tilt_max_deg: {type: number, minimum: 0, maximum: 30, default: 4.0, description: grains stand tilted by up to this from vertical}
+          touching:
+            type: object
+            additionalProperties: false
+            required: [enabled, variety, pairs, gap_mm]
+            description: one extra plate where pairs of grains touch
+            properties:
+              enabled: {type: boolean, default: true, description: write the touching plate}
+              variety: {type: string, default: R03, description: its variety (one of varieties)}
+              pairs:
+                type: array
+                default: [[8, 9], [17, 16]]
+                description: "[moved, neighbour] positions: the first grain is moved until it touches the second"
+                items: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2}
+              gap_mm: {type: number, minimum: 0, default: 0.02, description: surface gap left between them}
+          sphere:
+            type: object
+            additionalProperties: false
+            required: [enabled, radius_mm, ring_inner_radius_mm, ring_height_mm, ring_wall_mm]
+            description: the reference sphere in a ring holder (layout single)
+            properties:
+              enabled: {type: boolean, default: true, description: write the sphere scan}
+              radius_mm: {type: number, exclusiveMinimum: 0, default: 10.0, description: sphere radius}
+              ring_inner_radius_mm: {type: number, exclusiveMinimum: 0, default: 6.0, description: "the sphere rests on the ring's inner edge (10 and 6: 2 mm hidden)"}
+              ring_height_mm: {type: number, exclusiveMinimum: 0, default: 4.0, description: ring height over the plate}
+              ring_wall_mm: {type: number, exclusiveMinimum: 0, default: 3.0, description: ring wall thickness}
 
   # ---------------------------------------------------------------- ingest
   ingest:
