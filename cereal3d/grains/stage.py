@@ -46,7 +46,9 @@ class StageLayout:
             single_row=int(cfg["single_row"]),
             single_column=int(cfg["single_column"]),
         )
-        inside = 1 <= layout.single_row <= layout.rows and 1 <= layout.single_column <= layout.columns
+        inside = (
+            1 <= layout.single_row <= layout.rows and 1 <= layout.single_column <= layout.columns
+        )
         if inside:
             raise ValueError(
                 f"config grains.layout: the single grain at row {layout.single_row}, column "

@@ -157,7 +157,9 @@ def traits_from_mesh(vertices_mm: np.ndarray, triangles: np.ndarray) -> dict[str
     return {column: out[column] for column in TRAIT_COLUMNS}
 
 
-def solid_traits(vertices_mm: np.ndarray, triangles: np.ndarray) -> tuple[float, float, float, float, float]:
+def solid_traits(
+    vertices_mm: np.ndarray, triangles: np.ndarray
+) -> tuple[float, float, float, float, float]:
     """l, w, h (extents along the vertices' own axes: pass them in the principal frame), V and S
     of a closed, consistently oriented mesh (see `traits_from_mesh`)."""
     v = np.asarray(vertices_mm, float)
@@ -189,7 +191,10 @@ def silhouette_area_perimeter(
         raise ValueError("the projection has no extent")
     margin = 4
     xy = (p - lo) / pixel + margin + 0.5
-    shape = (int(math.ceil(xy[:, 1].max())) + margin + 1, int(math.ceil(xy[:, 0].max())) + margin + 1)
+    shape = (
+        int(math.ceil(xy[:, 1].max())) + margin + 1,
+        int(math.ceil(xy[:, 0].max())) + margin + 1,
+    )
     tri = xy[triangles]
     mask = _rasterise_union(tri[_facing(tri)], shape)
     area = float(mask.sum()) * pixel**2

@@ -34,13 +34,38 @@ from cereal3d.simulate.grain_scans import (
 from cereal3d.simulate.grain_shapes import UnfilledSpec, VarietySpec
 
 #: Columns of the batch's sheet (config/grain_scans.tsv).
-SHEET_COLUMNS = ("scan", "ply", "species", "variety", "subspecies", "layout", "fixture_depth_mm",
-                 "labels", "manual", "landrace")
+SHEET_COLUMNS = (
+    "scan",
+    "ply",
+    "species",
+    "variety",
+    "subspecies",
+    "layout",
+    "fixture_depth_mm",
+    "labels",
+    "manual",
+    "landrace",
+)
 
 #: Columns of a scan's truth table before the 25 traits.
-TRUTH_COLUMNS = ("scan", "position", "row", "column", "species", "variety", "subspecies", "filled",
-                 "hidden_depth_mm", "tilt_deg", "turn_deg", "x_mm", "y_mm", "touching",
-                 "crease_depth", "dent_depth")
+TRUTH_COLUMNS = (
+    "scan",
+    "position",
+    "row",
+    "column",
+    "species",
+    "variety",
+    "subspecies",
+    "filled",
+    "hidden_depth_mm",
+    "tilt_deg",
+    "turn_deg",
+    "x_mm",
+    "y_mm",
+    "touching",
+    "crease_depth",
+    "dent_depth",
+)
 
 #: Standard deviation of a micrometer reading (the manual tables).
 MICROMETER_SD_MM = 0.01
@@ -80,26 +105,42 @@ class GrainDemoConfig:
             varieties=varieties,
             unfilled=UnfilledSpec.from_config(cfg["unfilled"]),
             scanner=ScannerConfig(**cfg["scanner"]),
-            fixture=FixtureConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg["fixture"].items()}),
-            touching=TouchingConfig(
-                str(touching["variety"]), tuple(tuple(p) for p in touching["pairs"]), float(touching["gap_mm"])
-            ) if touching["enabled"] else None,
-            sphere=SphereConfig(**{k: v for k, v in cfg["sphere"].items() if k != "enabled"})
-            if cfg["sphere"]["enabled"] else None,
+            fixture=FixtureConfig(
+                **{k: tuple(v) if isinstance(v, list) else v for k, v in cfg["fixture"].items()}
+            ),
+            touching=(
+                TouchingConfig(
+                    str(touching["variety"]),
+                    tuple(tuple(p) for p in touching["pairs"]),
+                    float(touching["gap_mm"]),
+                )
+                if touching["enabled"]
+                else None
+            ),
+            sphere=(
+                SphereConfig(**{k: v for k, v in cfg["sphere"].items() if k != "enabled"})
+                if cfg["sphere"]["enabled"]
+                else None
+            ),
             layout=layout,
         )
 
     def scan_specs(self) -> dict[str, GrainScanSpec]:
         """Every scan of the batch by name: `{variety}_{k}` plates, `{variety}_touching`, `sphere`."""
         specs = {}
-        common = dict(layout=self.layout, scanner=self.scanner, fixture=self.fixture, unfilled=self.unfilled)
+        common = dict(
+            layout=self.layout, scanner=self.scanner, fixture=self.fixture, unfilled=self.unfilled
+        )
         for name, variety in self.varieties.items():
             for k in range(1, self.plates_per_variety + 1):
                 specs[f"{name}_{k}"] = GrainScanSpec(name, variety, **common)
         if self.touching is not None:
             specs[f"{self.touching.variety}_touching"] = GrainScanSpec(
-                self.touching.variety, self.varieties[self.touching.variety], **common,
-                touching_pairs=self.touching.pairs, touching_gap_mm=self.touching.gap_mm,
+                self.touching.variety,
+                self.varieties[self.touching.variety],
+                **common,
+                touching_pairs=self.touching.pairs,
+                touching_gap_mm=self.touching.gap_mm,
             )
         if self.sphere is not None:
             specs["sphere"] = GrainScanSpec(
@@ -113,7 +154,9 @@ def scan_rng(seed: int, scan: str) -> np.random.Generator:
     return np.random.default_rng([seed, zlib.crc32(scan.encode())])
 
 
-def write_grain_scan(out_dir: str | Path, scan: str, spec: GrainScanSpec, seed: int) -> dict[str, str]:
+def write_grain_scan(
+    out_dir: str | Path, scan: str, spec: GrainScanSpec, seed: int
+) -> dict[str, str]:
     """Simulate one scan and write its files (see the module doc); returns its sheet row."""
     out = Path(out_dir)
     result = simulate_grain_scan(spec, scan_rng(seed, scan))
@@ -123,11 +166,16 @@ def write_grain_scan(out_dir: str | Path, scan: str, spec: GrainScanSpec, seed: 
             raise OSError(f"could not write {out / f'{scan}.ply'}")
     truth = result.truth.assign(scan=scan)[list(TRUTH_COLUMNS) + list(TRAIT_COLUMNS)]
     write_tsv(out / "truth" / f"{scan}.tsv", truth)
-    write_json(out / "truth" / f"{scan}.json", {
-        "scan": scan, "units": "mm", "layout": spec.layout_name,
-        "stage_to_scanner": result.stage_to_scanner.tolist(),
-        "n_points": len(result.points_mm),
-    })
+    write_json(
+        out / "truth" / f"{scan}.json",
+        {
+            "scan": scan,
+            "units": "mm",
+            "layout": spec.layout_name,
+            "stage_to_scanner": result.stage_to_scanner.tolist(),
+            "n_points": len(result.points_mm),
+        },
+    )
     with atomic_path(out / "truth" / f"{scan}_points.npy") as tmp:
         with open(tmp, "wb") as handle:
             np.save(handle, result.point_labels)
@@ -155,7 +203,9 @@ def write_grain_scan(out_dir: str | Path, scan: str, spec: GrainScanSpec, seed: 
 def write_grain_batch(out_dir: str | Path, cfg: Mapping[str, Any], seed: int) -> pd.DataFrame:
     """Write the whole demo batch from a config (its `demo.grains` and `grains.layout` sections)
     and its sheet `{out_dir}/grain_scans.tsv`; returns the sheet."""
-    demo = GrainDemoConfig.from_config(cfg["demo"]["grains"], StageLayout.from_config(cfg["grains"]["layout"]))
+    demo = GrainDemoConfig.from_config(
+        cfg["demo"]["grains"], StageLayout.from_config(cfg["grains"]["layout"])
+    )
     rows = [write_grain_scan(out_dir, scan, spec, seed) for scan, spec in demo.scan_specs().items()]
     sheet = pd.DataFrame(rows, columns=list(SHEET_COLUMNS))
     write_tsv(Path(out_dir) / "grain_scans.tsv", sheet)

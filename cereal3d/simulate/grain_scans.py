@@ -118,13 +118,17 @@ class _Placed:
 def simulate_grain_scan(spec: GrainScanSpec, rng: np.random.Generator) -> GrainScan:
     """The merged cloud of one scan and its truth (see the module doc)."""
     placed = _place_sphere(spec) if spec.variety is None else _place_grains(spec, rng)
-    holders = [_ring_holder(spec.sphere)] if spec.variety is None else [
-        _holder(p.vertices, spec.fixture) for p in placed
-    ]
+    holders = (
+        [_ring_holder(spec.sphere)]
+        if spec.variety is None
+        else [_holder(p.vertices, spec.fixture) for p in placed]
+    )
     lo, hi = _field_of_view(placed, spec.scanner.field_margin_mm)
     stage = [_plate(lo, hi), *holders]
     points, true_hits, labels, rays = _scan(placed, stage, lo, hi, spec.scanner, rng)
-    points, labels, rays = _thin(points, true_hits, labels, rays, spec.scanner.point_spacing_mm, rng)
+    points, labels, rays = _thin(
+        points, true_hits, labels, rays, spec.scanner.point_spacing_mm, rng
+    )
     points, labels = _add_outliers(points, labels, rays, lo, hi, spec.scanner.outlier_fraction, rng)
     transform = _random_rigid(rng)
     points = points @ transform[:3, :3].T + transform[:3, 3]
@@ -151,17 +155,30 @@ def _place_grains(spec: GrainScanSpec, rng: np.random.Generator) -> list[_Placed
     return placed
 
 
-def _stand(vertices: np.ndarray, turn_deg: float, tilt_deg: float, tilt_azimuth_deg: float) -> np.ndarray:
+def _stand(
+    vertices: np.ndarray, turn_deg: float, tilt_deg: float, tilt_azimuth_deg: float
+) -> np.ndarray:
     """Grain frame (x length, y width, z thickness) to stage: length up, turned, then tilted."""
     upright = vertices[:, [1, 2, 0]]  # y -> stage x, z -> stage y, x (length) -> stage z
     turned = Rotation.from_euler("z", turn_deg, degrees=True)
-    axis = np.array([math.cos(math.radians(tilt_azimuth_deg)), math.sin(math.radians(tilt_azimuth_deg)), 0.0])
+    axis = np.array(
+        [math.cos(math.radians(tilt_azimuth_deg)), math.sin(math.radians(tilt_azimuth_deg)), 0.0]
+    )
     tilted = Rotation.from_rotvec(axis * math.radians(tilt_deg))
     return (tilted * turned).apply(upright)
 
 
-def _record(cell: Any, spec: GrainScanSpec, shape: GrainShape, filled: bool, hidden: float,
-            tilt: float, turn: float, vertices: np.ndarray, triangles: np.ndarray) -> dict[str, Any]:
+def _record(
+    cell: Any,
+    spec: GrainScanSpec,
+    shape: GrainShape,
+    filled: bool,
+    hidden: float,
+    tilt: float,
+    turn: float,
+    vertices: np.ndarray,
+    triangles: np.ndarray,
+) -> dict[str, Any]:
     variety = spec.variety
     return {
         "position": cell.position,
@@ -208,15 +225,29 @@ def _place_sphere(spec: GrainScanSpec) -> list[_Placed]:
     vertices, triangles = grain_mesh(shape, SPHERE_MESH_SECTIONS)
     centre_z = ring.ring_height_mm + ring.radius_mm - ring.hidden_depth_mm
     record = {
-        "position": 1, "row": 1, "column": 1, "species": "reference", "variety": spec.variety_name,
-        "subspecies": "", "filled": "", "hidden_depth_mm": ring.hidden_depth_mm, "tilt_deg": 0.0,
-        "turn_deg": 0.0, "x_mm": 0.0, "y_mm": 0.0, "touching": 0, "crease_depth": 0.0,
-        "dent_depth": 0.0, **traits_from_mesh(vertices, triangles),
+        "position": 1,
+        "row": 1,
+        "column": 1,
+        "species": "reference",
+        "variety": spec.variety_name,
+        "subspecies": "",
+        "filled": "",
+        "hidden_depth_mm": ring.hidden_depth_mm,
+        "tilt_deg": 0.0,
+        "turn_deg": 0.0,
+        "x_mm": 0.0,
+        "y_mm": 0.0,
+        "touching": 0,
+        "crease_depth": 0.0,
+        "dent_depth": 0.0,
+        **traits_from_mesh(vertices, triangles),
     }
     return [_Placed(1, vertices + [0.0, 0.0, centre_z], triangles, record)]
 
 
-def _holder(grain: np.ndarray, fixture: FixtureConfig, n_around: int = 64) -> tuple[np.ndarray, np.ndarray]:
+def _holder(
+    grain: np.ndarray, fixture: FixtureConfig, n_around: int = 64
+) -> tuple[np.ndarray, np.ndarray]:
     """A flat-topped mound around a grain's base: top at holder_height over the grain's footprint
     plus holder_margin, falling to the plate over holder_slope (a cosine)."""
     centre = grain[grain[:, 2] <= grain[:, 2].min() + 0.2, :2].mean(axis=0)
@@ -224,29 +255,41 @@ def _holder(grain: np.ndarray, fixture: FixtureConfig, n_around: int = 64) -> tu
     top_radius = np.linalg.norm(grain[low, :2] - centre, axis=1).max() + fixture.holder_margin_mm
     fall = np.linspace(0, 1, 9)
     radii = np.r_[np.linspace(0, top_radius, 4), top_radius + fall[1:] * fixture.holder_slope_mm]
-    heights = np.r_[np.full(4, fixture.holder_height_mm), fixture.holder_height_mm * 0.5 * (1 + np.cos(math.pi * fall[1:]))]
+    heights = np.r_[
+        np.full(4, fixture.holder_height_mm),
+        fixture.holder_height_mm * 0.5 * (1 + np.cos(math.pi * fall[1:])),
+    ]
     heights[-1] = -0.01  # the rim sinks just below the plate
     return _surface_of_revolution(centre, radii, heights, n_around)
 
 
 def _ring_holder(ring: SphereConfig, n_around: int = 256) -> tuple[np.ndarray, np.ndarray]:
     """The sphere's ring: inner wall, flat top and outer wall."""
-    inner, outer, top = ring.ring_inner_radius_mm, ring.ring_inner_radius_mm + ring.ring_wall_mm, ring.ring_height_mm
+    inner, outer, top = (
+        ring.ring_inner_radius_mm,
+        ring.ring_inner_radius_mm + ring.ring_wall_mm,
+        ring.ring_height_mm,
+    )
     radii = np.array([inner, inner, outer, outer])
     heights = np.array([-0.01, top, top, -0.01])
     return _surface_of_revolution(np.zeros(2), radii, heights, n_around)
 
 
-def _surface_of_revolution(centre: np.ndarray, radii: np.ndarray, heights: np.ndarray,
-                           n_around: int) -> tuple[np.ndarray, np.ndarray]:
+def _surface_of_revolution(
+    centre: np.ndarray, radii: np.ndarray, heights: np.ndarray, n_around: int
+) -> tuple[np.ndarray, np.ndarray]:
     """The profile (radii[k], heights[k]) turned about the vertical through `centre`."""
     angle = np.linspace(0, 2 * math.pi, n_around, endpoint=False)
     ring = np.arange(n_around)
     step = (ring + 1) % n_around
-    vertices = np.concatenate([
-        np.c_[centre[0] + r * np.cos(angle), centre[1] + r * np.sin(angle), np.full(n_around, z)]
-        for r, z in zip(radii, heights)
-    ])
+    vertices = np.concatenate(
+        [
+            np.c_[
+                centre[0] + r * np.cos(angle), centre[1] + r * np.sin(angle), np.full(n_around, z)
+            ]
+            for r, z in zip(radii, heights)
+        ]
+    )
     faces = []
     for k in range(len(radii) - 1):
         a, b = k * n_around, (k + 1) * n_around
@@ -255,7 +298,9 @@ def _surface_of_revolution(centre: np.ndarray, radii: np.ndarray, heights: np.nd
 
 
 def _plate(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    corners = np.array([[lo[0], lo[1], 0.0], [hi[0], lo[1], 0.0], [hi[0], hi[1], 0.0], [lo[0], hi[1], 0.0]])
+    corners = np.array(
+        [[lo[0], lo[1], 0.0], [hi[0], lo[1], 0.0], [hi[0], hi[1], 0.0], [lo[0], hi[1], 0.0]]
+    )
     return corners, np.array([[0, 1, 2], [0, 2, 3]])
 
 
@@ -267,25 +312,33 @@ def _field_of_view(placed: list[_Placed], margin_mm: float) -> tuple[np.ndarray,
     return lo, hi
 
 
-def _scan(placed: list[_Placed], stage: list[tuple[np.ndarray, np.ndarray]], lo: np.ndarray,
-          hi: np.ndarray, scanner: ScannerConfig, rng: np.random.Generator
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _scan(
+    placed: list[_Placed],
+    stage: list[tuple[np.ndarray, np.ndarray]],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    scanner: ScannerConfig,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Points (with noise along the surface normal and each view's registration error), the true
     hits they came from, labels and ray directions of all views."""
     scene = o3d.t.geometry.RaycastingScene()
     label_of = {}
-    for label, (vertices, triangles) in [(p.position, (p.vertices, p.triangles)) for p in placed] + [
-        (STAGE_LABEL, mesh) for mesh in stage
-    ]:
+    for label, (vertices, triangles) in [
+        (p.position, (p.vertices, p.triangles)) for p in placed
+    ] + [(STAGE_LABEL, mesh) for mesh in stage]:
         gid = scene.add_triangles(
-            o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(triangles.astype(np.uint32))
+            o3d.core.Tensor(vertices.astype(np.float32)),
+            o3d.core.Tensor(triangles.astype(np.uint32)),
         )
         label_of[gid] = label
     lookup = np.full(max(label_of) + 2, OUTLIER_LABEL, np.int64)
     for gid, label in label_of.items():
         lookup[gid] = label
     centre = (lo + hi) / 2
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
     first = rng.uniform(0, 360)
     views = []
     for k in range(scanner.n_views):
@@ -300,8 +353,14 @@ def _scan(placed: list[_Placed], stage: list[tuple[np.ndarray, np.ndarray]], lo:
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         noisy = true_hits + rng.normal(0, scanner.noise_mm, (len(normals), 1)) * normals
         labels = lookup[hits["geometry_ids"].numpy()[ok].astype(np.int64)]
-        views.append((_registration_error(noisy, centre, scanner, rng), true_hits, labels,
-                      np.broadcast_to(direction, true_hits.shape)))
+        views.append(
+            (
+                _registration_error(noisy, centre, scanner, rng),
+                true_hits,
+                labels,
+                np.broadcast_to(direction, true_hits.shape),
+            )
+        )
     return tuple(np.concatenate(part) for part in zip(*views))
 
 
@@ -311,8 +370,13 @@ def _view_direction(azimuth_deg: float, elevation_deg: float) -> np.ndarray:
     return -np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
 
 
-def _ray_grid(direction: np.ndarray, centre: np.ndarray, corners: np.ndarray, spacing: float,
-              rng: np.random.Generator) -> np.ndarray:
+def _ray_grid(
+    direction: np.ndarray,
+    centre: np.ndarray,
+    corners: np.ndarray,
+    spacing: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """Origins of parallel rays `spacing` apart covering the box, 1 m back along `direction`."""
     u = np.cross(direction, [0.0, 0.0, 1.0])
     u /= np.linalg.norm(u)
@@ -325,16 +389,25 @@ def _ray_grid(direction: np.ndarray, centre: np.ndarray, corners: np.ndarray, sp
     return centre - 1000.0 * direction + ua.reshape(-1, 1) * u + vb.reshape(-1, 1) * v
 
 
-def _registration_error(points: np.ndarray, centre: np.ndarray, scanner: ScannerConfig,
-                        rng: np.random.Generator) -> np.ndarray:
+def _registration_error(
+    points: np.ndarray, centre: np.ndarray, scanner: ScannerConfig, rng: np.random.Generator
+) -> np.ndarray:
     axis = rng.normal(size=3)
-    turn = Rotation.from_rotvec(axis / np.linalg.norm(axis) * math.radians(rng.normal(0, scanner.registration_error_deg)))
+    turn = Rotation.from_rotvec(
+        axis / np.linalg.norm(axis) * math.radians(rng.normal(0, scanner.registration_error_deg))
+    )
     shift = rng.normal(0, scanner.registration_error_mm, 3)
     return turn.apply(points - centre) + centre + shift
 
 
-def _thin(points: np.ndarray, true_hits: np.ndarray, labels: np.ndarray, rays: np.ndarray,
-          voxel_mm: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _thin(
+    points: np.ndarray,
+    true_hits: np.ndarray,
+    labels: np.ndarray,
+    rays: np.ndarray,
+    voxel_mm: float,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One point, drawn at random, per voxel of the point spacing that true hits fall in.
 
     Voxels are assigned by the true hit, not the noisy point, so a surface keeps one layer of
@@ -351,8 +424,15 @@ def _thin(points: np.ndarray, true_hits: np.ndarray, labels: np.ndarray, rays: n
     return points[keep], labels[keep], rays[keep]
 
 
-def _add_outliers(points: np.ndarray, labels: np.ndarray, rays: np.ndarray, lo: np.ndarray,
-                  hi: np.ndarray, fraction: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def _add_outliers(
+    points: np.ndarray,
+    labels: np.ndarray,
+    rays: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    fraction: float,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
     """Half stray points in the scanned box, half points flung 0.5-3 mm along their rays."""
     n = int(round(fraction * len(points)))
     stray = rng.uniform(lo, hi + [0, 0, 5.0], size=(n // 2, 3))

@@ -38,7 +38,9 @@ def stated_separability(
             continue
         for _ in range(n_per_variety):
             filled = bool(rng.random() >= variety.unfilled_fraction)
-            vertices, triangles = grain_mesh(draw_grain(variety, filled, unfilled, rng), _COARSE_SECTIONS)
+            vertices, triangles = grain_mesh(
+                draw_grain(variety, filled, unfilled, rng), _COARSE_SECTIONS
+            )
             local = principal_frame(vertices, triangles).to_frame(vertices)
             features.append(np.log(solid_traits(local, triangles)))
             labels["variety"].append(name)
@@ -47,6 +49,10 @@ def stated_separability(
     x = np.array(features)
     folds = StratifiedKFold(5, shuffle=True, random_state=seed)
     return {
-        task: float(cross_val_score(QuadraticDiscriminantAnalysis(reg_param=1e-3), x, np.array(y), cv=folds).mean())
+        task: float(
+            cross_val_score(
+                QuadraticDiscriminantAnalysis(reg_param=1e-3), x, np.array(y), cv=folds
+            ).mean()
+        )
         for task, y in labels.items()
     }

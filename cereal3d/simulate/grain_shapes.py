@@ -90,7 +90,12 @@ class UnfilledSpec:
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any]) -> UnfilledSpec:
-        return cls(**{key: tuple(cfg[key]) for key in ("thickness_factor", "width_factor", "dent_depth", "dent_length")})
+        return cls(
+            **{
+                key: tuple(cfg[key])
+                for key in ("thickness_factor", "width_factor", "dent_depth", "dent_length")
+            }
+        )
 
 
 def draw_grain(
@@ -98,9 +103,17 @@ def draw_grain(
 ) -> GrainShape:
     """One grain of `variety`: sizes from its normal distributions, an unfilled grain thinner and
     dented (a narrow dent, or a long shallow one that flattens a side)."""
-    length, width, thickness = (float(rng.normal(*spec)) for spec in (variety.length_mm, variety.width_mm, variety.thickness_mm))
+    length, width, thickness = (
+        float(rng.normal(*spec))
+        for spec in (variety.length_mm, variety.width_mm, variety.thickness_mm)
+    )
     shape = GrainShape(
-        length, width, thickness, variety.tip_exponent, squareness=variety.squareness, **variety.shape
+        length,
+        width,
+        thickness,
+        variety.tip_exponent,
+        squareness=variety.squareness,
+        **variety.shape,
     )
     if filled:
         return shape
@@ -132,10 +145,14 @@ def grain_mesh(
     n = shape.squareness
     radius = (np.abs(c) ** n + np.abs(s) ** n) ** (-1 / n) * np.ones_like(cos_phi)
     if shape.crease_depth:
-        radius = radius * (1 - shape.crease_depth * _bump(theta + math.pi / 2, shape.crease_width_rad))
+        radius = radius * (
+            1 - shape.crease_depth * _bump(theta + math.pi / 2, shape.crease_width_rad)
+        )
     if shape.dent_depth:
         along = np.exp(-0.5 * ((cos_phi - shape.dent_x) / shape.dent_length) ** 2)
-        radius = radius * (1 - shape.dent_depth * along * _bump(theta - math.pi / 2, shape.dent_width_rad))
+        radius = radius * (
+            1 - shape.dent_depth * along * _bump(theta - math.pi / 2, shape.dent_width_rad)
+        )
     x = np.broadcast_to(cos_phi, radius.shape)
     y = profile * radius * c
     z = profile * radius * s * (1 + shape.wedge * cos_phi)
@@ -167,7 +184,10 @@ def _sphere_topology(n_rings: int, n_around: int) -> np.ndarray:
     a = 1 + np.arange(n_rings - 1)[:, None] * n_around  # first vertex of each ring but the last
     b = a + n_around
     band = np.concatenate(
-        [np.stack([a + ring, b + ring, a + step], axis=-1), np.stack([a + step, b + ring, b + step], axis=-1)],
+        [
+            np.stack([a + ring, b + ring, a + step], axis=-1),
+            np.stack([a + step, b + ring, b + step], axis=-1),
+        ],
         axis=1,
     ).reshape(-1, 3)
     top = np.stack([np.zeros(n_around, int), 1 + ring, 1 + step], axis=-1)

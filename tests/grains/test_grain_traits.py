@@ -20,7 +20,9 @@ from cereal3d.grains.traits import (
 )
 
 
-def _sphere_mesh(radii: tuple[float, float, float], resolution: int = 120) -> tuple[np.ndarray, np.ndarray]:
+def _sphere_mesh(
+    radii: tuple[float, float, float], resolution: int = 120
+) -> tuple[np.ndarray, np.ndarray]:
     mesh = o3d.geometry.TriangleMesh.create_sphere(1.0, resolution=resolution)
     return np.asarray(mesh.vertices) * np.asarray(radii), np.asarray(mesh.triangles)
 
@@ -79,7 +81,9 @@ def test_rotated_ellipsoid_traits_within_0p1_percent() -> None:
     vertices, triangles = _sphere_mesh((a, b, c), resolution=150)
     turned = Rotation.from_euler("xyz", [31, -47, 118], degrees=True).apply(vertices) + [5, -2, 7]
     traits = traits_from_mesh(turned, triangles)
-    assert (traits["l_mm"], traits["w_mm"], traits["h_mm"]) == pytest.approx((2 * a, 2 * b, 2 * c), rel=1e-3)
+    assert (traits["l_mm"], traits["w_mm"], traits["h_mm"]) == pytest.approx(
+        (2 * a, 2 * b, 2 * c), rel=1e-3
+    )
     assert _rel(traits["V_mm3"], 4 / 3 * math.pi * a * b * c) < 1e-3
     assert _rel(traits["S_mm2"], _ellipsoid_area(a, b, c)) < 1e-3
     for plane, (p, q) in {"yz": (b, c), "xz": (a, c), "xy": (a, b)}.items():
@@ -91,7 +95,9 @@ def test_rotated_ellipsoid_traits_within_0p1_percent() -> None:
 
 def test_box_traits_exact_and_derived_traits_follow_their_definitions() -> None:
     box = o3d.geometry.TriangleMesh.create_box(8.0, 4.0, 2.0)
-    vertices = Rotation.from_euler("zyx", [20, 10, -35], degrees=True).apply(np.asarray(box.vertices))
+    vertices = Rotation.from_euler("zyx", [20, 10, -35], degrees=True).apply(
+        np.asarray(box.vertices)
+    )
     traits = traits_from_mesh(vertices, np.asarray(box.triangles))
     assert traits["V_mm3"] == pytest.approx(64.0, rel=1e-9)
     assert traits["S_mm2"] == pytest.approx(112.0, rel=1e-9)
@@ -102,8 +108,12 @@ def test_box_traits_exact_and_derived_traits_follow_their_definitions() -> None:
         assert traits[f"c_{plane}"] == pytest.approx(perimeter**2 / (4 * math.pi * area), rel=3e-3)
     assert traits["V_obb_mm3"] == pytest.approx(64.0, rel=1e-6)
     assert traits["S_V_per_mm"] == pytest.approx(112 / 64, rel=1e-6)
-    assert (traits["S_l_mm"], traits["S_w_mm"], traits["S_h_mm"]) == pytest.approx((14, 28, 56), rel=1e-6)
-    assert (traits["V_l_mm2"], traits["V_w_mm2"], traits["V_h_mm2"]) == pytest.approx((8, 16, 32), rel=1e-6)
+    assert (traits["S_l_mm"], traits["S_w_mm"], traits["S_h_mm"]) == pytest.approx(
+        (14, 28, 56), rel=1e-6
+    )
+    assert (traits["V_l_mm2"], traits["V_w_mm2"], traits["V_h_mm2"]) == pytest.approx(
+        (8, 16, 32), rel=1e-6
+    )
     assert (traits["l_w"], traits["l_h"], traits["w_h"]) == pytest.approx((2, 4, 2), rel=1e-6)
 
 

@@ -33,7 +33,9 @@ def test_single_grain_sits_one_pitch_above_row_1_over_column_1() -> None:
     positions = _layout().positions(GRID)
     single, corner = positions.iloc[24], positions.iloc[0]
     assert (single["row"], single["column"]) == (0, 1)
-    assert (single["x_mm"], single["y_mm"]) == pytest.approx((corner["x_mm"], corner["y_mm"] + 20.0))
+    assert (single["x_mm"], single["y_mm"]) == pytest.approx(
+        (corner["x_mm"], corner["y_mm"] + 20.0)
+    )
     # No rotation or mirror of the plane maps the 25 points onto themselves but the identity.
     xy = positions[["x_mm", "y_mm"]].to_numpy()
     for transform in ([[-1, 0], [0, -1]], [[-1, 0], [0, 1]], [[1, 0], [0, -1]]):
