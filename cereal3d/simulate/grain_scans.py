@@ -208,9 +208,10 @@ def _touch(mover: _Placed, neighbour: _Placed, gap_mm: float, pitch_mm: float) -
     direction /= np.linalg.norm(direction)
     tree = cKDTree(neighbour.vertices)
     near, far = 0.0, pitch_mm  # gap > gap_mm at `near`, the grains overlap at `far`
-    for _ in range(30):
+    for _ in range(25):  # to 1e-6 of the pitch
         middle = (near + far) / 2
-        gap = tree.query(mover.vertices + middle * direction, k=1)[0].min()
+        # neighbours farther than gap + 1 mm do not matter: the bound prunes the tree search
+        gap = tree.query(mover.vertices + middle * direction, distance_upper_bound=gap_mm + 1.0)[0].min()
         near, far = (middle, far) if gap > gap_mm else (near, middle)
     mover.vertices += near * direction
     mover.record["x_mm"] += near * direction[0]
@@ -419,8 +420,7 @@ def _thin(
     cells = np.floor((true_hits[order] - origin) / voxel_mm).astype(np.int64)
     span = cells.max(axis=0) + 1
     keys = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]
-    _, first = np.unique(keys, return_index=True)
-    keep = order[np.sort(first)]
+    keep = np.sort(order[~pd.Series(keys).duplicated().to_numpy()])
     return points[keep], labels[keep], rays[keep]
 
 
