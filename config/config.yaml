@@ -392,6 +392,7 @@ grains:
     pitch_mm: 20.0              # distance between neighbouring positions
     single_row: 0               # the single grain's row: 0 = one pitch above row 1 ...
     single_column: 1            # ... over column 1 (breaks the grid's symmetry)
+  sphere_radius_mm: 10.0        # the reference sphere's radius (scans whose species is 'reference'), for validate_grains
   measure:                      # segmentation and completion (cereal3d.grains.GrainParams)
     min_scan_points: 1000       # a scan with fewer points is refused (not a full merged cloud)
     voxel_mm: 0.15              # the cloud is thinned to one centroid per voxel of this side first

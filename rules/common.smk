@@ -21,7 +21,7 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
         )
     sheet = pd.read_csv(path, sep="\t", dtype=str, comment="#")
     sheet = sheet.astype(object).where(sheet.notna(), None)
-    numeric = [c for c in sheet.columns if c.endswith("_cm")]
+    numeric = [c for c in sheet.columns if c.endswith(("_cm", "_mm"))]
     for column in numeric:
         values = pd.to_numeric(sheet[column], errors="coerce")
         bad = sheet[column].notna() & values.isna()
@@ -64,6 +64,16 @@ def check_inputs_exist() -> None:
                 raise WorkflowError(
                     f"sample {sample}: {column} path '{path}' does not exist; "
                     f"fix the '{column}' column of {config['samples']}"
+                )
+
+
+    for row in GRAIN_SCANS.to_dict("records"):
+        for column in ("ply", "labels", "manual"):
+            path = row.get(column)
+            if isinstance(path, str) and not is_demo_path(path) and not os.path.exists(path):
+                raise WorkflowError(
+                    f"grain scan {row['scan']}: {column} path '{path}' does not exist; "
+                    f"fix the '{column}' column of {config['grain_scans']}"
                 )
 
 

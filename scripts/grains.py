@@ -17,7 +17,7 @@ try:
     layout = stage.positions(snakemake.params.layout)  # noqa: F821
     points = read_scan(snakemake.input.scan, what, params.min_scan_points)  # noqa: F821
     check_units(points, layout_extent_mm(layout[["x_mm", "y_mm"]].to_numpy(), stage.pitch_mm), what)
-    result = measure_scan(points, layout, params, what, snakemake.params.fixture_depth_mm)  # noqa: F821
+    result = measure_scan(points, layout, params, scan, snakemake.params.fixture_depth_mm)  # noqa: F821
 except InputError as error:
     log.error("%s", error)
     raise

@@ -41,9 +41,10 @@ class ScanResult:
     qc: dict
 
 
-def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, what: str,
+def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, scan: str,
                  fixture_depth_mm: float | None = None) -> ScanResult:
     """Measure every grain of one scan (points in mm; layout: position, row, column, x_mm, y_mm)."""
+    what = f"scan {scan}"
     centre, axes = pca_frame(points)
     thinned = thin((points - centre) @ axes.T, params)
     frame = fit_stage(thinned, params, what).after(centre, axes)
@@ -56,7 +57,7 @@ def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, 
     by_position = {int(p): i for i, p in enumerate(match.position_of) if p > 0}
     low, high = stage[:, :2].min(axis=0), stage[:, :2].max(axis=0)
     for site in layout.itertuples(index=False):
-        row = {"scan": what, "position": int(site.position), "row": int(site.row), "column": int(site.column)}
+        row = {"scan": scan, "position": int(site.position), "row": int(site.row), "column": int(site.column)}
         flags: list[str] = []
         traits = dict.fromkeys(TRAIT_COLUMNS, np.nan)
         n_points = 0

@@ -590,8 +590,9 @@ properties:
   grains:
     type: object
     additionalProperties: false
-    required: [layout, measure]
+    required: [layout, sphere_radius_mm, measure]
     properties:
+      sphere_radius_mm: {type: number, exclusiveMinimum: 0, default: 10.0, description: "the reference sphere's radius in mm (scans whose species is 'reference'), for validate_grains"}
       layout:
         type: object
         additionalProperties: false

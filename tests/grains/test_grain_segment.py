@@ -27,7 +27,7 @@ def full_scan():
 
 def test_every_grain_found_and_matched_on_a_turned_scan(full_scan):
     points, truth = full_scan
-    result = measure_scan(points, LAYOUT, PARAMS, "scan S", fixture_depth_mm=1.0)
+    result = measure_scan(points, LAYOUT, PARAMS, "S", fixture_depth_mm=1.0)
     assert (result.traits["flags"] == "").all(), result.traits["flags"].tolist()
     assert result.qc["n_clusters"] == len(LAYOUT) and result.qc["extra_objects"] == []
     merged = result.traits.merge(truth, on="position", suffixes=("", "_true"))
@@ -59,7 +59,7 @@ def test_missing_grain_and_extra_object_are_reported_not_renumbered():
     stray = grain_mesh((1.5, 1.0, 3.0))
     extra, _ = stage_scan({1: stray}, LAYOUT, depth_mm=1.0, offsets={1: (10.0, 10.0)}, seed=3)
     points = np.vstack([points, extra[extra[:, 2] > 0.3]])
-    result = measure_scan(points, LAYOUT, PARAMS, "scan S", fixture_depth_mm=1.0)
+    result = measure_scan(points, LAYOUT, PARAMS, "S", fixture_depth_mm=1.0)
     flags = dict(zip(result.traits["position"], result.traits["flags"]))
     assert flags[5] == "missing" and np.isnan(result.traits.set_index("position").loc[5, "l_mm"])
     assert all(f == "" for p, f in flags.items() if p != 5)
@@ -73,7 +73,7 @@ def test_touching_pair_is_split_into_its_two_grains():
     grains = {p: rice_like(rng) for p in LAYOUT["position"]}
     # positions 2 and 3 are 20 mm apart; moved 8.6 mm towards each other their sides touch
     points, truth = stage_scan(grains, LAYOUT, depth_mm=1.0, seed=4, offsets={2: (8.6, 0.0), 3: (-8.6, 0.0)})
-    result = measure_scan(points, LAYOUT, PARAMS, "scan S", fixture_depth_mm=1.0)
+    result = measure_scan(points, LAYOUT, PARAMS, "S", fixture_depth_mm=1.0)
     traits = result.traits.set_index("position")
     assert traits.loc[2, "flags"] == traits.loc[3, "flags"] == "split_from_touching"
     merged = traits.join(truth.set_index("position").add_suffix("_true"))
@@ -85,7 +85,7 @@ def test_grain_cut_by_the_scan_edge_is_flagged_and_left_empty(full_scan):
     points, _ = _scene(LAYOUT["position"], seed=5)
     x_cut = LAYOUT.set_index("position").loc[3, "x_mm"] + 0.5  # through position 3 (right column)
     points = points[points[:, 0] < x_cut]
-    result = measure_scan(points, LAYOUT, PARAMS, "scan S", fixture_depth_mm=1.0)
+    result = measure_scan(points, LAYOUT, PARAMS, "S", fixture_depth_mm=1.0)
     traits = result.traits.set_index("position")
     assert "cut_by_edge" in traits.loc[3, "flags"] and np.isnan(traits.loc[3, "V_mm3"])
     assert "cut_by_edge" in traits.loc[6, "flags"]
@@ -98,4 +98,4 @@ def test_cloud_without_a_stage_plane_is_refused():
     grains_only = points[points[:, 2] > 0.3]
     blob = rng.normal(0, 20, (len(grains_only), 3))
     with pytest.raises(InputError, match="no stage plane"):
-        measure_scan(np.vstack([grains_only, blob]), LAYOUT, PARAMS, "scan S", fixture_depth_mm=1.0)
+        measure_scan(np.vstack([grains_only, blob]), LAYOUT, PARAMS, "S", fixture_depth_mm=1.0)
