@@ -139,3 +139,26 @@ def _rigid_fit(sites: np.ndarray, centres: np.ndarray, mirrored: bool) -> tuple[
     turn = vt.T @ np.diag([1.0, d]) @ u.T
     rotation = turn @ flip
     return rotation, c_mean - s_mean @ turn.T
+
+
+def assign_displaced(centres: np.ndarray, islands: np.ndarray, match: LayoutMatch, layout: pd.DataFrame,
+                     tolerance_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Positions for the unmatched parts of split islands: a grain pushed against its neighbour
+    stands up to a pitch off its own position, which is then free beside the pair. Such a part
+    takes a free position within a pitch plus the tolerance (Hungarian assignment among them);
+    returns the new position_of and a mask of the parts so placed (to be flagged displaced)."""
+    position_of = match.position_of.copy()
+    displaced = np.zeros(len(centres), dtype=bool)
+    positions = layout["position"].to_numpy(int)
+    limit = layout_pitch(match.sites_xy_mm) + tolerance_mm
+    shared = np.array([np.sum(islands == island) > 1 for island in islands], dtype=bool)
+    parts = np.flatnonzero((position_of == 0) & shared)
+    free = np.flatnonzero(~np.isin(positions, position_of))
+    if len(parts) == 0 or len(free) == 0:
+        return position_of, displaced
+    cost = np.linalg.norm(centres[parts, None, :] - match.sites_xy_mm[None, free, :], axis=2)
+    rows, cols = linear_sum_assignment(np.minimum(cost, 10 * limit))
+    keep = cost[rows, cols] <= limit
+    position_of[parts[rows[keep]]] = positions[free[cols[keep]]]
+    displaced[parts[rows[keep]]] = True
+    return position_of, displaced

@@ -3,7 +3,8 @@
 Every position of the layout gets one row. A position is flagged, with its traits left empty, when
 no grain stands there (missing), when what stands there is too small, too tall or too wide to be a
 grain (not_a_grain), or when the grain reaches the edge of the scan (cut_by_edge: part of it was
-not scanned). Grains split from a touching group (split_from_touching), a surface seen over less
+not scanned). Grains split from a touching group (split_from_touching; one pushed up to a pitch
+off its position, against its neighbour, takes the free position beside the pair: displaced), a surface seen over less
 than `min_coverage` of its visible part (low_coverage) and a bottom placed without the fixture
 depth (bottom_extrapolated) keep their traits and are flagged. Objects matching no position are
 counted in the QC (extra_objects), never renumbered into a free position.
@@ -19,10 +20,9 @@ from scipy.spatial import cKDTree
 
 from cereal3d.grains.clusters import Cluster, find_clusters
 from cereal3d.grains.complete import GrainSurface, complete_grain
-from cereal3d.grains.match import LayoutMatch, match_layout
+from cereal3d.grains.match import LayoutMatch, assign_displaced, match_layout
 from cereal3d.grains.params import GrainParams
 from cereal3d.grains.plane import fit_stage, pca_frame, thin
-from cereal3d.grains.support import support_height
 from cereal3d.grains.traits import TRAIT_COLUMNS, traits_from_mesh
 
 ID_COLUMNS = ("scan", "position", "row", "column")
@@ -52,9 +52,11 @@ def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, 
     clusters = find_clusters(stage, params)
     centres = np.array([c.centre_xy_mm for c in clusters]).reshape(-1, 2)
     match = match_layout(centres, layout, params.match_tolerance_mm, what)
+    islands = np.array([c.island for c in clusters], dtype=int)
+    position_of, displaced = assign_displaced(centres, islands, match, layout, params.match_tolerance_mm)
     stage_labels = np.zeros(len(stage), dtype=int)
     rows, surfaces = [], {}
-    by_position = {int(p): i for i, p in enumerate(match.position_of) if p > 0}
+    by_position = {int(p): i for i, p in enumerate(position_of) if p > 0}
     low, high = stage[:, :2].min(axis=0), stage[:, :2].max(axis=0)
     for site in layout.itertuples(index=False):
         row = {"scan": scan, "position": int(site.position), "row": int(site.row), "column": int(site.column)}
@@ -65,14 +67,14 @@ def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, 
             flags.append("missing")
         else:
             cluster = clusters[by_position[site.position]]
-            support = support_height(stage[cluster.index], params.above_plane_mm)
-            own = cluster.index[stage[cluster.index, 2] > support + params.above_plane_mm]
-            stage_labels[own] = site.position
-            grain = stage[own]
+            stage_labels[cluster.index] = site.position
+            grain = stage[cluster.index]
             n_points = len(grain)
-            flags += _cluster_flags(cluster, stage[cluster.index], low, high, params)
+            flags += _cluster_flags(cluster, grain, low, high, params)
+            if displaced[by_position[site.position]]:
+                flags.append("displaced")
             if not {"not_a_grain", "cut_by_edge"} & set(flags):
-                surface = complete_grain(grain, support, fixture_depth_mm, params)
+                surface = complete_grain(grain, cluster.support_mm, fixture_depth_mm, params)
                 surfaces[int(site.position)] = surface
                 traits = traits_from_mesh(surface.vertices_mm, surface.triangles)
                 if surface.coverage < params.min_coverage:
@@ -80,7 +82,7 @@ def measure_scan(points: np.ndarray, layout: pd.DataFrame, params: GrainParams, 
                 if surface.bottom_extrapolated:
                     flags.append("bottom_extrapolated")
         rows.append({**row, **traits, "n_points": n_points, "flags": ";".join(flags)})
-    extra = [c for c, p in zip(clusters, match.position_of) if p == 0]
+    extra = [c for c, p in zip(clusters, position_of) if p == 0]
     qc = {"n_points": len(points), "n_thinned": len(stage), "plane_rms_mm": frame.plane_rms_mm,
           "plane_fraction": frame.plane_fraction, "n_clusters": len(clusters),
           "n_missing": sum("missing" in r["flags"].split(";") for r in rows),
