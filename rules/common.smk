@@ -66,7 +66,6 @@ def check_inputs_exist() -> None:
                     f"fix the '{column}' column of {config['samples']}"
                 )
 
-
     for row in GRAIN_SCANS.to_dict("records"):
         for column in ("ply", "labels", "manual"):
             path = row.get(column)
@@ -130,3 +129,18 @@ def get_gwas_phenotype_sources(wildcards) -> dict[str, str]:
 
 def get_known_genes(wildcards) -> list[str]:
     return [config["gwas"]["known_genes"]] if config["gwas"]["known_genes"] else []
+
+
+def get_grain_scan(wildcards) -> pd.Series:
+    return GRAIN_SCANS.loc[wildcards.scan]
+
+
+def grain_reference(row: pd.Series) -> dict[str, str]:
+    """The file a scan's traits are validated against: the demo truth beside a simulated scan
+    (when validation.against_truth), else the sheet's manual file; {} when there is neither."""
+    if config["validation"]["against_truth"] and is_demo_path(row["ply"]):
+        return {"truth": str(Path(row["ply"]).parent / "truth" / f"{row['scan']}.tsv")}
+    return {"manual": row["manual"]} if row.get("manual") else {}
+
+
+GRAIN_REFERENCES = {scan: grain_reference(row) for scan, row in GRAIN_SCANS.iterrows()}

@@ -13,21 +13,6 @@ wildcard_constraints:
     scan="|".join(map(re.escape, GRAIN_SCANS.index)) if len(GRAIN_SCANS) else "[^/]+",
 
 
-def get_grain_scan(wildcards) -> pd.Series:
-    return GRAIN_SCANS.loc[wildcards.scan]
-
-
-def grain_reference(row: pd.Series) -> dict[str, str]:
-    """The file a scan's traits are validated against: the demo truth beside a simulated scan
-    (when validation.against_truth), else the sheet's manual file; {} when there is neither."""
-    if config["validation"]["against_truth"] and is_demo_path(row["ply"]):
-        return {"truth": str(Path(row["ply"]).parent / "truth" / f"{row['scan']}.tsv")}
-    return {"manual": row["manual"]} if row.get("manual") else {}
-
-
-GRAIN_REFERENCES = {scan: grain_reference(row) for scan, row in GRAIN_SCANS.iterrows()}
-
-
 rule simulate_grain_scan:
     output:
         ply=f"{GRAIN_DEMO_DIR}/{{demo_scan}}.ply",
@@ -37,13 +22,13 @@ rule simulate_grain_scan:
     params:
         spec=lambda wildcards: GRAIN_DEMO_SPECS[wildcards.demo_scan],
         seed=config["demo"]["seed"],
-        outdir=GRAIN_DEMO_DIR,
-    wildcard_constraints:
-        demo_scan="|".join(map(re.escape, GRAIN_DEMO_SPECS)),
+        outdir=lambda wildcards, output: os.path.dirname(output.ply),
     log:
         "logs/simulate/grains_{demo_scan}.log",
     benchmark:
         "benchmarks/simulate/grains_{demo_scan}.tsv"
+    wildcard_constraints:
+        demo_scan="|".join(map(re.escape, GRAIN_DEMO_SPECS)),
     threads: 1
     resources:
         mem_mb=3000,
@@ -62,7 +47,9 @@ rule grains:
         traits="results/grains/{scan}/traits.tsv",
         qc="results/grains/{scan}/qc.json",
         figure=report(
-            "results/grains/{scan}/layout.png", caption="../report/grains_layout.rst", category="Grains"
+            "results/grains/{scan}/layout.png",
+            caption="../report/grains_layout.rst",
+            category="Grains",
         ),
     params:
         cfg=config["grains"],
