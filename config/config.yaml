@@ -411,6 +411,7 @@ grains:
     merged_area_ratio: 1.6      # an island this many times the typical footprint holds round(ratio) touching grains, split apart
     edge_margin_mm: 0.5         # a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)
     fit_neighbours: 20          # points in each surface vertex's robust local fit (fewer: sharper creases, more noise)
+    smooth_passes: 10           # Taubin smoothing passes of the surface's radii (noise would widen extents and add area)
     mesh_azimuth: 96            # vertices around each ring of the completed surface
     mesh_polar: 64              # rings from pole to pole of the completed surface (even: mirror-symmetric)
     min_coverage: 0.8           # a grain whose visible part is seen over a smaller share of its surface is flagged low_coverage

@@ -16,7 +16,10 @@ axis: the grid is symmetric about its equator, so a hidden vertex (below the sup
 in the lower half) is its mirror vertex reflected. The mid-height is halfway between the top and
 the bottom tip, which lies `fixture_depth_mm` below the support when the sheet gives the depth, and
 else where a fitted profile (Profile) of the visible part places it (flagged bottom_extrapolated).
-Vertices seen neither directly nor through their mirror are filled from their grid neighbours.
+Vertices seen neither directly nor through their mirror are filled from their grid neighbours;
+the radii are then Taubin-smoothed over the grid (`smooth_passes`): the scanner's noise left in
+each vertex's fit would otherwise widen the extents (the largest of many noisy vertices) and
+roughen the surface (more area).
 """
 
 from __future__ import annotations
@@ -92,6 +95,7 @@ def complete_grain(points: np.ndarray, support_mm: float, fixture_depth_mm: floa
     heights = directions[:, 2] * half[2] + profile.centre_mm
     hidden = (heights < _CUT_MARGIN * half[2]) | (~seen & (directions[:, 2] < 0))
     radius = _fill_unseen(radius, seen | hidden, params.mesh_azimuth, params.mesh_polar)
+    radius = _smooth(radius, params.mesh_azimuth, params.mesh_polar, params.smooth_passes)
     vertices = directions * radius[:, None] * half + [0.0, 0.0, profile.centre_mm]
     vertices[hidden] = profile.mirrored(vertices[mirror[hidden]])
     coverage = float(seen[~hidden].mean()) if (~hidden).any() else 0.0
@@ -235,3 +239,14 @@ def _fill_unseen(radius: np.ndarray, seen: np.ndarray, n_azimuth: int, n_polar: 
         if not seen[pole]:
             poles[pole] = grid[ring].mean()
     return np.concatenate([poles, grid.ravel()])
+
+
+def _smooth(radius: np.ndarray, n_azimuth: int, n_polar: int, passes: int) -> np.ndarray:
+    """Taubin smoothing of the ring radii over their 4 grid neighbours (no shrinkage of the whole)."""
+    grid = radius[2:].reshape(n_polar - 1, n_azimuth).copy()
+    for _ in range(passes):
+        for weight in (0.5, -0.53):
+            padded = np.vstack([grid[:1], grid, grid[-1:]])
+            mean = 0.25 * (padded[:-2] + padded[2:] + np.roll(grid, 1, axis=1) + np.roll(grid, -1, axis=1))
+            grid = grid + weight * (mean - grid)
+    return np.concatenate([radius[:2], grid.ravel()])

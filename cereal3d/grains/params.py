@@ -27,6 +27,7 @@ class GrainParams:
     merged_area_ratio: float
     edge_margin_mm: float
     fit_neighbours: int
+    smooth_passes: int
     mesh_azimuth: int
     mesh_polar: int
     min_coverage: float

@@ -608,7 +608,7 @@ properties:
         type: object
         additionalProperties: false
         description: segmentation of a scan into grains and completion of each grain's surface
-        required: [min_scan_points, voxel_mm, outlier_neighbours, outlier_std, plane_distance_mm, plane_iterations, plane_min_fraction, above_plane_mm, cluster_eps_mm, min_grain_points, min_grain_height_mm, max_grain_height_mm, max_grain_width_mm, match_tolerance_mm, merged_area_ratio, edge_margin_mm, fit_neighbours, mesh_azimuth, mesh_polar, min_coverage, seed]
+        required: [min_scan_points, voxel_mm, outlier_neighbours, outlier_std, plane_distance_mm, plane_iterations, plane_min_fraction, above_plane_mm, cluster_eps_mm, min_grain_points, min_grain_height_mm, max_grain_height_mm, max_grain_width_mm, match_tolerance_mm, merged_area_ratio, edge_margin_mm, fit_neighbours, smooth_passes, mesh_azimuth, mesh_polar, min_coverage, seed]
         properties:
           min_scan_points: {type: integer, minimum: 1, default: 1000, description: "a scan with fewer points is refused (not a full merged cloud)"}
           voxel_mm: {type: number, exclusiveMinimum: 0, default: 0.15, description: "the cloud is thinned to one centroid per voxel of this side first"}
@@ -627,6 +627,7 @@ properties:
           merged_area_ratio: {type: number, exclusiveMinimum: 1, default: 1.6, description: "an island this many times the typical footprint holds round(ratio) touching grains, split apart"}
           edge_margin_mm: {type: number, minimum: 0, default: 0.5, description: "a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)"}
           fit_neighbours: {type: integer, minimum: 4, default: 20, description: "points in each surface vertex's robust local fit (fewer: sharper creases, more noise)"}
+          smooth_passes: {type: integer, minimum: 0, default: 10, description: "Taubin smoothing passes of the surface's radii (noise would widen extents and add area)"}
           mesh_azimuth: {type: integer, minimum: 8, default: 96, description: "vertices around each ring of the completed surface"}
           mesh_polar: {type: integer, minimum: 4, default: 64, description: "rings from pole to pole of the completed surface (even: mirror-symmetric)"}
           min_coverage: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "a grain whose visible part is seen over a smaller share of its surface is flagged low_coverage"}
