@@ -49,9 +49,9 @@ def test_reference_sphere_area_and_volume_within_half_a_percent(demo):
     assert abs(sphere["V_mm3"] / sphere["V_mm3_true"] - 1) < 0.005
 
 
-@pytest.mark.xfail(strict=True, reason="not reached yet: on this plate L/W/T MAPE ~3.4/3.7/4.6 %, "
-                                        "S ~2.5 %, V ~2.7 % (hidden tip placed by a symmetric profile; "
-                                        "widths biased high)")
+@pytest.mark.xfail(strict=True, reason="not reached yet: over the demo plates (bench/grains.py) L/W/T "
+                                        "MAPE 5.4/1.5/1.7 %, S 4.2 %, V 4.4 % (the hidden tip is placed "
+                                        "by a symmetric profile; rice widths ~2 % wide)")
 def test_issue_targets_on_the_touching_plate(touching):
     mape = {t: float((touching[t] / touching[f"{t}_true"] - 1).abs().mean() * 100)
             for t in ("l_mm", "w_mm", "h_mm", "S_mm2", "V_mm3")}
