@@ -185,6 +185,12 @@ def write_grain_scan(
     for column in ("l_mm", "w_mm", "h_mm"):
         manual[column] = (manual[column] + rng.normal(0, MICROMETER_SD_MM, len(manual))).round(2)
     write_tsv(out / "manual" / f"{scan}.tsv", manual)
+    return sheet_row(out, scan, spec)
+
+
+def sheet_row(out_dir: str | Path, scan: str, spec: GrainScanSpec) -> dict[str, str]:
+    """The sheet row (SHEET_COLUMNS) of a scan written under `out_dir` by `write_grain_scan`."""
+    out = Path(out_dir)
     variety = spec.variety
     return {
         "scan": scan,
@@ -200,13 +206,26 @@ def write_grain_scan(
     }
 
 
+def demo_sheet(out_dir: str | Path, cfg: Mapping[str, Any]) -> pd.DataFrame:
+    """The sheet of the demo batch that `write_grain_batch` (or the simulate_grain_scan rule, one
+    scan at a time) writes under `out_dir`, without simulating anything."""
+    specs = _demo_config(cfg).scan_specs()
+    return pd.DataFrame(
+        [sheet_row(out_dir, scan, spec) for scan, spec in specs.items()],
+        columns=list(SHEET_COLUMNS),
+    )
+
+
 def write_grain_batch(out_dir: str | Path, cfg: Mapping[str, Any], seed: int) -> pd.DataFrame:
     """Write the whole demo batch from a config (its `demo.grains` and `grains.layout` sections)
     and its sheet `{out_dir}/grain_scans.tsv`; returns the sheet."""
-    demo = GrainDemoConfig.from_config(
-        cfg["demo"]["grains"], StageLayout.from_config(cfg["grains"]["layout"])
-    )
-    rows = [write_grain_scan(out_dir, scan, spec, seed) for scan, spec in demo.scan_specs().items()]
+    specs = _demo_config(cfg).scan_specs()
+    rows = [write_grain_scan(out_dir, scan, spec, seed) for scan, spec in specs.items()]
     sheet = pd.DataFrame(rows, columns=list(SHEET_COLUMNS))
     write_tsv(Path(out_dir) / "grain_scans.tsv", sheet)
     return sheet
+
+
+def _demo_config(cfg: Mapping[str, Any]) -> GrainDemoConfig:
+    layout = StageLayout.from_config(cfg["grains"]["layout"])
+    return GrainDemoConfig.from_config(cfg["demo"]["grains"], layout)
