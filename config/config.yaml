@@ -132,17 +132,18 @@ demo:
 
   grains:
     plates_per_variety: 1         # scans (plates of 25 grains) per variety
+    size_correlation: 0.6         # correlation of a grain's length, width and thickness within its variety
     varieties:                    # size [mean, sd] in mm per grain; shape as in cereal3d/simulate/grain_shapes.py
-      R01: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.60, 0.40], width_mm: [2.05, 0.14], thickness_mm: [1.75, 0.13], tip_exponent: 0.55, squareness: 2.2, shape: {taper: 0.05}}
-      R02: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.85, 0.40], width_mm: [2.15, 0.14], thickness_mm: [1.80, 0.13], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.04}}
-      R03: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.05, 0.40], width_mm: [2.08, 0.14], thickness_mm: [1.86, 0.13], tip_exponent: 0.50, squareness: 2.3, shape: {taper: 0.06}}
-      R04: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.25, 0.40], width_mm: [2.25, 0.14], thickness_mm: [1.80, 0.13], tip_exponent: 0.55, squareness: 2.1, shape: {taper: 0.05}}
-      R05: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.45, 0.40], width_mm: [2.12, 0.14], thickness_mm: [1.76, 0.13], tip_exponent: 0.58, squareness: 2.2, shape: {taper: 0.03}}
-      R06: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.00, 0.32], width_mm: [2.85, 0.16], thickness_mm: [2.05, 0.13], tip_exponent: 0.45, squareness: 2.1, shape: {taper: 0.08}}
-      R07: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.15, 0.32], width_mm: [2.95, 0.16], thickness_mm: [2.12, 0.13], tip_exponent: 0.48, squareness: 2.1, shape: {taper: 0.07}}
-      R08: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.30, 0.32], width_mm: [2.82, 0.16], thickness_mm: [2.16, 0.13], tip_exponent: 0.45, squareness: 2.2, shape: {taper: 0.08}}
-      R09: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.45, 0.32], width_mm: [3.05, 0.16], thickness_mm: [2.06, 0.13], tip_exponent: 0.50, squareness: 2.1, shape: {taper: 0.06}}
-      R10: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.10, 0.32], width_mm: [3.08, 0.16], thickness_mm: [2.20, 0.13], tip_exponent: 0.47, squareness: 2.1, shape: {taper: 0.07}}
+      R01: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.60, 0.44], width_mm: [2.05, 0.15], thickness_mm: [1.75, 0.14], tip_exponent: 0.55, squareness: 2.2, shape: {taper: 0.05}}
+      R02: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.85, 0.44], width_mm: [2.15, 0.15], thickness_mm: [1.80, 0.14], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.04}}
+      R03: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.05, 0.44], width_mm: [2.08, 0.15], thickness_mm: [1.86, 0.14], tip_exponent: 0.50, squareness: 2.3, shape: {taper: 0.06}}
+      R04: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.25, 0.44], width_mm: [2.25, 0.15], thickness_mm: [1.80, 0.14], tip_exponent: 0.55, squareness: 2.1, shape: {taper: 0.05}}
+      R05: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.45, 0.44], width_mm: [2.12, 0.15], thickness_mm: [1.76, 0.14], tip_exponent: 0.58, squareness: 2.2, shape: {taper: 0.03}}
+      R06: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.00, 0.35], width_mm: [2.85, 0.18], thickness_mm: [2.05, 0.14], tip_exponent: 0.45, squareness: 2.1, shape: {taper: 0.08}}
+      R07: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.15, 0.35], width_mm: [2.95, 0.18], thickness_mm: [2.12, 0.14], tip_exponent: 0.48, squareness: 2.1, shape: {taper: 0.07}}
+      R08: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.30, 0.35], width_mm: [2.82, 0.18], thickness_mm: [2.16, 0.14], tip_exponent: 0.45, squareness: 2.2, shape: {taper: 0.08}}
+      R09: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.45, 0.35], width_mm: [3.05, 0.18], thickness_mm: [2.06, 0.14], tip_exponent: 0.50, squareness: 2.1, shape: {taper: 0.06}}
+      R10: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.10, 0.35], width_mm: [3.08, 0.18], thickness_mm: [2.20, 0.14], tip_exponent: 0.47, squareness: 2.1, shape: {taper: 0.07}}
       W01: {species: wheat, subspecies: null, unfilled_fraction: 0.0, length_mm: [6.50, 0.30], width_mm: [3.40, 0.15], thickness_mm: [3.00, 0.13], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.10, crease_depth: 0.45, crease_width_rad: 0.25}}
       M01: {species: maize, subspecies: null, unfilled_fraction: 0.0, length_mm: [10.0, 0.50], width_mm: [8.00, 0.40], thickness_mm: [4.50, 0.30], tip_exponent: 0.40, squareness: 3.0, shape: {taper: 0.30, wedge: 0.60}}
     unfilled:                     # an unfilled grain against a filled one of its variety, drawn per grain

@@ -7,6 +7,13 @@ tests read: `truth/{scan}.tsv` (one row per grain: position, label, pose and the
 `truth/{scan}.json` (the stage-to-scanner transform) and `truth/{scan}_points.npy` (each point's
 grain position, 0 for the stage and holders, -1 for outliers). `grain_scans.tsv` is the batch's
 sheet in the format of config/grain_scans.tsv.
+
+Truth columns besides the label and the 25 traits: `hidden_depth_mm` (how deep the grain's lowest
+point lies below its holder's top), `tilt_deg` (from vertical), `turn_deg` (about its own axis),
+`x_mm`, `y_mm` (where it stands on the stage: its position, or off it for a grain moved to touch
+a neighbour), `touching` (the position it touches, 0 for none), `crease_depth`, `dent_depth` (its
+shape's features as fractions of the half thickness, 0 for none). The traits are measured with
+`cereal3d.grains.traits.traits_from_mesh` on the whole true mesh, hidden bottom included.
 """
 
 from __future__ import annotations
@@ -94,7 +101,10 @@ class GrainDemoConfig:
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any], layout: StageLayout) -> GrainDemoConfig:
         touching = cfg["touching"]
-        varieties = {name: VarietySpec.from_config(v) for name, v in cfg["varieties"].items()}
+        varieties = {
+            name: VarietySpec.from_config(v, cfg["size_correlation"])
+            for name, v in cfg["varieties"].items()
+        }
         if touching["enabled"] and touching["variety"] not in varieties:
             raise ValueError(
                 f"config demo.grains.touching.variety {touching['variety']!r} is not one of "

@@ -211,7 +211,9 @@ def _touch(mover: _Placed, neighbour: _Placed, gap_mm: float, pitch_mm: float) -
     for _ in range(25):  # to 1e-6 of the pitch
         middle = (near + far) / 2
         # neighbours farther than gap + 1 mm do not matter: the bound prunes the tree search
-        gap = tree.query(mover.vertices + middle * direction, distance_upper_bound=gap_mm + 1.0)[0].min()
+        gap = tree.query(mover.vertices + middle * direction, distance_upper_bound=gap_mm + 1.0)[
+            0
+        ].min()
         near, far = (middle, far) if gap > gap_mm else (near, middle)
     mover.vertices += near * direction
     mover.record["x_mm"] += near * direction[0]

@@ -57,6 +57,7 @@ class VarietySpec:
     species: str
     subspecies: str
     unfilled_fraction: float
+    size_correlation: float  # between any two of length, width and thickness
     length_mm: tuple[float, float]
     width_mm: tuple[float, float]
     thickness_mm: tuple[float, float]
@@ -65,11 +66,13 @@ class VarietySpec:
     shape: Mapping[str, float]
 
     @classmethod
-    def from_config(cls, cfg: Mapping[str, Any]) -> VarietySpec:
+    def from_config(cls, cfg: Mapping[str, Any], size_correlation: float) -> VarietySpec:
+        """From one entry of demo.grains.varieties and demo.grains.size_correlation."""
         return cls(
             species=str(cfg["species"]),
             subspecies=str(cfg["subspecies"] or ""),
             unfilled_fraction=float(cfg["unfilled_fraction"]),
+            size_correlation=float(size_correlation),
             length_mm=tuple(cfg["length_mm"]),
             width_mm=tuple(cfg["width_mm"]),
             thickness_mm=tuple(cfg["thickness_mm"]),
@@ -101,11 +104,14 @@ class UnfilledSpec:
 def draw_grain(
     variety: VarietySpec, filled: bool, unfilled: UnfilledSpec, rng: np.random.Generator
 ) -> GrainShape:
-    """One grain of `variety`: sizes from its normal distributions, an unfilled grain thinner and
-    dented (a narrow dent, or a long shallow one that flattens a side)."""
+    """One grain of `variety`: sizes from its normal distributions, correlated (a bigger grain is
+    bigger every way), an unfilled grain thinner and dented (a narrow dent, or a long shallow one
+    that flattens a side)."""
+    rho = variety.size_correlation
+    common = rng.standard_normal()
     length, width, thickness = (
-        float(rng.normal(*spec))
-        for spec in (variety.length_mm, variety.width_mm, variety.thickness_mm)
+        mean + sd * (math.sqrt(rho) * common + math.sqrt(1 - rho) * rng.standard_normal())
+        for mean, sd in (variety.length_mm, variety.width_mm, variety.thickness_mm)
     )
     shape = GrainShape(
         length,

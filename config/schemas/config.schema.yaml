@@ -210,9 +210,10 @@ properties:
         type: object
         additionalProperties: false
         description: the demo batch of grain scans (cereal3d/simulate/grain_batch.py)
-        required: [plates_per_variety, varieties, unfilled, scanner, fixture, touching, sphere]
+        required: [plates_per_variety, size_correlation, varieties, unfilled, scanner, fixture, touching, sphere]
         properties:
           plates_per_variety: {type: integer, minimum: 1, default: 1, description: scans (plates of 25 grains) per variety}
+          size_correlation: {type: number, minimum: 0, maximum: 1, default: 0.6, description: "correlation of a grain's length, width and thickness within its variety (a bigger grain is bigger every way)"}
           varieties:
             type: object
             minProperties: 1

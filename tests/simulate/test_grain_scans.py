@@ -23,7 +23,7 @@ from cereal3d.simulate.grain_batch import (
     write_grain_scan,
 )
 from cereal3d.simulate.grain_separability import stated_separability
-from cereal3d.simulate.grain_shapes import UnfilledSpec, VarietySpec, draw_grain, grain_mesh
+from cereal3d.simulate.grain_shapes import VarietySpec, draw_grain, grain_mesh
 
 CONFIG = yaml.safe_load(
     (Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text()
@@ -59,11 +59,14 @@ def _stage_points(out: Path, scan: str) -> tuple[np.ndarray, np.ndarray]:
     return (cloud - transform[:3, 3]) @ transform[:3, :3], labels
 
 
+DEMO = GrainDemoConfig.from_config(
+    CONFIG["demo"]["grains"], StageLayout.from_config(CONFIG["grains"]["layout"])
+)
+UNFILLED = DEMO.unfilled
+
+
 def _variety(name: str) -> VarietySpec:
-    return VarietySpec.from_config(CONFIG["demo"]["grains"]["varieties"][name])
-
-
-UNFILLED = UnfilledSpec.from_config(CONFIG["demo"]["grains"]["unfilled"])
+    return DEMO.varieties[name]
 
 
 def test_sheet_lists_every_scan_with_its_label_and_manual_tables(batch) -> None:
@@ -215,10 +218,7 @@ def test_unfilled_and_wheat_grains_are_concave() -> None:
 
 
 def test_stated_separability_is_of_the_papers_order() -> None:
-    varieties = {
-        n: VarietySpec.from_config(v) for n, v in CONFIG["demo"]["grains"]["varieties"].items()
-    }
-    accuracy = stated_separability(varieties, UNFILLED, 80, seed=1)
+    accuracy = stated_separability(DEMO.varieties, UNFILLED, 80, seed=1)
     # paper: varieties 47 %, indica / japonica 99.8 %, filled / unfilled ~90 %
     assert 0.35 < accuracy["variety"] < 0.60
     assert accuracy["subspecies"] > 0.98
