@@ -1,5 +1,4 @@
-# The built-in demo batch: a synthetic population, synthetic tiller captures and grain scans with
-# known truth.
+# The built-in demo batch: a synthetic population and synthetic tiller captures with known truth.
 # Only simulation, validation and benchmark code may read the truth/ folders written here.
 
 
@@ -53,34 +52,6 @@ rule simulate_capture:
         "../envs/simulate.yaml"
     script:
         "../scripts/simulate_capture.py"
-
-
-rule simulate_grain_scan:
-    output:
-        ply=f"{DEMO_OUTDIR}/grains/{{scan}}.ply",
-        truth=f"{DEMO_OUTDIR}/grains/truth/{{scan}}.tsv",
-        transform=f"{DEMO_OUTDIR}/grains/truth/{{scan}}.json",
-        point_labels=f"{DEMO_OUTDIR}/grains/truth/{{scan}}_points.npy",
-        labels=f"{DEMO_OUTDIR}/grains/labels/{{scan}}.tsv",
-        manual=f"{DEMO_OUTDIR}/grains/manual/{{scan}}.tsv",
-    params:
-        cfg=config["demo"]["grains"],
-        layout=config["grains"]["layout"],
-        seed=config["demo"]["seed"],
-    log:
-        "logs/simulate/grain_scan_{scan}.log",
-    benchmark:
-        "benchmarks/simulate/grain_scan_{scan}.tsv"
-    wildcard_constraints:
-        scan="[A-Za-z0-9][A-Za-z0-9_.-]*",
-    threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=10,
-    conda:
-        "../envs/simulate.yaml"
-    script:
-        "../scripts/simulate_grain_scan.py"
 
 
 if config["demo"]["enabled"]:

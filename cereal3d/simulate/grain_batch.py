@@ -216,16 +216,6 @@ def sheet_row(out_dir: str | Path, scan: str, spec: GrainScanSpec) -> dict[str, 
     }
 
 
-def demo_sheet(out_dir: str | Path, cfg: Mapping[str, Any]) -> pd.DataFrame:
-    """The sheet of the demo batch that `write_grain_batch` (or the simulate_grain_scan rule, one
-    scan at a time) writes under `out_dir`, without simulating anything."""
-    specs = _demo_config(cfg).scan_specs()
-    return pd.DataFrame(
-        [sheet_row(out_dir, scan, spec) for scan, spec in specs.items()],
-        columns=list(SHEET_COLUMNS),
-    )
-
-
 def write_grain_batch(out_dir: str | Path, cfg: Mapping[str, Any], seed: int) -> pd.DataFrame:
     """Write the whole demo batch from a config (its `demo.grains` and `grains.layout` sections)
     and its sheet `{out_dir}/grain_scans.tsv`; returns the sheet."""

@@ -17,7 +17,6 @@ from cereal3d.grains.stage import GRID, StageLayout
 from cereal3d.grains.traits import principal_frame, solid_traits, traits_from_mesh
 from cereal3d.simulate.grain_batch import (
     SHEET_COLUMNS,
-    demo_sheet,
     GrainDemoConfig,
     write_grain_batch,
     write_grain_scan,
@@ -73,7 +72,6 @@ def test_sheet_lists_every_scan_with_its_label_and_manual_tables(batch) -> None:
     out, sheet = batch
     assert tuple(sheet.columns) == SHEET_COLUMNS
     assert list(sheet["scan"]) == ["R03_1", "R03_touching", "sphere"]
-    assert demo_sheet(out, _small_config()).equals(sheet)  # what the per-scan rule writes
     assert list(sheet["layout"]) == ["grid", "grid", "single"]
     assert sheet["fixture_depth_mm"].eq("").all()
     for row in sheet.itertuples():
