@@ -36,6 +36,7 @@ from cereal3d.simulate.grain_scans import (
     GrainScanSpec,
     ScannerConfig,
     SphereConfig,
+    TouchingConfig,
     simulate_grain_scan,
 )
 from cereal3d.simulate.grain_shapes import UnfilledSpec, VarietySpec
@@ -79,13 +80,6 @@ MICROMETER_SD_MM = 0.01
 
 
 @dataclass(frozen=True)
-class TouchingConfig:
-    variety: str
-    pairs: tuple[tuple[int, int], ...]
-    gap_mm: float
-
-
-@dataclass(frozen=True)
 class GrainDemoConfig:
     """The demo.grains section of config.yaml (see config/README.md) with the stage layout."""
 
@@ -105,6 +99,14 @@ class GrainDemoConfig:
             name: VarietySpec.from_config(v, cfg["size_correlation"])
             for name, v in cfg["varieties"].items()
         }
+        outside = [
+            p for pair in touching["pairs"] for p in pair if not 1 <= p <= layout.n_positions
+        ]
+        if touching["enabled"] and outside:
+            raise ValueError(
+                f"config demo.grains.touching.pairs: positions {outside} are not on the stage "
+                f"(1 .. {layout.n_positions})"
+            )
         if touching["enabled"] and touching["variety"] not in varieties:
             raise ValueError(
                 f"config demo.grains.touching.variety {touching['variety']!r} is not one of "
@@ -149,8 +151,7 @@ class GrainDemoConfig:
                 self.touching.variety,
                 self.varieties[self.touching.variety],
                 **common,
-                touching_pairs=self.touching.pairs,
-                touching_gap_mm=self.touching.gap_mm,
+                touching=self.touching,
             )
         if self.sphere is not None:
             specs["sphere"] = GrainScanSpec(

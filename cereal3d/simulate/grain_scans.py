@@ -77,10 +77,20 @@ class SphereConfig:
 
 
 @dataclass(frozen=True)
+class TouchingConfig:
+    """Pairs [moved, neighbour] of positions: the first grain is moved towards the second until
+    their surfaces are `gap_mm` apart. `variety` names the plate's variety in the demo batch."""
+
+    variety: str
+    pairs: tuple[tuple[int, int], ...]
+    gap_mm: float
+
+
+@dataclass(frozen=True)
 class GrainScanSpec:
     """What one scan holds: a plate of one variety's grains (`variety` set) in the GRID layout,
-    with the grain at the first position of each `touching_pairs` pair moved to touch the grain at
-    the second, or the reference sphere (`variety` None, `sphere` its ring) in the SINGLE layout."""
+    with `touching` pairs if set, or the reference sphere (`variety` None, `sphere` its ring) in
+    the SINGLE layout."""
 
     variety_name: str
     variety: VarietySpec | None
@@ -89,8 +99,7 @@ class GrainScanSpec:
     fixture: FixtureConfig
     unfilled: UnfilledSpec
     sphere: SphereConfig | None = None
-    touching_pairs: tuple[tuple[int, int], ...] = ()
-    touching_gap_mm: float = 0.0
+    touching: TouchingConfig | None = None
 
     @property
     def layout_name(self) -> str:
@@ -150,8 +159,8 @@ def _place_grains(spec: GrainScanSpec, rng: np.random.Generator) -> list[_Placed
         standing += [cell.x_mm, cell.y_mm, fixture.holder_height_mm - hidden - standing[:, 2].min()]
         record = _record(cell, spec, shape, filled, hidden, tilt, turn, vertices, triangles)
         placed.append(_Placed(cell.position, standing, triangles, record))
-    for mover, neighbour in spec.touching_pairs:
-        _touch(placed[mover - 1], placed[neighbour - 1], spec.touching_gap_mm, spec.layout.pitch_mm)
+    for mover, neighbour in spec.touching.pairs if spec.touching else ():
+        _touch(placed[mover - 1], placed[neighbour - 1], spec.touching.gap_mm, spec.layout.pitch_mm)
     return placed
 
 
