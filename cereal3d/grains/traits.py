@@ -181,6 +181,8 @@ def silhouette_area_perimeter(
 
     The union is rasterised exactly at pixel centres (a pixel is in if its centre lies in any
     triangle, so overlapping layers, folds and creases count once), which makes the area unbiased.
+    Triangles may be given in either orientation, but those of a closed mesh's far side (negative
+    signed area) are skipped: the near side alone covers the projection.
     The perimeter is the length of the outline (outer boundary and any holes): the pixel contour
     simplified to a polygon within a pixel of it, plus the half-pixel offset of that contour.
     """
@@ -195,8 +197,7 @@ def silhouette_area_perimeter(
         int(math.ceil(xy[:, 1].max())) + margin + 1,
         int(math.ceil(xy[:, 0].max())) + margin + 1,
     )
-    tri = xy[triangles]
-    mask = _rasterise_union(tri[_facing(tri)], shape)
+    mask = _rasterise_front_region(xy, np.asarray(triangles, np.int64), shape)
     area = float(mask.sum()) * pixel**2
     contours, hierarchy = cv2.findContours(
         mask.view(np.uint8), cv2.RETR_CCOMP, cv2.CHAIN_APPROX_NONE
@@ -211,44 +212,41 @@ def silhouette_area_perimeter(
     return area, perimeter * pixel
 
 
-def _rasterise_union(tri: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """Boolean mask (rows, cols) of pixel centres (col, row) inside any triangle of `tri` (n, 3, 2).
+def _rasterise_front_region(
+    xy: np.ndarray, triangles: np.ndarray, shape: tuple[int, int]
+) -> np.ndarray:
+    """Boolean mask (rows, cols) of pixel centres (col, row) inside any positively oriented triangle.
 
-    Each triangle covers, on each pixel row it crosses, one run of columns between its long edge
-    (top to bottom vertex) and one of its two short edges; runs are added to a per-row difference
-    array, whose cumulative sum counts the triangles over each pixel.
+    The number of such triangles over a point is the winding number there of their summed
+    boundary, in which every edge shared by two of them cancels (the mesh is consistently
+    oriented): what remains is the outline and any folds, a few edges per pixel row. Each crossing
+    of a pixel row by a remaining edge adds its direction to a per-row difference array; the
+    cumulative sum is the winding number of each pixel centre, nonzero inside the union.
     """
-    order = np.argsort(tri[:, :, 1], axis=1)
-    s = np.take_along_axis(tri, order[:, :, None], axis=1)
-    (x0, y0), (x1, y1), (x2, y2) = (s[:, k].T for k in range(3))
-    row_lo = np.ceil(y0).astype(np.int64)
-    n_rows = np.maximum(np.floor(y2).astype(np.int64) - row_lo + 1, 0)
-    which = np.repeat(np.arange(len(tri)), n_rows)
-    rows = row_lo[which] + (np.arange(len(which)) - np.repeat(np.cumsum(n_rows) - n_rows, n_rows))
-    r = rows.astype(float)
-
-    def slope(xa, ya, xb, yb):  # dx/dy of an edge; a horizontal edge is never interpolated on
-        return np.divide(xb - xa, yb - ya, out=np.zeros_like(xa), where=yb > ya)
-
-    long_x = x0[which] + (r - y0[which]) * slope(x0, y0, x2, y2)[which]
-    upper = r < y1[which]
-    short_x = np.where(
-        upper,
-        x0[which] + (r - y0[which]) * slope(x0, y0, x1, y1)[which],
-        x1[which] + (r - y1[which]) * slope(x1, y1, x2, y2)[which],
-    )
-    col_lo = np.ceil(np.minimum(long_x, short_x)).astype(np.int64)
-    col_hi = np.floor(np.maximum(long_x, short_x)).astype(np.int64)
-    keep = col_hi >= col_lo
-    width = shape[1] + 1
-    size = shape[0] * width
-    diff = np.bincount(rows[keep] * width + col_lo[keep], minlength=size) - np.bincount(
-        rows[keep] * width + col_hi[keep] + 1, minlength=size
-    )
-    return np.cumsum(diff.reshape(shape[0], width)[:, :-1], axis=1) > 0
-
-
-def _facing(tri: np.ndarray) -> np.ndarray:
-    """Triangles of positive signed area: for a closed surface these alone cover its projection."""
+    tri = xy[triangles]
     u, v = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0] > 0
+    front = triangles[u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0] > 0]
+    start = front.reshape(-1)
+    end = front[:, [1, 2, 0]].reshape(-1)
+    n = len(xy)
+    sign = np.where(start < end, 1, -1)
+    key = np.minimum(start, end) * n + np.maximum(start, end)
+    unique, inverse = np.unique(key, return_inverse=True)
+    net = np.bincount(inverse, weights=sign, minlength=len(unique)).astype(np.int64)
+    keep = net != 0
+    low, high = np.divmod(unique[keep], n)  # the edge low -> high, net times
+    net = net[keep]
+    ya, yb = xy[low, 1], xy[high, 1]
+    up = ya < yb
+    # Rows whose centre r satisfies min(y) <= r < max(y): a vertex on a row is counted once.
+    r0 = np.ceil(np.minimum(ya, yb)).astype(np.int64)
+    r1 = np.ceil(np.maximum(ya, yb)).astype(np.int64)
+    n_rows = np.maximum(r1 - r0, 0)
+    which = np.repeat(np.arange(len(low)), n_rows)
+    rows = r0[which] + (np.arange(len(which)) - np.repeat(np.cumsum(n_rows) - n_rows, n_rows))
+    xa, xb = xy[low, 0][which], xy[high, 0][which]
+    x = xa + (rows - ya[which]) / (yb - ya)[which] * (xb - xa)
+    direction = np.where(up, net, -net)[which]
+    diff = np.zeros((shape[0], shape[1] + 1), np.int16)  # crossings are few: add.at is cheap
+    np.add.at(diff, (rows, np.ceil(x).astype(np.int64)), direction.astype(np.int16))
+    return np.cumsum(diff[:, :-1], axis=1, dtype=np.int16) != 0

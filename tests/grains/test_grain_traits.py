@@ -156,3 +156,14 @@ def test_open_or_inside_out_mesh_is_refused() -> None:
     vertices, triangles = _sphere_mesh((1.0, 1.0, 1.0), resolution=20)
     with pytest.raises(ValueError, match="closed with outward normals"):
         traits_from_mesh(vertices, triangles[:, ::-1])
+
+
+def test_overlapping_parts_of_a_projection_count_once() -> None:
+    # Two unit spheres 1 apart in one mesh: their projection is the union of two discs.
+    vertices, triangles = _sphere_mesh((1.0, 1.0, 1.0), resolution=150)
+    both = np.vstack([vertices - [0.5, 0, 0], vertices + [0.5, 0, 0]])
+    faces = np.vstack([triangles, triangles + len(vertices)])
+    area, perimeter = silhouette_area_perimeter(both[:, :2], faces)
+    lens = 2 * math.acos(0.5) - 0.5 * math.sqrt(3)
+    assert _rel(area, 2 * math.pi - lens) < 1e-3
+    assert _rel(perimeter, 8 * math.pi / 3) < 1e-3
