@@ -31,15 +31,9 @@ import pandas as pd
 from cereal3d.grains.stage import StageLayout
 from cereal3d.grains.traits import TRAIT_COLUMNS
 from cereal3d.io import atomic_path, write_json, write_tsv
-from cereal3d.simulate.grain_scans import (
-    FixtureConfig,
-    GrainScanSpec,
-    ScannerConfig,
-    SphereConfig,
-    TouchingConfig,
-    simulate_grain_scan,
-)
+from cereal3d.simulate.grain_scans import GrainScanSpec, ScannerConfig, simulate_grain_scan
 from cereal3d.simulate.grain_shapes import UnfilledSpec, VarietySpec
+from cereal3d.simulate.grain_stage import FixtureConfig, SphereConfig, TouchingConfig
 
 #: Columns of the batch's sheet (config/grain_scans.tsv).
 SHEET_COLUMNS = (
