@@ -150,7 +150,9 @@ demo:
       thickness_factor: [0.70, 0.92]
       width_factor: [0.93, 1.0]
       dent_depth: [0.25, 0.5]     # fraction of the half thickness
+      dent_position: [-0.4, 0.4]  # dent centre along the grain, fraction of the half length from its middle
       dent_length: [0.2, 0.5]     # fraction of the half length (a long dent flattens a side)
+      dent_width_rad: 0.5         # extent around the grain's section (Gaussian sigma, not drawn)
     scanner:
       point_spacing_mm: 0.17      # the merged cloud's spacing (and each view's ray spacing)
       noise_mm: 0.05              # sd of each point's distance from the true surface (along its normal)

@@ -37,16 +37,17 @@ class GrainShape:
     length_mm: float
     width_mm: float
     thickness_mm: float
-    tip_exponent: float = 0.6
-    taper: float = 0.0  # radius x (1 + taper cos(phi)): the +x end fuller
+    tip_exponent: float
     squareness: float = 2.0  # superellipse exponent of the sections (2: ellipse; larger: flatter)
+    # Features, each absent at 0 (widths and extents matter only where their depth is not 0):
+    taper: float = 0.0  # radius x (1 + taper cos(phi)): the +x end fuller
     wedge: float = 0.0  # thickness x (1 + wedge cos(phi)): maize kernels thin towards the tip
     crease_depth: float = 0.0  # wheat crease depth as a fraction of the section's half thickness
-    crease_width_rad: float = 0.3
+    crease_width_rad: float = 0.0  # crease extent around the section (Gaussian sigma)
     dent_depth: float = 0.0  # unfilled dent depth as a fraction of the half thickness
     dent_x: float = 0.0  # dent centre along x, as a fraction of the half length
-    dent_length: float = 0.4  # dent extent along x (Gaussian sigma), fraction of the half length
-    dent_width_rad: float = 0.5  # dent extent around the section (Gaussian sigma)
+    dent_length: float = 0.0  # dent extent along x (Gaussian sigma), fraction of the half length
+    dent_width_rad: float = 0.0  # dent extent around the section (Gaussian sigma)
 
 
 @dataclass(frozen=True)
@@ -89,15 +90,16 @@ class UnfilledSpec:
     thickness_factor: tuple[float, float]
     width_factor: tuple[float, float]
     dent_depth: tuple[float, float]
+    dent_position: tuple[float, float]
     dent_length: tuple[float, float]
+    dent_width_rad: float
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any]) -> UnfilledSpec:
+        ranges = ("thickness_factor", "width_factor", "dent_depth", "dent_position", "dent_length")
         return cls(
-            **{
-                key: tuple(cfg[key])
-                for key in ("thickness_factor", "width_factor", "dent_depth", "dent_length")
-            }
+            **{key: tuple(cfg[key]) for key in ranges},
+            dent_width_rad=float(cfg["dent_width_rad"]),
         )
 
 
@@ -128,8 +130,9 @@ def draw_grain(
         width_mm=width * rng.uniform(*unfilled.width_factor),
         thickness_mm=thickness * rng.uniform(*unfilled.thickness_factor),
         dent_depth=float(rng.uniform(*unfilled.dent_depth)),
-        dent_x=float(rng.uniform(-0.4, 0.4)),
+        dent_x=float(rng.uniform(*unfilled.dent_position)),
         dent_length=float(rng.uniform(*unfilled.dent_length)),
+        dent_width_rad=unfilled.dent_width_rad,
     )
 
 

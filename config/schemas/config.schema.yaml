@@ -234,22 +234,25 @@ properties:
                 shape:
                   type: object
                   additionalProperties: false
-                  description: further GrainShape fields shared by the variety's grains
+                  description: "further GrainShape features shared by the variety's grains, each absent (0) unless given"
+                  dependentRequired: {crease_depth: [crease_width_rad]}
                   properties:
-                    taper: {type: number, minimum: -0.5, maximum: 0.5, default: 0.0, description: "one end fuller than the other"}
-                    wedge: {type: number, minimum: 0, maximum: 0.9, default: 0.0, description: "thickness falls towards the tip (maize)"}
-                    crease_depth: {type: number, minimum: 0, maximum: 0.8, default: 0.0, description: "wheat crease depth, fraction of the half thickness"}
-                    crease_width_rad: {type: number, exclusiveMinimum: 0, default: 0.3, description: crease width around the section (Gaussian sigma)}
+                    taper: {type: number, minimum: -0.5, maximum: 0.5, description: "one end fuller than the other"}
+                    wedge: {type: number, minimum: 0, maximum: 0.9, description: "thickness falls towards the tip (maize)"}
+                    crease_depth: {type: number, minimum: 0, maximum: 0.8, description: "wheat crease depth, fraction of the half thickness"}
+                    crease_width_rad: {type: number, exclusiveMinimum: 0, description: crease width around the section (Gaussian sigma)}
           unfilled:
             type: object
             additionalProperties: false
             description: an unfilled grain against a filled one of its variety, ranges drawn per grain
-            required: [thickness_factor, width_factor, dent_depth, dent_length]
+            required: [thickness_factor, width_factor, dent_depth, dent_position, dent_length, dent_width_rad]
             properties:
               thickness_factor: {<<: *range_positive, default: [0.70, 0.92], description: thickness x this}
               width_factor: {<<: *range_positive, default: [0.93, 1.0], description: width x this}
               dent_depth: {<<: *range_positive, default: [0.25, 0.5], description: "dent depth, fraction of the half thickness"}
               dent_length: {<<: *range_positive, default: [0.2, 0.5], description: "dent extent along the grain, fraction of the half length (long: a flattened side)"}
+              dent_position: {type: array, items: {type: number, minimum: -1, maximum: 1}, minItems: 2, maxItems: 2, default: [-0.4, 0.4], description: "dent centre along the grain, fraction of the half length from its middle"}
+              dent_width_rad: {type: number, exclusiveMinimum: 0, default: 0.5, description: "dent extent around the grain's section (Gaussian sigma)"}
           scanner:
             type: object
             additionalProperties: false
