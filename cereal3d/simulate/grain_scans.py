@@ -42,6 +42,8 @@ OUTLIER_LABEL = -1
 
 @dataclass(frozen=True)
 class ScannerConfig:
+    """The demo.grains.scanner section: spacing, noise, views, registration error, outliers."""
+
     point_spacing_mm: float
     noise_mm: float
     n_views: int
@@ -74,6 +76,8 @@ class GrainScanSpec:
 
 @dataclass(frozen=True, eq=False)
 class GrainScan:
+    """A simulated scan: the cloud as the scanner writes it, and what only the truth knows."""
+
     points_mm: np.ndarray  # (n, 3) float32, scanner frame
     point_labels: np.ndarray  # (n,) int16: grain position, STAGE_LABEL or OUTLIER_LABEL
     truth: pd.DataFrame  # one row per object: position, pose, label and the 25 true traits

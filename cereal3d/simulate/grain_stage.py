@@ -36,6 +36,8 @@ Mesh = tuple[np.ndarray, np.ndarray]
 
 @dataclass(frozen=True)
 class FixtureConfig:
+    """The demo.grains.fixture section: holders, hidden depth and tilt (see config/README.md)."""
+
     hidden_depth_mm: tuple[float, float]
     holder_height_mm: float
     holder_margin_mm: float
@@ -45,6 +47,8 @@ class FixtureConfig:
 
 @dataclass(frozen=True)
 class SphereConfig:
+    """The demo.grains.sphere section: the reference sphere and its ring holder."""
+
     radius_mm: float
     ring_inner_radius_mm: float
     ring_height_mm: float
