@@ -7,6 +7,13 @@ tests read: `truth/{scan}.tsv` (one row per grain: position, label, pose and the
 `truth/{scan}.json` (the stage-to-scanner transform) and `truth/{scan}_points.npy` (each point's
 grain position, 0 for the stage and holders, -1 for outliers). `grain_scans.tsv` is the batch's
 sheet in the format of config/grain_scans.tsv.
+
+Truth columns besides the label and the 25 traits: `hidden_depth_mm` (how deep the grain's lowest
+point lies below its holder's top), `tilt_deg` (from vertical), `turn_deg` (about its own axis),
+`x_mm`, `y_mm` (where it stands on the stage: its position, or off it for a grain moved to touch
+a neighbour), `touching` (the position it touches, 0 for none), `crease_depth`, `dent_depth` (its
+shape's features as fractions of the half thickness, 0 for none). The traits are measured with
+`cereal3d.grains.traits.traits_from_mesh` on the whole true mesh, hidden bottom included.
 """
 
 from __future__ import annotations
@@ -24,14 +31,9 @@ import pandas as pd
 from cereal3d.grains.stage import StageLayout
 from cereal3d.grains.traits import TRAIT_COLUMNS
 from cereal3d.io import atomic_path, write_json, write_tsv
-from cereal3d.simulate.grain_scans import (
-    FixtureConfig,
-    GrainScanSpec,
-    ScannerConfig,
-    SphereConfig,
-    simulate_grain_scan,
-)
+from cereal3d.simulate.grain_scans import GrainScanSpec, ScannerConfig, simulate_grain_scan
 from cereal3d.simulate.grain_shapes import UnfilledSpec, VarietySpec
+from cereal3d.simulate.grain_stage import FixtureConfig, SphereConfig, TouchingConfig
 
 #: Columns of the batch's sheet (config/grain_scans.tsv).
 SHEET_COLUMNS = (
@@ -72,13 +74,6 @@ MICROMETER_SD_MM = 0.01
 
 
 @dataclass(frozen=True)
-class TouchingConfig:
-    variety: str
-    pairs: tuple[tuple[int, int], ...]
-    gap_mm: float
-
-
-@dataclass(frozen=True)
 class GrainDemoConfig:
     """The demo.grains section of config.yaml (see config/README.md) with the stage layout."""
 
@@ -94,7 +89,18 @@ class GrainDemoConfig:
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any], layout: StageLayout) -> GrainDemoConfig:
         touching = cfg["touching"]
-        varieties = {name: VarietySpec.from_config(v) for name, v in cfg["varieties"].items()}
+        varieties = {
+            name: VarietySpec.from_config(v, cfg["size_correlation"])
+            for name, v in cfg["varieties"].items()
+        }
+        outside = [
+            p for pair in touching["pairs"] for p in pair if not 1 <= p <= layout.n_positions
+        ]
+        if touching["enabled"] and outside:
+            raise ValueError(
+                f"config demo.grains.touching.pairs: positions {outside} are not on the stage "
+                f"(1 .. {layout.n_positions})"
+            )
         if touching["enabled"] and touching["variety"] not in varieties:
             raise ValueError(
                 f"config demo.grains.touching.variety {touching['variety']!r} is not one of "
@@ -139,8 +145,7 @@ class GrainDemoConfig:
                 self.touching.variety,
                 self.varieties[self.touching.variety],
                 **common,
-                touching_pairs=self.touching.pairs,
-                touching_gap_mm=self.touching.gap_mm,
+                touching=self.touching,
             )
         if self.sphere is not None:
             specs["sphere"] = GrainScanSpec(
@@ -185,6 +190,12 @@ def write_grain_scan(
     for column in ("l_mm", "w_mm", "h_mm"):
         manual[column] = (manual[column] + rng.normal(0, MICROMETER_SD_MM, len(manual))).round(2)
     write_tsv(out / "manual" / f"{scan}.tsv", manual)
+    return sheet_row(out, scan, spec)
+
+
+def sheet_row(out_dir: str | Path, scan: str, spec: GrainScanSpec) -> dict[str, str]:
+    """The sheet row (SHEET_COLUMNS) of a scan written under `out_dir` by `write_grain_scan`."""
+    out = Path(out_dir)
     variety = spec.variety
     return {
         "scan": scan,
@@ -203,10 +214,13 @@ def write_grain_scan(
 def write_grain_batch(out_dir: str | Path, cfg: Mapping[str, Any], seed: int) -> pd.DataFrame:
     """Write the whole demo batch from a config (its `demo.grains` and `grains.layout` sections)
     and its sheet `{out_dir}/grain_scans.tsv`; returns the sheet."""
-    demo = GrainDemoConfig.from_config(
-        cfg["demo"]["grains"], StageLayout.from_config(cfg["grains"]["layout"])
-    )
-    rows = [write_grain_scan(out_dir, scan, spec, seed) for scan, spec in demo.scan_specs().items()]
+    specs = _demo_config(cfg).scan_specs()
+    rows = [write_grain_scan(out_dir, scan, spec, seed) for scan, spec in specs.items()]
     sheet = pd.DataFrame(rows, columns=list(SHEET_COLUMNS))
     write_tsv(Path(out_dir) / "grain_scans.tsv", sheet)
     return sheet
+
+
+def _demo_config(cfg: Mapping[str, Any]) -> GrainDemoConfig:
+    layout = StageLayout.from_config(cfg["grains"]["layout"])
+    return GrainDemoConfig.from_config(cfg["demo"]["grains"], layout)
