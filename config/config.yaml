@@ -411,7 +411,7 @@ grains:
     max_grain_height_mm: 30.0   # ... nor one taller than this
     max_grain_width_mm: 25.0    # ... nor one wider than this seen from above
     match_tolerance_mm: 9.0     # an object farther than this from every fitted layout position matches none (extra object)
-    merged_area_ratio: 1.6      # an island this many times the typical footprint holds round(ratio) touching grains, split apart
+    merged_area_ratio: 1.45     # an island this many times the typical footprint holds round(ratio) touching grains, split apart
     edge_margin_mm: 0.5         # a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)
     fit_neighbours: 20          # points in each surface vertex's robust local fit (fewer: sharper creases, more noise)
     smooth_passes: 10           # Taubin smoothing passes of the surface's radii (noise would widen extents and add area)

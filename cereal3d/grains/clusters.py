@@ -4,7 +4,8 @@ Grains stand upright and apart on the stage, so their points' footprints seen fr
 separate islands: the points above the plane are rasterised on a grid of `cluster_eps_mm` cells and
 the 8-connected islands (scipy.ndimage.label) are the clusters, which is exact for upright grains and
 far faster than a 3-D region search. Each island's support (its holder, see support.py) is cut
-away first, so that footprints are the grains' own. An island whose footprint is about k times the typical one
+away first, so that footprints (counted on cells of half that side) are the grains' own. An
+island whose footprint is about k times the typical one
 holds k touching grains; it is split by a k-component Gaussian mixture of its points' (x, y), each
 grain's upright footprint being close to an ellipse, and the parts are kept only when each looks
 like a grain of its own (else the island is reported as grains that cannot be separated).
@@ -59,7 +60,7 @@ def find_clusters(points: np.ndarray, params: GrainParams) -> list[Cluster]:
     islands = [index for index in islands if len(index) >= params.min_grain_points]
     supports = [support_height(points[index], params.above_plane_mm) for index in islands]
     islands = [index[points[index, 2] > support + params.above_plane_mm] for index, support in zip(islands, supports)]
-    areas = np.array([footprint_mm2(points[index, :2], params.cluster_eps_mm) if len(index) else 0.0
+    areas = np.array([footprint_mm2(points[index, :2], params.cluster_eps_mm / 2) if len(index) else 0.0
                       for index in islands])
     typical = float(np.median(areas)) if len(areas) else 0.0
     clusters = []

@@ -628,7 +628,7 @@ properties:
           max_grain_height_mm: {type: number, exclusiveMinimum: 0, default: 30.0, description: "... nor one taller than this"}
           max_grain_width_mm: {type: number, exclusiveMinimum: 0, default: 25.0, description: "... nor one wider than this seen from above"}
           match_tolerance_mm: {type: number, exclusiveMinimum: 0, default: 9.0, description: "an object farther than this from every fitted layout position matches none (extra object)"}
-          merged_area_ratio: {type: number, exclusiveMinimum: 1, default: 1.6, description: "an island this many times the typical footprint holds round(ratio) touching grains, split apart"}
+          merged_area_ratio: {type: number, exclusiveMinimum: 1, default: 1.45, description: "an island this many times the typical footprint holds round(ratio) touching grains, split apart"}
           edge_margin_mm: {type: number, minimum: 0, default: 0.5, description: "a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)"}
           fit_neighbours: {type: integer, minimum: 4, default: 20, description: "points in each surface vertex's robust local fit (fewer: sharper creases, more noise)"}
           smooth_passes: {type: integer, minimum: 0, default: 10, description: "Taubin smoothing passes of the surface's radii (noise would widen extents and add area)"}

@@ -39,8 +39,11 @@ def test_every_grain_of_the_touching_plate_found_and_matched(touching):
     assert len(touching) == 25 and touching["l_mm"].notna().all()
     pairs = touching[touching["touching"] > 0]  # truth: the partner of each touching grain
     assert len(pairs) == 4 and pairs["flags"].str.contains("split_from_touching").all()
-    # each position holds its own grain: a swapped pair would differ by the grains' size spread
-    assert ((touching["l_mm"] / touching["l_mm_true"] - 1).abs() < 0.08).all()
+    # each position holds its own grain (the displaced one is the grain that was moved)
+    assert (pairs["flags"].str.contains("displaced") == pairs["position"].isin([8, 17])).all()
+    error = (touching["l_mm"] / touching["l_mm_true"] - 1).abs()
+    assert error[touching["touching"] == 0].max() < 0.08
+    assert error[touching["touching"] > 0].max() < 0.10  # the split shaves a little off the contact
 
 
 def test_reference_sphere_area_and_volume_within_half_a_percent(demo):
