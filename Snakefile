@@ -31,6 +31,7 @@ include: "rules/sfm.smk"
 include: "rules/dense.smk"
 include: "rules/scale.smk"
 include: "rules/tiller.smk"
+include: "rules/grains.smk"
 include: "rules/validate.smk"
 
 

@@ -131,6 +131,56 @@ demo:
       spikelets_per_branch: [7, 11]
       spikelet_size_mm: [7.5, 3.2, 2.3]  # length, width, thickness
 
+  grains:
+    plates_per_variety: 1         # scans (plates of 25 grains) per variety
+    size_correlation: 0.6         # correlation of a grain's length, width and thickness within its variety
+    varieties:                    # size [mean, sd] in mm per grain; shape as in cereal3d/simulate/grain_shapes.py
+      R01: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.60, 0.44], width_mm: [2.05, 0.15], thickness_mm: [1.75, 0.14], tip_exponent: 0.55, squareness: 2.2, shape: {taper: 0.05}}
+      R02: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [6.85, 0.44], width_mm: [2.15, 0.15], thickness_mm: [1.80, 0.14], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.04}}
+      R03: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.05, 0.44], width_mm: [2.08, 0.15], thickness_mm: [1.86, 0.14], tip_exponent: 0.50, squareness: 2.3, shape: {taper: 0.06}}
+      R04: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.25, 0.44], width_mm: [2.25, 0.15], thickness_mm: [1.80, 0.14], tip_exponent: 0.55, squareness: 2.1, shape: {taper: 0.05}}
+      R05: {species: rice, subspecies: indica, unfilled_fraction: 0.3, length_mm: [7.45, 0.44], width_mm: [2.12, 0.15], thickness_mm: [1.76, 0.14], tip_exponent: 0.58, squareness: 2.2, shape: {taper: 0.03}}
+      R06: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.00, 0.35], width_mm: [2.85, 0.18], thickness_mm: [2.05, 0.14], tip_exponent: 0.45, squareness: 2.1, shape: {taper: 0.08}}
+      R07: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.15, 0.35], width_mm: [2.95, 0.18], thickness_mm: [2.12, 0.14], tip_exponent: 0.48, squareness: 2.1, shape: {taper: 0.07}}
+      R08: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.30, 0.35], width_mm: [2.82, 0.18], thickness_mm: [2.16, 0.14], tip_exponent: 0.45, squareness: 2.2, shape: {taper: 0.08}}
+      R09: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.45, 0.35], width_mm: [3.05, 0.18], thickness_mm: [2.06, 0.14], tip_exponent: 0.50, squareness: 2.1, shape: {taper: 0.06}}
+      R10: {species: rice, subspecies: japonica, unfilled_fraction: 0.3, length_mm: [5.10, 0.35], width_mm: [3.08, 0.18], thickness_mm: [2.20, 0.14], tip_exponent: 0.47, squareness: 2.1, shape: {taper: 0.07}}
+      W01: {species: wheat, subspecies: null, unfilled_fraction: 0.0, length_mm: [6.50, 0.30], width_mm: [3.40, 0.15], thickness_mm: [3.00, 0.13], tip_exponent: 0.60, squareness: 2.2, shape: {taper: 0.10, crease_depth: 0.45, crease_width_rad: 0.25}}
+      M01: {species: maize, subspecies: null, unfilled_fraction: 0.0, length_mm: [10.0, 0.50], width_mm: [8.00, 0.40], thickness_mm: [4.50, 0.30], tip_exponent: 0.40, squareness: 3.0, shape: {taper: 0.30, wedge: 0.60}}
+    unfilled:                     # an unfilled grain against a filled one of its variety, drawn per grain
+      thickness_factor: [0.70, 0.92]
+      width_factor: [0.93, 1.0]
+      dent_depth: [0.25, 0.5]     # fraction of the half thickness
+      dent_position: [-0.4, 0.4]  # dent centre along the grain, fraction of the half length from its middle
+      dent_length: [0.2, 0.5]     # fraction of the half length (a long dent flattens a side)
+      dent_width_rad: 0.5         # extent around the grain's section (Gaussian sigma, not drawn)
+    scanner:
+      point_spacing_mm: 0.17      # the merged cloud's spacing (and each view's ray spacing)
+      noise_mm: 0.05              # sd of each point's distance from the true surface (along its normal)
+      n_views: 8                  # turntable positions, 360 / n_views apart
+      elevation_deg: 45.0         # the scanner looks down at this elevation
+      registration_error_mm: 0.02 # sd of each view's shift ...
+      registration_error_deg: 0.01   # ... and rotation when views are merged
+      outlier_fraction: 0.001     # stray and flung points, as a share of the cloud
+      field_margin_mm: 8.0        # the plate is scanned this far beyond the outermost grains
+    fixture:
+      hidden_depth_mm: [0.6, 1.2] # each grain's bottom is hidden this deep in its holder (drawn per grain)
+      holder_height_mm: 1.5       # plasticine mound height over the plate
+      holder_margin_mm: 0.4       # its flat top reaches this far beyond the grain
+      holder_slope_mm: 2.0        # then falls to the plate over this distance
+      tilt_max_deg: 4.0           # grains stand tilted by up to this from vertical
+    touching:                     # one extra plate where two pairs of grains touch
+      enabled: true
+      variety: R03
+      pairs: [[8, 9], [17, 16]]   # [moved, neighbour]: the first grain is moved until it touches the second
+      gap_mm: 0.02                # surface gap left between them
+    sphere:                       # the reference sphere in a ring holder (layout single)
+      enabled: true
+      radius_mm: 10.0
+      ring_inner_radius_mm: 6.0   # the sphere rests on the ring's inner edge: 2 mm of it hidden
+      ring_height_mm: 4.0
+      ring_wall_mm: 3.0
+
 # ---------------------------------------------------------------- ingest
 ingest:
   min_images: 20                  # fewer usable phone images than this fails the sample
@@ -345,6 +395,39 @@ tiller:
     slicing_check_phases_mm: [1.0, 2.0]  # the skeleton built again with its slices cut this much later ([] = no check) ...
     slicing_tolerance_rel: 0.03 # ... a length it moves by more than this (relative) ...
     slicing_tolerance_deg: 5.0  # ... or an angle by more than this is flagged slicing_unstable
+
+# ---------------------------------------------------------------- grains
+grains:
+  layout:                       # the scanner stage (stage layout "grid"; "single" is one object at the origin)
+    rows: 4                     # grid rows (row 1 at the top seen from above)
+    columns: 6                  # grid columns (column 1 on the left)
+    pitch_mm: 20.0              # distance between neighbouring positions
+    single_row: 0               # the single grain's row: 0 = one pitch above row 1 ...
+    single_column: 1            # ... over column 1 (breaks the grid's symmetry)
+  sphere_radius_mm: 10.0        # the reference sphere's radius (scans whose species is 'reference'), for validate_grains
+  measure:                      # segmentation and completion (cereal3d.grains.GrainParams)
+    min_scan_points: 1000       # a scan with fewer points is refused (not a full merged cloud)
+    voxel_mm: 0.15              # the cloud is thinned to one centroid per voxel of this side first
+    outlier_neighbours: 20      # statistical outlier removal: neighbours of each point
+    outlier_std: 3.0            # ... a point farther than this many SDs above its neighbours' mean distance is removed
+    plane_distance_mm: 0.15     # RANSAC inlier distance of the stage plane (about 3 x the scanner's noise)
+    plane_iterations: 1000      # RANSAC iterations for the stage plane
+    plane_min_fraction: 0.2     # a largest plane holding a smaller share of the thinned cloud is no stage: the scan is refused
+    above_plane_mm: 0.25        # points this far above the plane belong to grains; below, to the stage (the gap is completed as hidden)
+    cluster_eps_mm: 0.5         # raster cell (seen from above) whose 8-connected islands are the standing objects
+    min_grain_points: 200       # islands with fewer thinned points are stray points, not objects
+    min_grain_height_mm: 1.0    # an object lower than this above the plane is not a grain (flag not_a_grain)
+    max_grain_height_mm: 30.0   # ... nor one taller than this
+    max_grain_width_mm: 25.0    # ... nor one wider than this seen from above
+    match_tolerance_mm: 9.0     # an object farther than this from every fitted layout position matches none (extra object)
+    merged_area_ratio: 1.45     # an island this many times the typical footprint holds round(ratio) touching grains, split apart
+    edge_margin_mm: 0.5         # a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)
+    fit_neighbours: 20          # points in each surface vertex's robust local fit (fewer: sharper creases, more noise)
+    smooth_passes: 10           # Taubin smoothing passes of the surface's radii (noise would widen extents and add area)
+    mesh_azimuth: 96            # vertices around each ring of the completed surface
+    mesh_polar: 64              # rings from pole to pole of the completed surface (even: mirror-symmetric)
+    min_coverage: 0.8           # a grain whose visible part is seen over a smaller share of its surface is flagged low_coverage
+    seed: 1                     # seed of RANSAC and of the split of touching grains
 
 # ---------------------------------------------------------------- validation
 validation:

@@ -28,7 +28,7 @@ def read_sheet(path: str, schema: str, index: str) -> pd.DataFrame:
         sheet = read_sheet_table(path, required, names=(index, "landrace"))
     except InputError as error:
         raise WorkflowError(str(error)) from None
-    numeric = [c for c in sheet.columns if c.endswith("_cm")]
+    numeric = [c for c in sheet.columns if c.endswith(("_cm", "_mm"))]
     for column in numeric:
         values = pd.to_numeric(sheet[column], errors="coerce")
         bad = sheet[column].notna() & values.isna()
@@ -124,6 +124,15 @@ def check_inputs_exist() -> None:
                     f"sample {sample}: {column} path '{path}' does not exist (relative paths "
                     f"resolve against the working directory {os.getcwd()}); "
                     f"fix the '{column}' column of {config['samples']}"
+                )
+
+    for row in GRAIN_SCANS.to_dict("records"):
+        for column in ("ply", "labels", "manual"):
+            path = row.get(column)
+            if isinstance(path, str) and not is_demo_path(path) and not os.path.exists(path):
+                raise WorkflowError(
+                    f"grain scan {row['scan']}: {column} path '{path}' does not exist; "
+                    f"fix the '{column}' column of {config['grain_scans']}"
                 )
 
 
@@ -224,3 +233,18 @@ check_gwas_phenotype_sources()
 
 def get_known_genes(wildcards) -> list[str]:
     return [config["gwas"]["known_genes"]] if config["gwas"]["known_genes"] else []
+
+
+def get_grain_scan(wildcards) -> pd.Series:
+    return GRAIN_SCANS.loc[wildcards.scan]
+
+
+def grain_reference(row: pd.Series) -> dict[str, str]:
+    """The file a scan's traits are validated against: the demo truth beside a simulated scan
+    (when validation.against_truth), else the sheet's manual file; {} when there is neither."""
+    if config["validation"]["against_truth"] and is_demo_path(row["ply"]):
+        return {"truth": str(Path(row["ply"]).parent / "truth" / f"{row['scan']}.tsv")}
+    return {"manual": row["manual"]} if row.get("manual") else {}
+
+
+GRAIN_REFERENCES = {scan: grain_reference(row) for scan, row in GRAIN_SCANS.iterrows()}

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: cereal3d workflow configuration (config/config.yaml). Every key is documented in config/README.md.
 type: object
 additionalProperties: false
-required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, validation, gwas]
+required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, grains, validation, gwas]
 properties:
   samples:
     type: [string, "null"]
@@ -21,7 +21,7 @@ properties:
   demo:
     type: object
     additionalProperties: false
-    required: [enabled, outdir, seed, population, capture]
+    required: [enabled, outdir, seed, population, capture, grains]
     properties:
       enabled:
         type: boolean
@@ -211,6 +211,103 @@ properties:
                 items: {type: number, exclusiveMinimum: 0}
                 minItems: 3
                 maxItems: 3
+
+      grains:
+        type: object
+        additionalProperties: false
+        description: the demo batch of grain scans (cereal3d/simulate/grain_batch.py)
+        required: [plates_per_variety, size_correlation, varieties, unfilled, scanner, fixture, touching, sphere]
+        properties:
+          plates_per_variety: {type: integer, minimum: 1, default: 1, description: scans (plates of 25 grains) per variety}
+          size_correlation: {type: number, minimum: 0, maximum: 1, default: 0.6, description: "correlation of a grain's length, width and thickness within its variety (a bigger grain is bigger every way)"}
+          varieties:
+            type: object
+            minProperties: 1
+            description: "the demo's varieties by name (default: ten rice varieties R01-R10, wheat W01, maize M01)"
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [species, subspecies, unfilled_fraction, length_mm, width_mm, thickness_mm, tip_exponent, squareness, shape]
+              properties:
+                species: {type: string, minLength: 1, description: rice, wheat, maize ...}
+                subspecies: {type: [string, "null"], description: "indica or japonica for rice; null otherwise"}
+                unfilled_fraction: {type: number, minimum: 0, maximum: 1, description: share of unfilled grains}
+                length_mm: &mean_sd {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, description: "[mean, sd] over the variety's filled grains"}
+                width_mm: *mean_sd
+                thickness_mm: *mean_sd
+                tip_exponent: {type: number, exclusiveMinimum: 0, maximum: 2, description: "section size = sin(phi)^this along the length (below 1: blunt tips)"}
+                squareness: {type: number, minimum: 1, description: "superellipse exponent of the cross sections (2: ellipse)"}
+                shape:
+                  type: object
+                  additionalProperties: false
+                  description: "further GrainShape features shared by the variety's grains, each absent (0) unless given"
+                  dependentRequired: {crease_depth: [crease_width_rad]}
+                  properties:
+                    taper: {type: number, minimum: -0.5, maximum: 0.5, description: "one end fuller than the other"}
+                    wedge: {type: number, minimum: 0, maximum: 0.9, description: "thickness falls towards the tip (maize)"}
+                    crease_depth: {type: number, minimum: 0, maximum: 0.8, description: "wheat crease depth, fraction of the half thickness"}
+                    crease_width_rad: {type: number, exclusiveMinimum: 0, description: crease width around the section (Gaussian sigma)}
+          unfilled:
+            type: object
+            additionalProperties: false
+            description: an unfilled grain against a filled one of its variety, ranges drawn per grain
+            required: [thickness_factor, width_factor, dent_depth, dent_position, dent_length, dent_width_rad]
+            properties:
+              thickness_factor: {<<: *range_positive, default: [0.70, 0.92], description: thickness x this}
+              width_factor: {<<: *range_positive, default: [0.93, 1.0], description: width x this}
+              dent_depth: {<<: *range_positive, default: [0.25, 0.5], description: "dent depth, fraction of the half thickness"}
+              dent_length: {<<: *range_positive, default: [0.2, 0.5], description: "dent extent along the grain, fraction of the half length (long: a flattened side)"}
+              dent_position: {type: array, items: {type: number, minimum: -1, maximum: 1}, minItems: 2, maxItems: 2, default: [-0.4, 0.4], description: "dent centre along the grain, fraction of the half length from its middle"}
+              dent_width_rad: {type: number, exclusiveMinimum: 0, default: 0.5, description: "dent extent around the grain's section (Gaussian sigma)"}
+          scanner:
+            type: object
+            additionalProperties: false
+            required: [point_spacing_mm, noise_mm, n_views, elevation_deg, registration_error_mm, registration_error_deg,
+                       outlier_fraction, field_margin_mm]
+            properties:
+              point_spacing_mm: {type: number, exclusiveMinimum: 0, default: 0.17, description: "the merged cloud's point spacing (and each view's ray spacing)"}
+              noise_mm: {type: number, minimum: 0, default: 0.05, description: "sd of each point's distance from the true surface (along its normal)"}
+              n_views: {type: integer, minimum: 1, default: 8, description: "turntable positions, 360 / n_views apart"}
+              elevation_deg: {type: number, exclusiveMinimum: 0, maximum: 90, default: 45.0, description: the scanner looks down at this elevation}
+              registration_error_mm: {type: number, minimum: 0, default: 0.02, description: sd of each view's shift when views are merged}
+              registration_error_deg: {type: number, minimum: 0, default: 0.01, description: sd of each view's rotation when views are merged}
+              outlier_fraction: {type: number, minimum: 0, maximum: 0.1, default: 0.001, description: "stray and flung points, share of the cloud"}
+              field_margin_mm: {type: number, minimum: 0, default: 8.0, description: the plate is scanned this far beyond the outermost objects}
+          fixture:
+            type: object
+            additionalProperties: false
+            required: [hidden_depth_mm, holder_height_mm, holder_margin_mm, holder_slope_mm, tilt_max_deg]
+            properties:
+              hidden_depth_mm: {<<: *range_positive, default: [0.6, 1.2], description: "each grain's bottom is hidden this deep in its holder (drawn per grain)"}
+              holder_height_mm: {type: number, exclusiveMinimum: 0, default: 1.5, description: plasticine mound height over the plate}
+              holder_margin_mm: {type: number, minimum: 0, default: 0.4, description: "the mound's flat top reaches this far beyond the grain"}
+              holder_slope_mm: {type: number, exclusiveMinimum: 0, default: 2.0, description: then falls to the plate over this distance}
+              tilt_max_deg: {type: number, minimum: 0, maximum: 30, default: 4.0, description: grains stand tilted by up to this from vertical}
+          touching:
+            type: object
+            additionalProperties: false
+            required: [enabled, variety, pairs, gap_mm]
+            description: one extra plate where pairs of grains touch
+            properties:
+              enabled: {type: boolean, default: true, description: write the touching plate}
+              variety: {type: string, default: R03, description: its variety (one of varieties)}
+              pairs:
+                type: array
+                default: [[8, 9], [17, 16]]
+                description: "[moved, neighbour] positions: the first grain is moved until it touches the second"
+                items: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2}
+              gap_mm: {type: number, minimum: 0, default: 0.02, description: surface gap left between them}
+          sphere:
+            type: object
+            additionalProperties: false
+            required: [enabled, radius_mm, ring_inner_radius_mm, ring_height_mm, ring_wall_mm]
+            description: the reference sphere in a ring holder (layout single)
+            properties:
+              enabled: {type: boolean, default: true, description: write the sphere scan}
+              radius_mm: {type: number, exclusiveMinimum: 0, default: 10.0, description: sphere radius}
+              ring_inner_radius_mm: {type: number, exclusiveMinimum: 0, default: 6.0, description: "the sphere rests on the ring's inner edge (10 and 6: 2 mm hidden)"}
+              ring_height_mm: {type: number, exclusiveMinimum: 0, default: 4.0, description: ring height over the plate}
+              ring_wall_mm: {type: number, exclusiveMinimum: 0, default: 3.0, description: ring wall thickness}
 
   # ---------------------------------------------------------------- ingest
   ingest:
@@ -542,6 +639,53 @@ properties:
           slicing_check_phases_mm: {type: array, items: {type: number, exclusiveMinimum: 0}, description: "each below slice_mm"}
           slicing_tolerance_rel: {type: number, exclusiveMinimum: 0}
           slicing_tolerance_deg: {type: number, exclusiveMinimum: 0}
+
+  # ---------------------------------------------------------------- grains
+  grains:
+    type: object
+    additionalProperties: false
+    required: [layout, sphere_radius_mm, measure]
+    properties:
+      sphere_radius_mm: {type: number, exclusiveMinimum: 0, default: 10.0, description: "the reference sphere's radius in mm (scans whose species is 'reference'), for validate_grains"}
+      layout:
+        type: object
+        additionalProperties: false
+        required: [rows, columns, pitch_mm, single_row, single_column]
+        description: the scanner stage's grid of grain positions plus the single grain outside it
+        properties:
+          rows: {type: integer, minimum: 1, default: 4, description: grid rows (row 1 at the top seen from above)}
+          columns: {type: integer, minimum: 1, default: 6, description: grid columns (column 1 on the left)}
+          pitch_mm: {type: number, exclusiveMinimum: 0, default: 20.0, description: distance between neighbouring positions in mm}
+          single_row: {type: integer, default: 0, description: "row of the single grain, outside 1..rows (0: one pitch above row 1)"}
+          single_column: {type: integer, default: 1, description: column of the single grain}
+      measure:
+        type: object
+        additionalProperties: false
+        description: segmentation of a scan into grains and completion of each grain's surface
+        required: [min_scan_points, voxel_mm, outlier_neighbours, outlier_std, plane_distance_mm, plane_iterations, plane_min_fraction, above_plane_mm, cluster_eps_mm, min_grain_points, min_grain_height_mm, max_grain_height_mm, max_grain_width_mm, match_tolerance_mm, merged_area_ratio, edge_margin_mm, fit_neighbours, smooth_passes, mesh_azimuth, mesh_polar, min_coverage, seed]
+        properties:
+          min_scan_points: {type: integer, minimum: 1, default: 1000, description: "a scan with fewer points is refused (not a full merged cloud)"}
+          voxel_mm: {type: number, exclusiveMinimum: 0, default: 0.15, description: "the cloud is thinned to one centroid per voxel of this side first"}
+          outlier_neighbours: {type: integer, minimum: 1, default: 20, description: "statistical outlier removal: neighbours of each point"}
+          outlier_std: {type: number, exclusiveMinimum: 0, default: 3.0, description: "... a point farther than this many SDs above its neighbours' mean distance is removed"}
+          plane_distance_mm: {type: number, exclusiveMinimum: 0, default: 0.15, description: "RANSAC inlier distance of the stage plane (about 3 x the scanner's noise)"}
+          plane_iterations: {type: integer, minimum: 1, default: 1000, description: "RANSAC iterations for the stage plane"}
+          plane_min_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2, description: "a largest plane holding a smaller share of the thinned cloud is no stage: the scan is refused"}
+          above_plane_mm: {type: number, exclusiveMinimum: 0, default: 0.25, description: "points this far above the plane belong to grains; below, to the stage (the gap is completed as hidden)"}
+          cluster_eps_mm: {type: number, exclusiveMinimum: 0, default: 0.5, description: "raster cell (seen from above) whose 8-connected islands are the standing objects"}
+          min_grain_points: {type: integer, minimum: 1, default: 200, description: "islands with fewer thinned points are stray points, not objects"}
+          min_grain_height_mm: {type: number, exclusiveMinimum: 0, default: 1.0, description: "an object lower than this above the plane is not a grain (flag not_a_grain)"}
+          max_grain_height_mm: {type: number, exclusiveMinimum: 0, default: 30.0, description: "... nor one taller than this"}
+          max_grain_width_mm: {type: number, exclusiveMinimum: 0, default: 25.0, description: "... nor one wider than this seen from above"}
+          match_tolerance_mm: {type: number, exclusiveMinimum: 0, default: 9.0, description: "an object farther than this from every fitted layout position matches none (extra object)"}
+          merged_area_ratio: {type: number, exclusiveMinimum: 1, default: 1.45, description: "an island this many times the typical footprint holds round(ratio) touching grains, split apart"}
+          edge_margin_mm: {type: number, minimum: 0, default: 0.5, description: "a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)"}
+          fit_neighbours: {type: integer, minimum: 4, default: 20, description: "points in each surface vertex's robust local fit (fewer: sharper creases, more noise)"}
+          smooth_passes: {type: integer, minimum: 0, default: 10, description: "Taubin smoothing passes of the surface's radii (noise would widen extents and add area)"}
+          mesh_azimuth: {type: integer, minimum: 8, default: 96, description: "vertices around each ring of the completed surface"}
+          mesh_polar: {type: integer, minimum: 4, default: 64, description: "rings from pole to pole of the completed surface (even: mirror-symmetric)"}
+          min_coverage: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "a grain whose visible part is seen over a smaller share of its surface is flagged low_coverage"}
+          seed: {type: integer, minimum: 0, default: 1, description: "seed of RANSAC and of the split of touching grains"}
 
   # ---------------------------------------------------------------- validation
   validation:

@@ -1,0 +1,252 @@
+"""A grain's closed surface from its visible points, the part hidden in its fixture completed.
+
+The surface is a star-shaped radial function about the grain's centre, taken in the grain's
+normalised frame (coordinates divided by its approximate half-extents, so that the grain is about a
+unit sphere and every direction carries a similar share of points; a linear map keeps a star-shaped
+surface star-shaped). Each vertex of a latitude-longitude grid of directions gets its radius from a
+local linear fit of the radii of its `fit_neighbours` nearest points in direction, refitted once
+without points beyond 3 robust SDs: unbiased on a sloping surface, robust to stray points, and
+local enough to keep dents and a wheat crease (a convex hull would bridge them and over-estimate S
+and V).
+
+The grain stands upright with its bottom hidden below the stage (in its fixture) and just above it
+(its holder's, see support.py). The grain's axis is fitted first (grains stand a few degrees off
+vertical). Its hidden part is the mirror image of its top about the mid-height plane across the
+axis: the grid is symmetric about its equator, so a hidden vertex (below the support, or unseen
+in the lower half) is its mirror vertex reflected. The mid-height is halfway between the top and
+the bottom tip, which lies `fixture_depth_mm` below the support when the sheet gives the depth, and
+else where a fitted profile (Profile) of the visible part places it (flagged bottom_extrapolated).
+Vertices seen neither directly nor through their mirror are filled from their grid neighbours;
+the radii are then Taubin-smoothed over the grid (`smooth_passes`): the scanner's noise left in
+each vertex's fit would otherwise widen the extents (the largest of many noisy vertices) and
+roughen the surface (more area).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial import cKDTree
+
+from cereal3d.grains.params import GrainParams
+
+#: Neighbours farther than this (radians, in the normalised frame) do not inform a vertex.
+_MAX_ANGLE = 0.35
+#: A vertex whose direction lies this close (normalised height) above the cut counts as hidden.
+_CUT_MARGIN = 0.02
+#: Height of the slices whose median distance from the axis gives the grain's profile (mm).
+_SLICE_MM = 0.2
+
+
+@dataclasses.dataclass(frozen=True)
+class GrainSurface:
+    """A closed, outward-oriented triangle mesh in the stage frame (mm) and how it was made."""
+
+    vertices_mm: np.ndarray
+    triangles: np.ndarray
+    coverage: float  # share of the visible part's vertices informed by points
+    bottom_mm: float  # height of the bottom tip (below the plane when hidden in a fixture)
+    bottom_extrapolated: bool  # no fixture depth given: the bottom placed by the widest section
+
+
+def sphere_grid(n_azimuth: int, n_polar: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions (rows: the two poles, then rings from the top down) and outward triangles.
+
+    Ring i (0..n_polar-2) sits at polar angle (i + 1) pi / n_polar, so ring i and ring
+    n_polar-2-i mirror each other about the equator.
+    """
+    polar = np.arange(1, n_polar) * np.pi / n_polar
+    azimuth = np.arange(n_azimuth) * 2 * np.pi / n_azimuth
+    p, a = np.meshgrid(polar, azimuth, indexing="ij")
+    rings = np.stack([np.sin(p) * np.cos(a), np.sin(p) * np.sin(a), np.cos(p)], axis=-1).reshape(-1, 3)
+    directions = np.vstack([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], rings])
+    ring = lambda i, j: 2 + i * n_azimuth + (j % n_azimuth)  # noqa: E731 (index of a ring vertex)
+    j = np.arange(n_azimuth)
+    faces = [np.stack([np.zeros(n_azimuth, int), ring(0, j), ring(0, j + 1)], axis=1),
+             np.stack([np.ones(n_azimuth, int), ring(n_polar - 2, j + 1), ring(n_polar - 2, j)], axis=1)]
+    for i in range(n_polar - 2):
+        faces.append(np.stack([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)], axis=1))
+        faces.append(np.stack([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)], axis=1))
+    return directions, np.vstack(faces)
+
+
+def mirror_index(n_azimuth: int, n_polar: int) -> np.ndarray:
+    """For each grid vertex, the index of its mirror image about the equator."""
+    rings = np.arange((n_polar - 1) * n_azimuth).reshape(n_polar - 1, n_azimuth)[::-1].ravel() + 2
+    return np.concatenate([[1, 0], rings])
+
+
+def complete_grain(points: np.ndarray, support_mm: float, fixture_depth_mm: float | None,
+                   params: GrainParams) -> GrainSurface:
+    """The closed surface of one upright grain from its points in the stage frame (z = 0: plane),
+    standing in a support whose top is at `support_mm` (0: the plate)."""
+    directions, triangles = sphere_grid(params.mesh_azimuth, params.mesh_polar)
+    mirror = mirror_index(params.mesh_azimuth, params.mesh_polar)
+    cut = support_mm + params.above_plane_mm
+    base, axes = grain_frame(points, cut)
+    local = (points - base) @ axes.T  # z along the grain's axis, 0 where it leaves its support
+    half_xy = 0.5 * (np.percentile(local[:, :2], 99.5, axis=0) - np.percentile(local[:, :2], 0.5, axis=0))
+    bottom = None if fixture_depth_mm is None else -params.above_plane_mm - fixture_depth_mm
+    profile = fit_profile(local, 0.0, bottom)
+    half = np.array([*half_xy, profile.half_length_mm])
+    radius, seen = _radial_fit(local - [0.0, 0.0, profile.centre_mm], half, directions, params.fit_neighbours)
+    heights = directions[:, 2] * half[2] + profile.centre_mm
+    hidden = (heights < _CUT_MARGIN * half[2]) | (~seen & (directions[:, 2] < 0))
+    radius = _fill_unseen(radius, seen | hidden, params.mesh_azimuth, params.mesh_polar)
+    radius = _smooth(radius, params.mesh_azimuth, params.mesh_polar, params.smooth_passes)
+    vertices = directions * radius[:, None] * half + [0.0, 0.0, profile.centre_mm]
+    vertices[hidden] = profile.mirrored(vertices[mirror[hidden]])
+    coverage = float(seen[~hidden].mean()) if (~hidden).any() else 0.0
+    world = vertices @ axes + base
+    return GrainSurface(world, triangles, coverage, float(world[:, 2].min()), fixture_depth_mm is None)
+
+
+def grain_frame(points: np.ndarray, cut_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Base point (where the axis leaves the support) and axes (rows x, y, z; z up the grain).
+
+    The axis is the line through the centroids of horizontal slices over the well-seen middle of
+    the visible part (from a quarter above the cut to a tenth below the top): grains stand a few
+    degrees off vertical, and the hidden part is mirrored about a plane across the axis.
+    """
+    z = points[:, 2]
+    top = float(np.percentile(z, 99.9))
+    edges = np.linspace(cut_mm + 0.25 * (top - cut_mm), top - 0.1 * (top - cut_mm), 9)
+    which = np.digitize(z, edges) - 1
+    rows = [(points[which == k].mean(axis=0), (which == k).sum()) for k in range(len(edges) - 1)
+            if (which == k).sum() >= 10]
+    if len(rows) >= 3:
+        centroids = np.array([c for c, _ in rows])
+        slope_x, x0 = np.polyfit(centroids[:, 2], centroids[:, 0], 1)
+        slope_y, y0 = np.polyfit(centroids[:, 2], centroids[:, 1], 1)
+    else:
+        (x0, y0), slope_x, slope_y = points[:, :2].mean(axis=0), 0.0, 0.0
+    axis = np.array([slope_x, slope_y, 1.0]) / np.linalg.norm([slope_x, slope_y, 1.0])
+    base = np.array([x0 + slope_x * cut_mm, y0 + slope_y * cut_mm, cut_mm])
+    across = (points - base) - np.outer((points - base) @ axis, axis)
+    _, vectors = np.linalg.eigh(np.cov(across.T))
+    x_axis = vectors[:, 2] - (vectors[:, 2] @ axis) * axis
+    x_axis /= np.linalg.norm(x_axis)
+    return base, np.stack([x_axis, np.cross(axis, x_axis), axis])
+
+
+@dataclasses.dataclass(frozen=True)
+class Profile:
+    """The grain's size along its axis: r(z) = R (1 - u^2)^(p/2), u = (z - centre) / half_length.
+
+    Sections of rice, wheat and maize grains scale roughly so from tip to tip (a blunt tip for p
+    below 1), which lets the visible part place the hidden tip. The profile is symmetric: a taper
+    term (one end fuller) trades off against the hidden tip's place and made the fit unstable on
+    the visible 80-90 % of a grain, so the hidden part is the visible one mirrored.
+    """
+
+    centre_mm: float
+    half_length_mm: float
+    exponent: float
+
+    def size(self, z: np.ndarray) -> np.ndarray:
+        u = np.clip((z - self.centre_mm) / self.half_length_mm, -1.0, 1.0)
+        return (1 - u**2) ** (self.exponent / 2)
+
+    def mirrored(self, vertices: np.ndarray) -> np.ndarray:
+        """Points reflected about the mid-height plane across the axis."""
+        return np.column_stack([vertices[:, :2], 2 * self.centre_mm - vertices[:, 2]])
+
+
+def fit_profile(local: np.ndarray, cut_mm: float, bottom_mm: float | None) -> Profile:
+    """The grain's profile (see Profile) from the median distance of its points from its axis in
+    slices along it; the bottom tip fixed at `bottom_mm` when the fixture depth is known."""
+    z, distance = local[:, 2], np.linalg.norm(local[:, :2], axis=1)
+    top = float(np.percentile(z, 99.9))
+    edges = np.arange(cut_mm, top + _SLICE_MM, _SLICE_MM)
+    which = np.digitize(z, edges) - 1
+    slices = [(np.median(z[which == k]), np.median(distance[which == k]))
+              for k in range(len(edges) - 1) if (which == k).sum() >= 8]
+    centres, sizes = np.asarray(slices).T
+
+    def unpack(x: np.ndarray) -> tuple[float, Profile]:
+        radius, bottom, tip, exponent = x
+        bottom = bottom if bottom_mm is None else bottom_mm
+        return radius, Profile(0.5 * (tip + bottom), 0.5 * (tip - bottom), exponent)
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        radius, profile = unpack(x)
+        return radius * profile.size(centres) - sizes
+
+    start = [float(sizes.max()), cut_mm - 0.15 * (top - cut_mm), top, 0.6]
+    lower = [0.0, cut_mm - (top - cut_mm), top - 1.0, 0.1]
+    upper = [np.inf, cut_mm, top + 1.0, 2.0]
+    fit = least_squares(residual, start, bounds=(lower, upper), loss="soft_l1", f_scale=0.05)
+    return unpack(fit.x)[1]
+
+
+def _radial_fit(points: np.ndarray, half: np.ndarray, directions: np.ndarray,
+                k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Radius (normalised) of each grid direction by a robust local linear fit; and whether seen."""
+    q = points / half
+    rho = np.linalg.norm(q, axis=1)
+    unit = q / rho[:, None]
+    k = min(k, len(points))
+    angle_chord, index = cKDTree(unit).query(directions, k=k)
+    seen = angle_chord[:, min(k - 1, k // 2)] < 2 * np.sin(_MAX_ANGLE / 2)
+    # Tangent coordinates of each neighbour's direction about the vertex's direction.
+    e1 = np.cross(directions, np.where(np.abs(directions[:, 2:3]) < 0.9, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]))
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    e2 = np.cross(directions, e1)
+    offsets = unit[index] - directions[:, None, :]
+    design = np.stack([np.ones(index.shape), np.einsum("vkd,vd->vk", offsets, e1),
+                       np.einsum("vkd,vd->vk", offsets, e2)], axis=-1)
+    values = rho[index]
+    weights = np.ones(index.shape)
+    for _ in range(2):
+        coef = _weighted_lstsq(design, values, weights)
+        residual = values - np.einsum("vkc,vc->vk", design, coef)
+        scale = 1.4826 * np.median(np.abs(residual), axis=1, keepdims=True) + 1e-9
+        weights = (np.abs(residual) <= 3 * scale).astype(float)
+    return coef[:, 0], seen
+
+
+def _weighted_lstsq(design: np.ndarray, values: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Per-vertex weighted least squares, design (v, k, c), values and weights (v, k)."""
+    wd = design * weights[..., None]
+    normal = np.einsum("vkc,vkd->vcd", wd, design) + 1e-9 * np.eye(design.shape[2])
+    rhs = np.einsum("vkc,vk->vc", wd, values)
+    return np.linalg.solve(normal, rhs[..., None])[..., 0]
+
+
+def _fill_unseen(radius: np.ndarray, seen: np.ndarray, n_azimuth: int, n_polar: int) -> np.ndarray:
+    """Radii of unseen vertices as the mean of their seen (or already filled) ring neighbours."""
+    grid = radius[2:].reshape(n_polar - 1, n_azimuth).copy()
+    known = seen[2:].reshape(n_polar - 1, n_azimuth).copy()
+    poles = radius[:2].copy()
+    if not known.any():
+        return np.ones_like(radius)
+    while not known.all():
+        total, count = np.zeros_like(grid), np.zeros_like(grid)
+        for shift_ring, shift_az in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            moved = np.roll(np.where(known, grid, 0.0), (shift_ring, shift_az), axis=(0, 1))
+            moved_known = np.roll(known, (shift_ring, shift_az), axis=(0, 1))
+            if shift_ring:  # no wrap from the last ring to the first
+                edge = 0 if shift_ring > 0 else -1
+                moved[edge], moved_known[edge] = 0.0, False
+            total += moved
+            count += moved_known
+        grow = ~known & (count > 0)
+        grid[grow] = total[grow] / count[grow]
+        known |= grow
+    for pole, ring in ((0, 0), (1, -1)):
+        if not seen[pole]:
+            poles[pole] = grid[ring].mean()
+    return np.concatenate([poles, grid.ravel()])
+
+
+def _smooth(radius: np.ndarray, n_azimuth: int, n_polar: int, passes: int) -> np.ndarray:
+    """Taubin smoothing of the ring radii over their 4 grid neighbours (no shrinkage of the whole)."""
+    grid = radius[2:].reshape(n_polar - 1, n_azimuth).copy()
+    for _ in range(passes):
+        for weight in (0.5, -0.53):
+            padded = np.vstack([grid[:1], grid, grid[-1:]])
+            mean = 0.25 * (padded[:-2] + padded[2:] + np.roll(grid, 1, axis=1) + np.roll(grid, -1, axis=1))
+            grid = grid + weight * (mean - grid)
+    return np.concatenate([radius[:2], grid.ravel()])
