@@ -11,11 +11,14 @@ and V).
 
 The grain stands upright with its bottom hidden below the stage (in its fixture) and just above it
 (its holder's, see support.py). The grain's axis is fitted first (grains stand a few degrees off
-vertical). Its hidden part is the mirror image of its top about the mid-height plane across the
-axis: the grid is symmetric about its equator, so a hidden vertex (below the support, or unseen
-in the lower half) is its mirror vertex reflected. The mid-height is halfway between the top and
-the bottom tip, which lies `fixture_depth_mm` below the support when the sheet gives the depth, and
-else where a fitted profile (Profile) of the visible part places it (flagged bottom_extrapolated).
+vertical). Its hidden part is the mirror image of its top about a plane across the axis: the grid
+is symmetric about its equator, so a hidden vertex (below the support, or unseen in the lower half)
+is its mirror vertex reflected, about the plane halfway between the surface's top and the bottom
+tip (so that the mirrored top lands on the bottom tip). The bottom tip lies `fixture_depth_mm`
+below the support when the sheet gives the depth, and else where a fitted profile (Profile) of the
+visible part places it (flagged bottom_extrapolated). With the depth known, the profile also
+fits a taper (one end fuller, as a maize kernel's crown), and the mirrored vertices are drawn in
+or out by the taper's ratio between their height and the height they mirror.
 Vertices seen neither directly nor through their mirror are filled from their grid neighbours;
 the radii are then Taubin-smoothed over the grid (`smooth_passes`): the scanner's noise left in
 each vertex's fit would otherwise widen the extents (the largest of many noisy vertices) and
@@ -36,6 +39,10 @@ from cereal3d.grains.params import GrainParams
 _MAX_ANGLE = 0.35
 #: A vertex whose direction lies this close (normalised height) above the cut counts as hidden.
 _CUT_MARGIN = 0.02
+#: Vertices whose direction is this close to the axis (cosine) lie on a tip: a blunt tip is flat,
+#: its radius rising away from the axis, and a linear fit over its neighbours would place the tip
+#: too far out (by ~0.1 mm on rice), so there the fit is quadratic.
+_TIP_CAP = 0.9
 #: Height of the slices whose median distance from the axis gives the grain's profile (mm).
 _SLICE_MM = 0.2
 
@@ -97,7 +104,9 @@ def complete_grain(points: np.ndarray, support_mm: float, fixture_depth_mm: floa
     radius = _fill_unseen(radius, seen | hidden, params.mesh_azimuth, params.mesh_polar)
     radius = _smooth(radius, params.mesh_azimuth, params.mesh_polar, params.smooth_passes)
     vertices = directions * radius[:, None] * half + [0.0, 0.0, profile.centre_mm]
-    vertices[hidden] = profile.mirrored(vertices[mirror[hidden]])
+    mid_height = 0.5 * (vertices[~hidden, 2].max() + profile.centre_mm - profile.half_length_mm)
+    source = vertices[mirror[hidden]]
+    vertices[hidden] = profile.tapered(mirrored(source, mid_height), source[:, 2])
     coverage = float(seen[~hidden].mean()) if (~hidden).any() else 0.0
     world = vertices @ axes + base
     return GrainSurface(world, triangles, coverage, float(world[:, 2].min()), fixture_depth_mm is None)
@@ -133,25 +142,37 @@ def grain_frame(points: np.ndarray, cut_mm: float) -> tuple[np.ndarray, np.ndarr
 
 @dataclasses.dataclass(frozen=True)
 class Profile:
-    """The grain's size along its axis: r(z) = R (1 - u^2)^(p/2), u = (z - centre) / half_length.
+    """The grain's size along its axis: r(z) = R (1 - u^2)^(p/2) (1 + t u), with
+    u = (z - centre) / half_length.
 
     Sections of rice, wheat and maize grains scale roughly so from tip to tip (a blunt tip for p
-    below 1), which lets the visible part place the hidden tip. The profile is symmetric: a taper
-    term (one end fuller) trades off against the hidden tip's place and made the fit unstable on
-    the visible 80-90 % of a grain, so the hidden part is the visible one mirrored.
+    below 1), which lets the visible part place the hidden tip. Without the tip's place the taper
+    t is 0: it trades off against the hidden tip's place and made the fit unstable on the visible
+    80-90 % of a grain; with the fixture depth fixing the tip, the taper is well determined.
     """
 
     centre_mm: float
     half_length_mm: float
     exponent: float
+    taper: float  # t in the factor (1 + t u): one end fuller; 0 unless the bottom tip is known
 
     def size(self, z: np.ndarray) -> np.ndarray:
-        u = np.clip((z - self.centre_mm) / self.half_length_mm, -1.0, 1.0)
-        return (1 - u**2) ** (self.exponent / 2)
+        u = self._u(z)
+        return (1 - u**2) ** (self.exponent / 2) * (1 + self.taper * u)
 
-    def mirrored(self, vertices: np.ndarray) -> np.ndarray:
-        """Points reflected about the mid-height plane across the axis."""
-        return np.column_stack([vertices[:, :2], 2 * self.centre_mm - vertices[:, 2]])
+    def tapered(self, vertices: np.ndarray, from_heights_mm: np.ndarray) -> np.ndarray:
+        """Mirrored vertices (grain frame) with their distance from the axis scaled from the size at
+        the height they were mirrored from to the size at their own height."""
+        scale = (1 + self.taper * self._u(vertices[:, 2])) / (1 + self.taper * self._u(from_heights_mm))
+        return np.column_stack([vertices[:, :2] * scale[:, None], vertices[:, 2]])
+
+    def _u(self, z: np.ndarray) -> np.ndarray:
+        return np.clip((z - self.centre_mm) / self.half_length_mm, -1.0, 1.0)
+
+
+def mirrored(vertices: np.ndarray, mid_height_mm: float) -> np.ndarray:
+    """Points (grain frame) reflected about the plane across the axis at `mid_height_mm`."""
+    return np.column_stack([vertices[:, :2], 2 * mid_height_mm - vertices[:, 2]])
 
 
 def fit_profile(local: np.ndarray, cut_mm: float, bottom_mm: float | None) -> Profile:
@@ -166,17 +187,20 @@ def fit_profile(local: np.ndarray, cut_mm: float, bottom_mm: float | None) -> Pr
     centres, sizes = np.asarray(slices).T
 
     def unpack(x: np.ndarray) -> tuple[float, Profile]:
-        radius, bottom, tip, exponent = x
-        bottom = bottom if bottom_mm is None else bottom_mm
-        return radius, Profile(0.5 * (tip + bottom), 0.5 * (tip - bottom), exponent)
+        radius, bottom, tip, exponent, taper = x
+        if bottom_mm is None:
+            taper = 0.0
+        else:
+            bottom = bottom_mm
+        return radius, Profile(0.5 * (tip + bottom), 0.5 * (tip - bottom), exponent, taper)
 
     def residual(x: np.ndarray) -> np.ndarray:
         radius, profile = unpack(x)
         return radius * profile.size(centres) - sizes
 
-    start = [float(sizes.max()), cut_mm - 0.15 * (top - cut_mm), top, 0.6]
-    lower = [0.0, cut_mm - (top - cut_mm), top - 1.0, 0.1]
-    upper = [np.inf, cut_mm, top + 1.0, 2.0]
+    start = [float(sizes.max()), cut_mm - 0.15 * (top - cut_mm), top, 0.6, 0.0]
+    lower = [0.0, cut_mm - (top - cut_mm), top - 1.0, 0.1, -0.8]
+    upper = [np.inf, cut_mm, top + 1.0, 2.0, 0.8]
     fit = least_squares(residual, start, bounds=(lower, upper), loss="soft_l1", f_scale=0.05)
     return unpack(fit.x)[1]
 
@@ -195,8 +219,9 @@ def _radial_fit(points: np.ndarray, half: np.ndarray, directions: np.ndarray,
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
     e2 = np.cross(directions, e1)
     offsets = unit[index] - directions[:, None, :]
-    design = np.stack([np.ones(index.shape), np.einsum("vkd,vd->vk", offsets, e1),
-                       np.einsum("vkd,vd->vk", offsets, e2)], axis=-1)
+    a, b = np.einsum("vkd,vd->vk", offsets, e1), np.einsum("vkd,vd->vk", offsets, e2)
+    design = np.stack([np.ones(index.shape), a, b, a * a, a * b, b * b], axis=-1)
+    design[np.abs(directions[:, 2]) < _TIP_CAP, :, 3:] = 0.0  # linear away from the tips
     values = rho[index]
     weights = np.ones(index.shape)
     for _ in range(2):

@@ -4,9 +4,10 @@ must not be taken for the grain's.
 
 Counted in height bins of 0.05 mm, an upright grain alone gives a steady count per bin (its
 density: the median count over 40-80 % of its height). Over its lower half, a holder shows either
-as bins crowded well beyond that (a mound: its top is the upper edge of the highest bin holding 3 x
-the grain's density) or as a gap of empty bins (a ring under a round object, whose underside the
-scanner cannot see: the ring's top is where the gap begins). The higher of the two is the support.
+as bins crowded well beyond that (a mound: its flat top is the median height of the points near
+the most crowded of the bins holding 3 x the grain's density) or as a gap of empty bins (a ring
+under a round object, whose underside the scanner cannot see: the ring's top is where the gap
+begins). The higher of the two is the support.
 """
 
 from __future__ import annotations
@@ -31,9 +32,17 @@ def support_height(points: np.ndarray, above_plane_mm: float) -> float:
     candidates = [0.0]
     crowded = lower[counts[lower] > _CROWDED * max(density, 1.0)]
     if len(crowded):
-        candidates.append(float(edges[crowded.max() + 1]))
+        candidates.append(_flat_top(z, mid[crowded[np.argmax(counts[crowded])]]))
     empty = counts[lower] == 0
     for k in range(len(lower) - _GAP_BINS + 1):
         if empty[k:k + _GAP_BINS].all() and (k == 0 or not empty[k - 1]):
             candidates.append(float(edges[lower[k]]))
     return max(candidates)
+
+
+def _flat_top(z: np.ndarray, peak_mm: float) -> float:
+    """Height of a holder's flat top: the median height of the points within two bins of the most
+    crowded bin (the flat top is horizontal, so its points crowd one height; the scanner's noise
+    spreads them evenly about it, and the median does not follow the mound's sloping sides)."""
+    near = z[np.abs(z - peak_mm) <= 2 * _BIN_MM]
+    return float(np.median(near))
