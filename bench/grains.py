@@ -6,7 +6,8 @@ against the simulated truth, side by side with the grain paper and the issue's t
     .venv/bin/python bench/grains.py --batch resources/demo/grains   # scans already simulated
 
 CPU time is process time of read_scan + check_units + measure_scan per scan, divided by its grains
-(medians over scans; the machine is shared, expect noise). Accuracy: MAPE per trait against each
+(medians over scans; the machine is shared, expect noise), with the fixture depth the demo sheet
+gives (the holes' nominal depth; none for the sphere). Accuracy: MAPE per trait against each
 scan's truth table, the reference sphere's S and V error against 4 pi r^2 and 4/3 pi r^3.
 """
 
@@ -57,7 +58,8 @@ def main() -> int:
             start = time.process_time()
             points = read_scan(batch / f"{scan}.ply", f"scan {scan}", params.min_scan_points)
             check_units(points, layout_extent_mm(layout[["x_mm", "y_mm"]].to_numpy(), stage.pitch_mm), scan)
-            result = measure_scan(points, layout, params, scan)
+            depth = specs[scan].fixture.nominal_depth_mm if specs[scan].variety else None  # as the sheet
+            result = measure_scan(points, layout, params, scan, fixture_depth_mm=depth)
             seconds = time.process_time() - start
             per_grain.append(seconds / len(layout))
             truth = pd.read_csv(batch / "truth" / f"{scan}.tsv", sep="\t")

@@ -164,7 +164,7 @@ demo:
       outlier_fraction: 0.001     # stray and flung points, as a share of the cloud
       field_margin_mm: 8.0        # the plate is scanned this far beyond the outermost grains
     fixture:
-      hidden_depth_mm: [0.6, 1.2] # each grain's bottom is hidden this deep in its holder (drawn per grain)
+      hidden_depth_mm: [0.85, 0.95] # each grain's bottom is hidden this deep in its holder (drawn per grain; the sheet's fixture_depth_mm: the middle)
       holder_height_mm: 1.5       # plasticine mound height over the plate
       holder_margin_mm: 0.4       # its flat top reaches this far beyond the grain
       holder_slope_mm: 2.0        # then falls to the plate over this distance

@@ -44,6 +44,12 @@ class FixtureConfig:
     holder_slope_mm: float
     tilt_max_deg: float
 
+    @property
+    def nominal_depth_mm(self) -> float:
+        """The depth a lab would write in the sheet: its holes' nominal depth, the middle of the
+        range each grain's depth is drawn from (grains sit a little deeper or shallower)."""
+        return 0.5 * (self.hidden_depth_mm[0] + self.hidden_depth_mm[1])
+
 
 @dataclass(frozen=True)
 class SphereConfig:

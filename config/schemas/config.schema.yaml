@@ -278,7 +278,7 @@ properties:
             additionalProperties: false
             required: [hidden_depth_mm, holder_height_mm, holder_margin_mm, holder_slope_mm, tilt_max_deg]
             properties:
-              hidden_depth_mm: {<<: *range_positive, default: [0.6, 1.2], description: "each grain's bottom is hidden this deep in its holder (drawn per grain)"}
+              hidden_depth_mm: {<<: *range_positive, default: [0.85, 0.95], description: "each grain's bottom is hidden this deep in its holder (drawn per grain around the holes' nominal depth, the range's middle, which the demo sheet gives as fixture_depth_mm)"}
               holder_height_mm: {type: number, exclusiveMinimum: 0, default: 1.5, description: plasticine mound height over the plate}
               holder_margin_mm: {type: number, minimum: 0, default: 0.4, description: "the mound's flat top reaches this far beyond the grain"}
               holder_slope_mm: {type: number, exclusiveMinimum: 0, default: 2.0, description: then falls to the plate over this distance}

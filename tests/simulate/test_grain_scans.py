@@ -73,7 +73,7 @@ def test_sheet_lists_every_scan_with_its_label_and_manual_tables(batch) -> None:
     assert tuple(sheet.columns) == SHEET_COLUMNS
     assert list(sheet["scan"]) == ["R03_1", "R03_touching", "sphere"]
     assert list(sheet["layout"]) == ["grid", "grid", "single"]
-    assert sheet["fixture_depth_mm"].eq("").all()
+    assert list(sheet["fixture_depth_mm"]) == [f"{DEMO.fixture.nominal_depth_mm:g}"] * 2 + [""]
     for row in sheet.itertuples():
         truth = pd.read_csv(out / "truth" / f"{row.scan}.tsv", sep="\t", keep_default_na=False)
         manual = pd.read_csv(row.manual, sep="\t")
@@ -116,7 +116,7 @@ def test_each_grain_bottom_is_hidden_by_its_holder(batch) -> None:
     fixture = CONFIG["demo"]["grains"]["fixture"]
     low, high = fixture["hidden_depth_mm"]
     assert truth["hidden_depth_mm"].between(low, high).all()
-    assert truth["hidden_depth_mm"].std() > 0.05
+    assert truth["hidden_depth_mm"].std() > 0.2 * (high - low)  # drawn per grain (uniform: 0.29)
     for grain in truth.itertuples():
         lowest = points[labels == grain.position, 2].min()
         # nothing below the holder's top is seen (noise 0.05 mm: 4 sd)
