@@ -26,7 +26,8 @@ def _measure(demo, scan):
     stage, specs, seed = demo
     simulated = simulate_grain_scan(specs[scan], scan_rng(seed, scan))
     layout = stage.positions(specs[scan].layout_name)
-    result = measure_scan(simulated.points_mm.astype(float), layout, default_params(), scan)
+    depth = specs[scan].fixture.nominal_depth_mm if specs[scan].variety else None  # as the demo sheet
+    result = measure_scan(simulated.points_mm.astype(float), layout, default_params(), scan, fixture_depth_mm=depth)
     return result.traits.merge(simulated.truth, on="position", suffixes=("", "_true"))
 
 
@@ -52,11 +53,18 @@ def test_reference_sphere_area_and_volume_within_half_a_percent(demo):
     assert abs(sphere["V_mm3"] / sphere["V_mm3_true"] - 1) < 0.005
 
 
-@pytest.mark.xfail(strict=True, reason="not reached yet: over the demo plates (bench/grains.py) L/W/T "
-                                        "MAPE 5.4/1.5/1.7 %, S 4.2 %, V 4.4 % (the hidden tip is placed "
-                                        "by a symmetric profile; rice widths ~2 % wide)")
-def test_issue_targets_on_the_touching_plate(touching):
-    mape = {t: float((touching[t] / touching[f"{t}_true"] - 1).abs().mean() * 100)
-            for t in ("l_mm", "w_mm", "h_mm", "S_mm2", "V_mm3")}
-    assert mape["l_mm"] <= 0.5 and mape["w_mm"] <= 0.5 and mape["h_mm"] <= 1.0
-    assert mape["S_mm2"] <= 1.0 and mape["V_mm3"] <= 1.0
+def _mape(touching, trait: str) -> float:
+    return float((touching[trait] / touching[f"{trait}_true"] - 1).abs().mean() * 100)
+
+
+def test_surface_area_and_volume_within_one_percent_on_the_touching_plate(touching):
+    assert _mape(touching, "S_mm2") <= 1.0
+    assert _mape(touching, "V_mm3") <= 1.0
+
+
+@pytest.mark.xfail(strict=True, reason="not reached yet: on this plate l/w/h MAPE 1.45/2.23/2.21 % "
+                                        "(targets 0.5/0.5/1.0 %), all three biased long/wide: the "
+                                        "surface sits ~0.02 mm outside on each side and ~0.06 mm "
+                                        "beyond the top tip")
+def test_length_width_thickness_targets_on_the_touching_plate(touching):
+    assert _mape(touching, "l_mm") <= 0.5 and _mape(touching, "w_mm") <= 0.5 and _mape(touching, "h_mm") <= 1.0
