@@ -351,18 +351,20 @@ gwas:
   gemma: gemma                  # GEMMA 0.98.5 executable
   traits: [flag_leaf_length_cm, panicle_length_cm, first_internode_length_cm, stem_length_cm,
            flag_leaf_angle_deg, second_leaf_angle_deg, third_leaf_angle_deg, null_trait]
-  maf: 0.05                     # keep SNPs with MAF >= this (the paper: MAF > 0.05)
+  maf: 0.05                     # keep SNPs with MAF >= this (the paper: MAF > 0.05; GEMMA's default 0.01)
   max_missing: 0.05             # keep SNPs with at most this fraction of missing calls
   phenotypes:
     measured: true              # use results/tables/tiller_traits.tsv (the captured landraces)
     external: resources/demo/population/phenotypes.tsv   # null: measured traits alone
     precedence: measured        # for a landrace in both tables: measured | external wins
-    missing_values: ["NA", "NaN", "-9"]   # besides empty cells
+    missing_values: ["NA", "NaN", "-9"]   # besides empty cells; numbers compared as numbers (-9.0 is -9)
+    physical_ranges: {cm: [0, null], mm: [0, null], deg: [0, 180]}   # by unit suffix; null: no bound
     drop_flagged: true          # drop measured values that carry QC flags
-    outliers: {method: sd, threshold: 3}  # none | sd (mean +- k SD) | mad (median +- k robust SD)
+    outliers: {method: sd, threshold: 3}  # none | sd (mean +- k SD) | mad (median +- k robust SD); GEMMA drops none
   lmm:
     test: wald                  # wald | lrt | score
-    n_pcs: 3                    # top kinship eigenvectors as covariates (Q+K; 0 = kinship alone)
+    n_pcs: 3                    # top kinship eigenvectors as covariates (Q+K; 0 = kinship alone, GEMMA's default)
+    min_individuals: 30         # a trait with fewer landraces with a value is skipped, not sent to GEMMA
   significance:
     bonferroni_alpha: 0.05
     suggestive_log10p: 5

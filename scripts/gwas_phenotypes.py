@@ -13,7 +13,7 @@ sources = {}
 for name in ("measured", "external"):
     if name in inputs.keys():
         path = inputs[name]
-        sources[name] = read_numeric_table(path, traits, rules.missing_values)
+        sources[name] = read_numeric_table(path, traits, rules.missing_values, rules.physical_ranges)
         sources[f"{name}_source"] = path
         log.info("%s phenotypes: %s (%d rows)", name, path, len(sources[name]))
 table = assemble(traits, fam_ids, rules, **sources)

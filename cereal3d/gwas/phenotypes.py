@@ -10,6 +10,7 @@ dropped is recorded with its reason, so the cleaning can be reported. Landrace I
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,6 +30,7 @@ class CleaningRules:
     """The `gwas.phenotypes` cleaning settings."""
 
     missing_values: tuple[str, ...]
+    physical_ranges: Mapping[str, tuple[float, float]]  # unit suffix -> (low, high)
     drop_flagged: bool
     outlier_method: str
     outlier_threshold: float
@@ -38,8 +40,10 @@ class CleaningRules:
     def from_config(cls, cfg: dict[str, Any]) -> "CleaningRules":
         if cfg["outliers"]["method"] not in OUTLIER_METHODS:
             raise ValueError(f"gwas.phenotypes.outliers.method must be one of {OUTLIER_METHODS}")
+        ranges = {unit: (-np.inf if low is None else float(low), np.inf if high is None else float(high))
+                  for unit, (low, high) in cfg["physical_ranges"].items()}
         return cls(missing_values=tuple(str(v) for v in cfg["missing_values"]),
-                   drop_flagged=cfg["drop_flagged"], outlier_method=cfg["outliers"]["method"],
+                   physical_ranges=ranges, drop_flagged=cfg["drop_flagged"], outlier_method=cfg["outliers"]["method"],
                    outlier_threshold=float(cfg["outliers"]["threshold"]),
                    precedence=cfg["precedence"])
 
@@ -51,14 +55,39 @@ class PhenotypeTable:
     n_from_measured: dict[str, int]  # per trait, landraces whose value came from the captures
 
 
+def physical_range(trait: str, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
+    """The (low, high) a trait's values must lie in, from its unit suffix (`_cm`, `_deg`, ...).
+
+    None for a trait whose name ends in no unit listed in `ranges`.
+    """
+    unit = trait.rsplit("_", 1)[-1]
+    return ranges.get(unit) if "_" in trait else None
+
+
+def missing_mask(text: pd.Series, missing_values: tuple[str, ...]) -> pd.Series:
+    """Which cells are missing: empty, a text code (any case), or a number equal to a numeric code.
+
+    Numeric codes are compared as numbers, so `-9`, `-9.0` and `-9e0` are all the code -9.
+    """
+    numeric_codes, text_codes = [], []
+    for code in missing_values:
+        value = pd.to_numeric(code, errors="coerce")
+        (numeric_codes if np.isfinite(value) else text_codes).append(code)
+    numbers = pd.to_numeric(text, errors="coerce")
+    return ((text == "") | text.str.lower().isin([c.lower() for c in text_codes])
+            | numbers.isin([float(c) for c in numeric_codes]))
+
+
 def read_numeric_table(
     path: str | os.PathLike, traits: list[str], missing_values: tuple[str, ...],
-    required: list[str] | None = None,
+    ranges: Mapping[str, tuple[float, float]], required: list[str] | None = None,
 ) -> pd.DataFrame:
     """Read a TSV with a landrace column; trait columns parsed as numbers, or an error naming them.
 
-    Cells listed in `missing_values` (and empty cells) are missing. Trait columns absent from the
-    file are added as missing; `required` columns must be present.
+    Cells listed in `missing_values` (and empty cells) are missing. A value that is not a finite
+    number, or lies outside its trait's physical range (`physical_range`), is an error naming its
+    line and column. Trait columns absent from the file are added as missing; `required` columns
+    must be present.
     """
     raw = pd.read_csv(path, sep="\t", dtype=str, keep_default_na=False)
     for column in ["landrace", *(required or [])]:
@@ -66,22 +95,33 @@ def read_numeric_table(
             raise InputError(str(path), f"has no '{column}' column",
                              "add it (one row per landrace, IDs as in the .fam)")
     table = raw.copy()
-    bad = []
+    bad, outside = [], []
     for trait in traits:
         if trait not in raw.columns:
             table[trait] = np.nan
             continue
         text = raw[trait].str.strip()
-        missing = (text == "") | text.isin(missing_values)
-        numbers = pd.to_numeric(text.where(~missing), errors="coerce")
-        for row in np.flatnonzero(numbers.isna().to_numpy() & ~missing.to_numpy()):
+        missing = missing_mask(text, missing_values).to_numpy()
+        numbers = pd.to_numeric(text.where(~missing), errors="coerce").astype(float).to_numpy()
+        for row in np.flatnonzero(~np.isfinite(numbers) & ~missing):
             bad.append(f"line {row + 2} column {trait}: '{raw[trait].iloc[row]}'")
-        table[trait] = numbers.astype(float)
-    if bad:
+        limits = physical_range(trait, ranges)
+        if limits is not None:
+            low, high = limits
+            for row in np.flatnonzero((numbers < low) | (numbers > high)):
+                outside.append(f"line {row + 2} column {trait}: {raw[trait].iloc[row]} "
+                               f"(not in {low:g} to {high:g})")
+        table[trait] = numbers
+    if bad or outside:
+        problems = [f"{len(found)} value(s) {what} ({'; '.join(found[:10])}"
+                    + (", ..." if len(found) > 10 else "") + ")"
+                    for found, what in ((bad, "are not numbers"),
+                                        (outside, "lie outside their trait's physical range"))
+                    if found]
         raise InputError(
-            str(path), f"{len(bad)} value(s) are not numbers ({'; '.join(bad[:10])}"
-            + (", ..." if len(bad) > 10 else "") + ")",
-            f"write numbers, or leave the cell empty (or one of {', '.join(missing_values)}) if missing",
+            str(path), " and ".join(problems),
+            f"correct them, or leave the cell empty (or one of {', '.join(missing_values)}) if "
+            "missing; ranges by unit are gwas.phenotypes.physical_ranges",
         )
     return table
 

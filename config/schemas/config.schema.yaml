@@ -512,49 +512,102 @@ properties:
       genotypes: {type: string, description: PLINK prefix (.bed/.bim/.fam)}
       annotation: {type: string, description: GFF3 gene annotation for candidate genes}
       known_genes: {type: [string, "null"], description: TSV with gene_id and symbol columns}
-      gemma: {type: string, description: GEMMA executable}
+      gemma: {type: string, default: gemma, description: GEMMA 0.98.5 executable}
       traits:
         type: array
         minItems: 1
         uniqueItems: true
         items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
-      maf: {type: number, exclusiveMinimum: 0, maximum: 0.5}
-      max_missing: {type: number, minimum: 0, maximum: 1}
+        description: traits analysed, one LMM each
+      maf:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.05
+        description: >-
+          keep SNPs with minor-allele frequency >= this, in the QC rule and as GEMMA's -maf
+          (the paper's MAF > 0.05; GEMMA's own default is 0.01)
+      max_missing:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.05
+        description: keep SNPs with at most this fraction of missing calls (GEMMA's -miss; its default is also 0.05)
       phenotypes:
         type: object
         additionalProperties: false
-        required: [measured, external, precedence, missing_values, drop_flagged, outliers]
+        required: [measured, external, precedence, missing_values, physical_ranges, drop_flagged,
+                   outliers]
         properties:
-          measured: {type: boolean}
-          external: {type: [string, "null"]}
-          precedence: {type: string, enum: [measured, external]}
-          missing_values: {type: array, items: {type: string}}
-          drop_flagged: {type: boolean}
+          measured: {type: boolean, default: true, description: use the measured tiller traits (mean per landrace)}
+          external: {type: [string, "null"], description: per-landrace phenotype table (TSV), or null}
+          precedence:
+            type: string
+            enum: [measured, external]
+            default: measured
+            description: whose value wins for a landrace in both tables
+          missing_values:
+            type: array
+            items: {type: string}
+            default: ["NA", "NaN", "-9"]
+            description: >-
+              cell values meaning missing besides empty cells; text codes match in any case,
+              numeric codes as numbers (-9 also matches -9.0 and -9e0)
+          physical_ranges:
+            type: object
+            additionalProperties:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: {type: [number, "null"]}
+            default: {cm: [0, null], mm: [0, null], deg: [0, 180]}
+            description: >-
+              [low, high] (null: unbounded) that a trait's values must lie in, by the unit suffix
+              of its name (flag_leaf_angle_deg -> deg); a value outside is an error naming its file,
+              line and column
+          drop_flagged: {type: boolean, default: true, description: drop measured values that carry QC flags}
           outliers:
             type: object
             additionalProperties: false
             required: [method, threshold]
+            default: {method: sd, threshold: 3}
+            description: >-
+              per trait, values beyond mean +- threshold SD (sd) or median +- threshold robust SD
+              (mad) are dropped and listed; none keeps all (GEMMA itself drops no outlier)
             properties:
-              method: {type: string, enum: [none, sd, mad]}
-              threshold: {type: number, exclusiveMinimum: 0}
+              method: {type: string, enum: [none, sd, mad], default: sd}
+              threshold: {type: number, exclusiveMinimum: 0, default: 3}
       lmm:
         type: object
         additionalProperties: false
-        required: [test, n_pcs]
+        required: [test, n_pcs, min_individuals]
         properties:
-          test: {type: string, enum: [wald, lrt, score]}
-          n_pcs: {type: integer, minimum: 0}
+          test: {type: string, enum: [wald, lrt, score], default: wald, description: GEMMA's -lmm test}
+          n_pcs:
+            type: integer
+            minimum: 0
+            default: 3
+            description: >-
+              top eigenvectors of the kinship given to GEMMA as covariates with an intercept (Q+K);
+              GEMMA's default is none (0)
+          min_individuals:
+            type: integer
+            minimum: 10
+            default: 30
+            description: >-
+              a trait with fewer landraces with a value (or with no variance) is skipped before
+              GEMMA, with the reason in gwas_summary.tsv and the log; the other traits go on
       significance:
         type: object
         additionalProperties: false
         required: [bonferroni_alpha, suggestive_log10p]
         properties:
-          bonferroni_alpha: {type: number, exclusiveMinimum: 0, maximum: 1}
-          suggestive_log10p: {type: number, exclusiveMinimum: 0}
+          bonferroni_alpha: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: Bonferroni line at alpha / SNPs tested}
+          suggestive_log10p: {type: number, exclusiveMinimum: 0, default: 5, description: suggestive line (-log10 p)}
       clump:
         type: object
         additionalProperties: false
         required: [threshold, window_kb]
         properties:
-          threshold: {type: string, enum: [bonferroni, suggestive]}
-          window_kb: {type: number, exclusiveMinimum: 0}
+          threshold: {type: string, enum: [bonferroni, suggestive], default: bonferroni, description: leads come from SNPs beyond this line}
+          window_kb: {type: number, exclusiveMinimum: 0, default: 200, description: a locus is lead +- this; candidate genes overlap it}

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import os
 import subprocess
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from scipy import stats
 
 from cereal3d.errors import InputError
@@ -17,8 +19,8 @@ from cereal3d.gwas.phenotypes import CleaningRules, aligned, assemble, read_nume
 from cereal3d.gwas.plink import Genotypes, write_plink
 from cereal3d.gwas.stats import lambda_gc, qq_band
 
-RULES = CleaningRules(missing_values=("NA", "-9"), drop_flagged=True, outlier_method="sd",
-                      outlier_threshold=3.0, precedence="measured")
+CONFIG = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text())
+RULES = CleaningRules.from_config(CONFIG["gwas"]["phenotypes"])
 FAM = [f"L{i:03d}" for i in range(1, 41)]
 
 
@@ -99,13 +101,41 @@ def write(path: Path, rows: list[str]) -> Path:
 def test_bad_phenotype_token_is_an_error_naming_line_column_and_value(tmp_path):
     path = write(tmp_path / "p.tsv", ["landrace\tt", "L001\t1.5", "L002\tabc", "L003\tNA", "L004\t"])
     with pytest.raises(InputError, match=r"line 3 column t: 'abc'"):
-        read_numeric_table(path, ["t"], RULES.missing_values)
+        read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
 
 
 def test_missing_codes_become_missing_not_values(tmp_path):
     path = write(tmp_path / "p.tsv", ["landrace\tt", "L001\t-9", "L002\tNA", "L003\t", "L004\t2"])
-    table = read_numeric_table(path, ["t"], RULES.missing_values)
+    table = read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
     assert table["t"].isna().tolist() == [True, True, True, False]
+
+
+def test_numeric_missing_codes_are_compared_as_numbers(tmp_path):
+    cells = ["-9.0", "-9", " -9.00 ", "-9e0", "na", "nan", "-90", "-8.9", "9"]
+    path = write(tmp_path / "p.tsv", ["landrace\tt", *(f"L{i:03d}\t{c}" for i, c in enumerate(cells))])
+    table = read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
+    assert table["t"].isna().tolist() == [True] * 6 + [False] * 3
+    assert table["t"].dropna().tolist() == [-90.0, -8.9, 9.0]
+
+
+def test_values_outside_a_traits_physical_range_are_an_error_naming_file_line_and_column(tmp_path):
+    path = write(tmp_path / "p.tsv", ["landrace\tpanicle_length_cm\tflag_leaf_angle_deg\tnull_trait",
+                                      "L001\t21.5\t35\t-4", "L002\t-2.5\t40\t1",
+                                      "L003\t20\t181\t2", "L004\t0\t180\t3"])
+    with pytest.raises(InputError) as error:
+        read_numeric_table(path, ["panicle_length_cm", "flag_leaf_angle_deg", "null_trait"],
+                           RULES.missing_values, RULES.physical_ranges)
+    message = str(error.value)
+    assert message.startswith(str(path)) and "2 value(s) lie outside" in message
+    assert "line 3 column panicle_length_cm: -2.5 (not in 0 to inf)" in message
+    assert "line 4 column flag_leaf_angle_deg: 181 (not in 0 to 180)" in message
+    assert "null_trait" not in message  # no unit suffix, no physical range
+
+
+def test_infinite_phenotype_is_not_a_number(tmp_path):
+    path = write(tmp_path / "p.tsv", ["landrace\tt", "L001\tinf", "L002\t1"])
+    with pytest.raises(InputError, match=r"line 2 column t: 'inf'"):
+        read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
 
 
 def test_unknown_landraces_are_an_error_listing_them():
@@ -131,20 +161,20 @@ def test_outliers_are_dropped_by_the_configured_rule_with_the_reason():
     table = assemble(["t"], FAM, RULES, external=external)
     assert table.dropped["landrace"].tolist() == ["L040"]
     assert "outlier" in table.dropped.loc[0, "reason"]
-    mad = CleaningRules(("NA",), True, "mad", 3.0, "measured")
+    mad = replace(RULES, outlier_method="mad")
     assert assemble(["t"], FAM, mad, external=external).dropped["landrace"].tolist() == ["L040"]
-    off = CleaningRules(("NA",), True, "none", 3.0, "measured")
+    off = replace(RULES, outlier_method="none")
     assert assemble(["t"], FAM, off, external=external).values["t"].notna().all()
 
 
 def test_measured_values_replace_external_ones_for_captured_landraces():
     external = pd.DataFrame({"landrace": FAM[:5], "t": [1.0, 2.0, 3.0, 4.0, 5.0]})
     measured = pd.DataFrame({"sample": ["D1", "D2"], "landrace": ["L002", "L002"], "t": [7.0, 9.0]})
-    measured_first = CleaningRules(("NA",), True, "none", 3.0, "measured")
+    measured_first = replace(RULES, outlier_method="none", precedence="measured")
     table = assemble(["t"], FAM, measured_first, measured=measured, external=external)
     assert table.values["t"].tolist() == [1.0, 8.0, 3.0, 4.0, 5.0]
     assert table.n_from_measured == {"t": 1}
-    external_first = CleaningRules(("NA",), True, "none", 3.0, "external")
+    external_first = replace(measured_first, precedence="external")
     table = assemble(["t"], FAM, external_first, measured=measured, external=external)
     assert table.values["t"].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
 
