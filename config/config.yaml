@@ -365,6 +365,7 @@ gwas:
     test: wald                  # wald | lrt | score
     n_pcs: 3                    # top kinship eigenvectors as covariates (Q+K; 0 = kinship alone, GEMMA's default)
     min_individuals: 30         # a trait with fewer landraces with a value is skipped, not sent to GEMMA
+    snp_chunks: 2               # each trait's SNPs in this many GEMMA runs side by side (same p-values); ~ your cores
   significance:
     bonferroni_alpha: 0.05
     suggestive_log10p: 5

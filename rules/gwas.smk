@@ -1,24 +1,45 @@
-# GWAS with GEMMA: phenotype table, genotype QC, one kinship, one LMM job per trait (a failing trait
-# does not stop the others under --keep-going), lead SNPs, candidate genes, plots, summary table.
+# GWAS with GEMMA: phenotype table and the traits fit for GEMMA (a checkpoint: a trait with too few
+# values or no variance is skipped, with its reason in the summary), genotype QC, one kinship, each
+# trait's LMM in SNP chunks side by side (a failing trait does not stop the others under
+# --keep-going), lead SNPs, candidate genes, plots, summary table.
+
+from cereal3d.gwas.screen import analysed_traits
 
 GWAS = config["gwas"]
 GWAS_TRAITS = GWAS["traits"]
 GWAS_QC = "results/gwas/genotypes/qc"
+GWAS_CHUNKS = range(GWAS["lmm"]["snp_chunks"])
 
 
 wildcard_constraints:
     trait="|".join(map(re.escape, GWAS_TRAITS)),
+    chunk=r"\d+",
 
 
-rule gwas_phenotypes:
+def get_gwas_analysed_traits(wildcards) -> list[str]:
+    """The traits that passed the phenotype rule's screen (known once that rule has run)."""
+    return analysed_traits(checkpoints.gwas_phenotypes.get().output.screen)
+
+
+def get_gwas_trait_outputs(name: str):
+    """An input function: results/gwas/{trait}/<name> for every analysed trait."""
+    return lambda wildcards: expand(
+        "results/gwas/{trait}/{name}", trait=get_gwas_analysed_traits(wildcards), name=name
+    )
+
+
+checkpoint gwas_phenotypes:
     input:
         unpack(get_gwas_phenotype_sources),
     output:
         table="results/tables/phenotypes.tsv",
         dropped="results/tables/phenotypes_dropped.tsv",
+        screen="results/gwas/traits.tsv",
+        gemma=directory("results/gwas/gemma_phenotypes"),
     params:
         cfg=GWAS["phenotypes"],
         traits=GWAS_TRAITS,
+        min_individuals=GWAS["lmm"]["min_individuals"],
     log:
         "logs/gwas/phenotypes.log",
     benchmark:
@@ -39,6 +60,7 @@ rule gwas_genotype_qc:
     output:
         multiext(GWAS_QC, ".bed", ".bim", ".fam"),
         report="results/gwas/genotypes/qc.json",
+        chunks=expand("results/gwas/genotypes/chunks/{chunk}.snps.txt", chunk=GWAS_CHUNKS),
     params:
         maf=GWAS["maf"],
         max_missing=GWAS["max_missing"],
@@ -62,10 +84,12 @@ rule gwas_kinship:
     output:
         kinship="results/gwas/kinship/kinship.cXX.txt",
         gemma_log="results/gwas/kinship/kinship.log.txt",
+        covariates="results/gwas/kinship/covariates.txt",
     params:
         maf=GWAS["maf"],
         max_missing=GWAS["max_missing"],
         gemma=GWAS["gemma"],
+        n_pcs=GWAS["lmm"]["n_pcs"],
     log:
         "logs/gwas/kinship.log",
     benchmark:
@@ -80,29 +104,54 @@ rule gwas_kinship:
         "../scripts/gwas_kinship.py"
 
 
-rule gwas_lmm:
+rule gwas_lmm_chunk:
     input:
         genotypes=multiext(GWAS_QC, ".bed", ".bim", ".fam"),
         kinship="results/gwas/kinship/kinship.cXX.txt",
-        phenotypes="results/tables/phenotypes.tsv",
+        covariates="results/gwas/kinship/covariates.txt",
+        phenotype="results/gwas/gemma_phenotypes/{trait}.txt",
+        snps="results/gwas/genotypes/chunks/{chunk}.snps.txt",
+    output:
+        assoc=temp("results/gwas/{trait}/chunks/{chunk}.assoc.txt"),
+        gemma_log=temp("results/gwas/{trait}/chunks/{chunk}.log.txt"),
+    params:
+        test=GWAS["lmm"]["test"],
+        maf=GWAS["maf"],
+        max_missing=GWAS["max_missing"],
+        gemma=GWAS["gemma"],
+    log:
+        "logs/gwas/lmm_{trait}_{chunk}.log",
+    benchmark:
+        "benchmarks/gwas/lmm_{trait}_{chunk}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=60,
+    conda:
+        "../envs/gwas.yaml"
+    script:
+        "../scripts/gwas_lmm_chunk.py"
+
+
+rule gwas_lmm:
+    input:
+        assoc=expand("results/gwas/{{trait}}/chunks/{chunk}.assoc.txt", chunk=GWAS_CHUNKS),
+        gemma_logs=expand("results/gwas/{{trait}}/chunks/{chunk}.log.txt", chunk=GWAS_CHUNKS),
     output:
         assoc="results/gwas/{trait}/assoc.tsv",
         fit="results/gwas/{trait}/lmm.json",
         gemma_log="results/gwas/{trait}/gemma.log.txt",
     params:
         lmm=GWAS["lmm"],
-        maf=GWAS["maf"],
-        max_missing=GWAS["max_missing"],
         significance=GWAS["significance"],
-        gemma=GWAS["gemma"],
     log:
         "logs/gwas/lmm_{trait}.log",
     benchmark:
         "benchmarks/gwas/lmm_{trait}.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=60,
+        mem_mb=1000,
+        runtime=5,
     conda:
         "../envs/gwas.yaml"
     script:
@@ -149,13 +198,14 @@ rule gwas_loci:
 
 rule gwas_summary:
     input:
-        fits=expand("results/gwas/{trait}/lmm.json", trait=GWAS_TRAITS),
-        leads=expand("results/gwas/{trait}/leads.tsv", trait=GWAS_TRAITS),
-        candidates=expand("results/gwas/{trait}/candidates.tsv", trait=GWAS_TRAITS),
+        screen="results/gwas/traits.tsv",
+        fits=get_gwas_trait_outputs("lmm.json"),
+        leads=get_gwas_trait_outputs("leads.tsv"),
+        candidates=get_gwas_trait_outputs("candidates.tsv"),
+        plots=get_gwas_trait_outputs("manhattan.png"),
+        qq=get_gwas_trait_outputs("qq.png"),
     output:
         summary="results/tables/gwas_summary.tsv",
-    params:
-        traits=GWAS_TRAITS,
     log:
         "logs/gwas/summary.log",
     benchmark:
@@ -170,13 +220,5 @@ rule gwas_summary:
         "../scripts/gwas_summary.py"
 
 
-FINAL_TARGETS.extend(
-    [
-        *rules.gwas_summary.output,
-        *expand(
-            "results/gwas/{trait}/{name}",
-            trait=GWAS_TRAITS,
-            name=["assoc.tsv", "leads.tsv", "candidates.tsv", "manhattan.png", "qq.png"],
-        ),
-    ]
-)
+# the summary asks for every analysed trait's outputs
+FINAL_TARGETS.append(rules.gwas_summary.output.summary)

@@ -1,11 +1,15 @@
-"""Rule gwas_kinship: the centred relatedness matrix (gemma -gk 1), once for every trait."""
+"""Rule gwas_kinship: the centred relatedness matrix (gemma -gk 1) once for every trait, and its top
+eigenvectors with an intercept as the LMM's covariates."""
 
 import shutil
 import tempfile
 from pathlib import Path
 
-from cereal3d.gwas.gemma import kinship
+import numpy as np
+
+from cereal3d.gwas.gemma import kinship, write_covariates
 from cereal3d.gwas.plink import read_fam
+from cereal3d.gwas.stats import kinship_principal_components
 from cereal3d.io import atomic_path, script_logger
 
 log = script_logger(snakemake.log[0], "gwas_kinship")  # noqa: F821 (snakemake injects it)
@@ -18,5 +22,12 @@ with tempfile.TemporaryDirectory(dir=Path(out.kinship).parent, prefix=".gemma_")
     for source, target in ((run.output("cXX.txt"), out.kinship), (run.output("log.txt"), out.gemma_log)):
         with atomic_path(target) as tmp:
             shutil.copyfile(source, tmp)
-log.info("%s: %d x %d kinship from %s SNPs", " ".join(run.command), n, n,
-         run.log.get("number of analyzed SNPs/var", "?"))
+log.info("%s: %d x %d kinship from %s SNPs, over all %d genotyped landraces (GEMMA's -gk alone "
+         "would use only those with a phenotype)", " ".join(run.command), n, n,
+         run.log.get("number of analyzed SNPs/var", "?"), n)
+
+pcs = kinship_principal_components(np.loadtxt(out.kinship), params.n_pcs)
+with atomic_path(out.covariates) as tmp:
+    write_covariates(tmp, np.column_stack([np.ones(n), pcs]))
+log.info("covariates: intercept + top %d kinship eigenvectors (gwas.lmm.n_pcs; GEMMA's default is "
+         "none)", params.n_pcs)

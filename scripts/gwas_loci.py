@@ -14,6 +14,10 @@ suggestive_p = 10.0 ** -params.significance["suggestive_log10p"]
 threshold = fit["bonferroni_p"] if params.clump["threshold"] == "bonferroni" else suggestive_p
 
 leads = clump.clump(assoc, fit["p_column"], threshold, params.clump["window_kb"])
+for hit in clump.unplaced_hits(assoc, fit["p_column"], threshold).itertuples():
+    log.warning("%s: %s (p = %.3g) passes the %s threshold but has no position in the .bim: it "
+                "joins no locus and has no candidate genes", trait, hit.rs,
+                getattr(hit, fit["p_column"]), params.clump["threshold"])
 genes = clump.read_gff3_genes(inputs.annotation)
 known = clump.read_known_genes(inputs.known_genes[0]) if inputs.known_genes else None
 candidates = clump.candidate_genes(leads, genes, known)

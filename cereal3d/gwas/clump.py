@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from cereal3d.errors import InputError
+from cereal3d.gwas.plink import has_position
 
 LEAD_COLUMNS = ["locus", "chrom", "snp", "pos", "p", "beta", "se", "af", "n_significant_snps",
                 "window_start", "window_end", "n_candidate_genes", "known_genes"]
@@ -29,9 +30,14 @@ def normalise_chrom(name: object) -> str:
 
 
 def clump(assoc: pd.DataFrame, p_column: str, p_threshold: float, window_kb: float) -> pd.DataFrame:
-    """Loci from an association table (columns chr, rs, ps, beta, se, af and `p_column`)."""
+    """Loci from an association table (columns chr, rs, ps, beta, se, af and `p_column`).
+
+    SNPs without a position (`has_position`) have no window and join no locus; the caller
+    reports them (`unplaced_hits`).
+    """
     window_bp = int(round(1000 * window_kb))
-    hits = assoc[assoc[p_column] < p_threshold].sort_values([p_column, "chr", "ps"])
+    placed = assoc[has_position(assoc["chr"], assoc["ps"])]
+    hits = placed[placed[p_column] < p_threshold].sort_values([p_column, "chr", "ps"])
     chrom = hits["chr"].map(normalise_chrom).to_numpy()
     pos = hits["ps"].to_numpy()
     free = np.ones(len(hits), dtype=bool)
@@ -49,6 +55,12 @@ def clump(assoc: pd.DataFrame, p_column: str, p_threshold: float, window_kb: flo
             "window_start": max(1, int(pos[i]) - window_bp), "window_end": int(pos[i]) + window_bp,
         })
     return pd.DataFrame(leads, columns=LEAD_COLUMNS[:-2])
+
+
+def unplaced_hits(assoc: pd.DataFrame, p_column: str, p_threshold: float) -> pd.DataFrame:
+    """The SNPs beyond `p_threshold` that have no position, so no locus: best first."""
+    unplaced = assoc[~has_position(assoc["chr"], assoc["ps"])]
+    return unplaced[unplaced[p_column] < p_threshold].sort_values(p_column)
 
 
 def candidate_genes(leads: pd.DataFrame, genes: pd.DataFrame, known: pd.DataFrame | None) -> pd.DataFrame:

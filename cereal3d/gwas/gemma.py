@@ -145,45 +145,88 @@ def kinship(
     return run
 
 
+def write_covariates(path: str | os.PathLike, covariates: np.ndarray) -> None:
+    """A GEMMA `-c` file: one row per .fam row, the intercept column included by the caller."""
+    np.savetxt(path, covariates, fmt="%.10g", delimiter="\t")
+
+
 def lmm(
-    bfile: str | os.PathLike, kinship_matrix: str | os.PathLike, phenotype: Sequence[float],
+    bfile: str | os.PathLike, kinship_matrix: str | os.PathLike, phenotype: str | os.PathLike,
     workdir: str | os.PathLike, test: str, maf: float, max_missing: float,
-    covariates: np.ndarray | None = None, prefix: str = "lmm", executable: str = "gemma",
+    covariates: str | os.PathLike | None = None, snps: str | os.PathLike | None = None,
+    prefix: str = "lmm", executable: str = "gemma",
 ) -> LmmFit:
-    """One trait's linear mixed model (`gemma -lmm`), with the phenotype aligned to the .fam."""
+    """One trait's linear mixed model (`gemma -lmm`) from a `-p` file (`write_phenotype`), a `-c`
+    file (`write_covariates`) if any, and, with `snps`, only the SNPs that file lists (`-snps`)."""
     if test not in LMM_TESTS:
         raise GemmaError(f"unknown LMM test '{test}'; use one of {', '.join(LMM_TESTS)}")
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    pheno = workdir / "phenotype.txt"
-    write_phenotype(pheno, np.asarray(phenotype, dtype=float))
-    args = ["-bfile", str(Path(bfile).resolve()), "-p", str(pheno.resolve()),
+    args = ["-bfile", str(Path(bfile).resolve()), "-p", str(Path(phenotype).resolve()),
             "-k", str(Path(kinship_matrix).resolve()), "-lmm", str(LMM_TESTS[test]),
             *filter_args(maf, max_missing)]
     if covariates is not None:
-        covariate_file = workdir / "covariates.txt"
-        np.savetxt(covariate_file, covariates, fmt="%.10g", delimiter="\t")
-        args += ["-c", str(covariate_file.resolve())]
+        args += ["-c", str(Path(covariates).resolve())]
+    if snps is not None:
+        args += ["-snps", str(Path(snps).resolve())]
     run = run_gemma(args, workdir, prefix, executable)
-    return _check_lmm(run, test)
+    return read_lmm(run.output("assoc.txt"), run.output("log.txt"), test)
 
 
-def _check_lmm(run: GemmaRun, test: str) -> LmmFit:
-    assoc = run.output("assoc.txt")
-    n_snps = int(run.log.get("number of analyzed SNPs/var", "-1"))
+def read_lmm(assoc: Path, log: Path, test: str) -> LmmFit:
+    """The fit of a finished `gemma -lmm` run, checked: a complete log, and as many association
+    rows as the log says SNPs were analysed."""
+    entries = read_log(log) if log.exists() else {}
+    if "total computation time" not in entries:
+        raise GemmaError(f"{log} is missing or incomplete; the GEMMA run did not finish")
+    n_snps = int(entries.get("number of analyzed SNPs/var", "-1"))
     lines = assoc.read_text().splitlines() if assoc.exists() else []
     header = lines[0].split("\t") if lines else []
     if len(lines) - 1 != n_snps or f"p_{test}" not in header:
         raise GemmaError(
             f"{assoc} holds {max(len(lines) - 1, 0)} association rows but the GEMMA log says "
-            f"{n_snps} SNPs were analysed; GEMMA could not write to {run.outdir} (check free space "
-            "and permissions there)"
+            f"{n_snps} SNPs were analysed; GEMMA could not write to {assoc.parent} (check free "
+            "space and permissions there)"
         )
-    pve = float(run.log["pve estimate in the null model"])
-    se_pve = float(run.log["se(pve) in the null model"])
-    return LmmFit(assoc=assoc, log=run.output("log.txt"), test=test,
-                  n_individuals=int(run.log["number of analyzed individuals"]), n_snps=n_snps,
+    pve = float(entries["pve estimate in the null model"])
+    se_pve = float(entries["se(pve) in the null model"])
+    return LmmFit(assoc=assoc, log=log, test=test,
+                  n_individuals=int(entries["number of analyzed individuals"]), n_snps=n_snps,
                   pve=pve, se_pve=se_pve, reml_boundary=_at_reml_boundary(pve, assoc, header))
+
+
+#: log entries that describe the null model; every SNP chunk of a trait must report the same
+NULL_MODEL_ENTRIES = ("number of analyzed individuals", "number of covariates",
+                      "REMLE log-likelihood in the null model", "pve estimate in the null model",
+                      "se(pve) in the null model")
+
+
+def concatenate_chunks(chunks: Sequence[LmmFit], assoc: Path, log: Path) -> LmmFit:
+    """One trait's fit from its SNP chunks: their association rows in chunk order into `assoc`,
+    their logs one after another into `log`.
+
+    Each chunk fits the same null model (same phenotype, covariates and kinship; checked on the
+    logs) and GEMMA tests each SNP on its own, so the rows are those of one run over all SNPs.
+    """
+    if not chunks:
+        raise GemmaError(f"no GEMMA chunk to concatenate into {assoc}")
+    logs = [read_log(chunk.log) for chunk in chunks]
+    for chunk, entries in zip(chunks[1:], logs[1:]):
+        differ = [k for k in NULL_MODEL_ENTRIES if entries.get(k) != logs[0].get(k)]
+        if differ:
+            raise GemmaError(f"{chunk.log} reports another null model than {chunks[0].log} "
+                             f"({', '.join(differ)}); rerun the trait's GEMMA chunks")
+    with open(assoc, "w") as out:
+        for i, chunk in enumerate(chunks):
+            with open(chunk.assoc) as part:
+                header = part.readline()
+                if i == 0:
+                    out.write(header)
+                shutil.copyfileobj(part, out)
+    log.write_text("".join(chunk.log.read_text() for chunk in chunks))
+    header = assoc.open().readline().rstrip("\n").split("\t")
+    first = chunks[0]
+    return LmmFit(assoc=assoc, log=log, test=first.test, n_individuals=first.n_individuals,
+                  n_snps=sum(chunk.n_snps for chunk in chunks), pve=first.pve, se_pve=first.se_pve,
+                  reml_boundary=_at_reml_boundary(first.pve, assoc, header))
 
 
 def _at_reml_boundary(pve: float, assoc: Path, header: list[str]) -> bool:

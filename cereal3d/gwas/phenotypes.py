@@ -48,6 +48,14 @@ class CleaningRules:
                    precedence=cfg["precedence"])
 
 
+    def outlier_rule(self) -> str:
+        """The outlier rule in words, for the log (GEMMA itself drops no outlier)."""
+        if self.outlier_method == "none":
+            return "no outlier removal"
+        centre, spread = ("mean", "SD") if self.outlier_method == "sd" else ("median", "robust SD")
+        return f"values beyond {centre} +- {self.outlier_threshold:g} {spread} dropped per trait"
+
+
 @dataclass(frozen=True)
 class PhenotypeTable:
     values: pd.DataFrame  # landrace + one float column per trait (NaN = missing)

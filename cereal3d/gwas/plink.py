@@ -116,6 +116,13 @@ def write_plink(prefix: str | os.PathLike, genotypes: Genotypes) -> None:
         genotypes.fam[FAM_COLUMNS].to_csv(tmp, sep=" ", header=False, index=False)
 
 
+def has_position(chrom: pd.Series, pos: pd.Series) -> np.ndarray:
+    """Which SNPs are placed on the genome: PLINK writes an unplaced SNP as chromosome 0 or a
+    position of 0 or below (often -9)."""
+    chrom_text = chrom.astype(str).str.strip()
+    return ((chrom_text != "0") & (pd.to_numeric(pos, errors="coerce") > 0)).to_numpy()
+
+
 def allele_frequencies(dosages: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(A1 frequency over called genotypes, missing fraction) per SNP."""
     called = dosages != MISSING

@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from cereal3d.gwas.clump import normalise_chrom  # noqa: E402
+from cereal3d.gwas.plink import has_position  # noqa: E402
 from cereal3d.gwas.stats import LAMBDA_DECIMALS, qq_band  # noqa: E402
 from cereal3d.io import atomic_path  # noqa: E402
 
@@ -29,7 +30,14 @@ def manhattan(
     suggestive_log10p: float, bonferroni_p: float, leads: pd.DataFrame, labels: dict[int, str],
 ) -> None:
     """Chromosomes in alternating colours, suggestive and Bonferroni lines, hits highlighted,
-    lead SNPs labelled with their candidate genes."""
+    lead SNPs labelled with their candidate genes.
+
+    SNPs without a position have no place on the genome axis: they are left out, and the title
+    says how many (the Bonferroni line still counts them as tests).
+    """
+    placed = has_position(assoc["chr"], assoc["ps"])
+    n_unplaced = int((~placed).sum())
+    assoc = assoc[placed]
     chrom = assoc["chr"].map(normalise_chrom)
     order = _chrom_order(chrom)
     sizes = assoc.groupby(chrom)["ps"].max().reindex(order)
@@ -59,7 +67,8 @@ def manhattan(
     ax.set_ylim(0, max(float(np.nanmax(y)), bonferroni) * 1.12 + 0.5)
     ax.set_xlabel("chromosome")
     ax.set_ylabel("-log10 p")
-    ax.set_title(f"{trait}: {len(assoc):,} SNPs")
+    ax.set_title(f"{trait}: {len(assoc):,} SNPs"
+                 + (f" ({n_unplaced:,} without position, not drawn)" if n_unplaced else ""))
     ax.legend(loc="upper right", fontsize=8, frameon=False)
     _save(fig, path)
 

@@ -580,7 +580,7 @@ properties:
       lmm:
         type: object
         additionalProperties: false
-        required: [test, n_pcs, min_individuals]
+        required: [test, n_pcs, min_individuals, snp_chunks]
         properties:
           test: {type: string, enum: [wald, lrt, score], default: wald, description: GEMMA's -lmm test}
           n_pcs:
@@ -597,6 +597,15 @@ properties:
             description: >-
               a trait with fewer landraces with a value (or with no variance) is skipped before
               GEMMA, with the reason in gwas_summary.tsv and the log; the other traits go on
+          snp_chunks:
+            type: integer
+            minimum: 1
+            default: 2
+            description: >-
+              each trait's SNPs are cut into this many contiguous chunks, one GEMMA job each, so
+              that the jobs fill the cores; GEMMA tests each SNP on its own, so the p-values are
+              those of one run over all SNPs (set it to about the cores you run on, or more on a
+              cluster; above 1 every SNP ID must be unique)
       significance:
         type: object
         additionalProperties: false

@@ -195,13 +195,14 @@ def tiny_bfile(tmp_path_factory):
     write_plink(prefix, Genotypes(dosages, bim, fam))
     y = dosages[17].astype(float) + rng.normal(0, 1, n)
     y[3] = np.nan
-    return prefix, y
+    gemma.write_phenotype(prefix.parent / "y.txt", y)
+    return prefix, y, prefix.parent / "y.txt"
 
 
 def test_lmm_p_values_and_pve_identical_to_a_direct_gemma_call(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, pheno = tiny_bfile
     run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.05, max_missing=0.05)
-    fit = gemma.lmm(prefix, run.output("cXX.txt"), y, tmp_path / "lmm", "wald", 0.05, 0.05)
+    fit = gemma.lmm(prefix, run.output("cXX.txt"), pheno, tmp_path / "lmm", "wald", 0.05, 0.05)
     direct = tmp_path / "direct"
     direct.mkdir()
     (direct / "p.txt").write_text("".join("NA\n" if np.isnan(v) else f"{v!r}\n" for v in y.tolist()))
@@ -222,21 +223,21 @@ def test_lmm_p_values_and_pve_identical_to_a_direct_gemma_call(tiny_bfile, tmp_p
 
 
 def test_gemma_write_failure_with_exit_0_is_an_error(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, pheno = tiny_bfile
     run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.05, max_missing=0.05)
     # a real GEMMA that cannot write more than 512 bytes (a full disk): it exits 0 regardless
     limited = tmp_path / "gemma_full_disk"
     limited.write_text('#!/bin/sh\ntrap "" XFSZ\nulimit -f 1\nexec gemma "$@"\n')
     limited.chmod(0o755)
     with pytest.raises(gemma.GemmaError, match="missing or incomplete|association rows"):
-        gemma.lmm(prefix, run.output("cXX.txt"), y, tmp_path / "lmm", "wald", 0.05, 0.05,
+        gemma.lmm(prefix, run.output("cXX.txt"), pheno, tmp_path / "lmm", "wald", 0.05, 0.05,
                   executable=str(limited))
 
 
 def test_gemma_reporting_an_error_is_an_error(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, pheno = tiny_bfile
     with pytest.raises(gemma.GemmaError, match="exited|printed"):
-        gemma.lmm(prefix, tmp_path / "no_such_kinship.txt", y, tmp_path / "lmm", "wald", 0.05, 0.05)
+        gemma.lmm(prefix, tmp_path / "no_such_kinship.txt", pheno, tmp_path / "lmm", "wald", 0.05, 0.05)
 
 
 def test_phenotype_reaches_gemma_only_as_floats_with_na(tmp_path):
@@ -247,7 +248,7 @@ def test_phenotype_reaches_gemma_only_as_floats_with_na(tmp_path):
 
 
 def test_configured_filters_are_always_passed_to_gemma(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, _ = tiny_bfile
     run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.45, max_missing=0.01)
     assert run.command[run.command.index("-maf") + 1] == "0.45"
     assert run.command[run.command.index("-miss") + 1] == "0.01"
@@ -255,12 +256,13 @@ def test_configured_filters_are_always_passed_to_gemma(tiny_bfile, tmp_path):
 
 
 def test_kinship_close_to_identity_flags_the_reml_boundary(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, _ = tiny_bfile
     rng = np.random.default_rng(8)
     a = rng.normal(size=(len(y), 5))
     near_identity = tmp_path / "near_identity.txt"
     np.savetxt(near_identity, np.eye(len(y)) + 0.002 * (a @ a.T))
-    noise = rng.normal(size=len(y))  # under K ~ I, genetic and residual variance are not separable
+    noise = tmp_path / "noise.txt"  # under K ~ I, genetic and residual variance are not separable
+    gemma.write_phenotype(noise, rng.normal(size=len(y)))
     fit = gemma.lmm(prefix, near_identity, noise, tmp_path / "lmm", "wald", 0.05, 0.05)
     assert fit.reml_boundary and fit.pve > 0.999
 

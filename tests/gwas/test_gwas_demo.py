@@ -32,15 +32,14 @@ def demo_gwas(tmp_path_factory):
     kept, _ = filter_snps(population.genotypes, gwas["maf"], gwas["max_missing"])
     write_plink(out / "qc", kept)
     run = gemma.kinship(out / "qc", kept.n_individuals, out / "kinship", gwas["maf"], gwas["max_missing"])
-    n_pcs = gwas["lmm"]["n_pcs"]
-    covariates = None
-    if n_pcs:
-        pcs = kinship_principal_components(np.loadtxt(run.output("cXX.txt")), n_pcs)
-        covariates = np.column_stack([np.ones(kept.n_individuals), pcs])
+    pcs = kinship_principal_components(np.loadtxt(run.output("cXX.txt")), gwas["lmm"]["n_pcs"])
+    gemma.write_covariates(out / "covariates.txt", np.column_stack([np.ones(kept.n_individuals), pcs]))
 
     def association(trait: str) -> pd.DataFrame:
-        fit = gemma.lmm(out / "qc", run.output("cXX.txt"), population.measured_traits[trait].to_numpy(float),
-                        out / trait, gwas["lmm"]["test"], gwas["maf"], gwas["max_missing"], covariates)
+        (out / trait).mkdir()
+        gemma.write_phenotype(out / trait / "y.txt", population.measured_traits[trait].to_numpy(float))
+        fit = gemma.lmm(out / "qc", run.output("cXX.txt"), out / trait / "y.txt", out / trait,
+                        gwas["lmm"]["test"], gwas["maf"], gwas["max_missing"], out / "covariates.txt")
         return pd.read_csv(fit.assoc, sep="\t")
 
     traits = list(population.measured_traits.columns[1:])
