@@ -29,6 +29,12 @@ def normalise_chrom(name: object) -> str:
     return re.sub(r"^(chr|chromosome)?0*", "", text, flags=re.IGNORECASE) or text
 
 
+def normalise_chroms(names: pd.Series) -> pd.Series:
+    """`normalise_chrom` over a column, once per distinct name."""
+    text = names.astype(str)
+    return text.map({name: normalise_chrom(name) for name in text.unique()})
+
+
 def clump(assoc: pd.DataFrame, p_column: str, p_threshold: float, window_kb: float) -> pd.DataFrame:
     """Loci from an association table (columns chr, rs, ps, beta, se, af and `p_column`).
 
@@ -38,7 +44,7 @@ def clump(assoc: pd.DataFrame, p_column: str, p_threshold: float, window_kb: flo
     window_bp = int(round(1000 * window_kb))
     placed = assoc[has_position(assoc["chr"], assoc["ps"])]
     hits = placed[placed[p_column] < p_threshold].sort_values([p_column, "chr", "ps"])
-    chrom = hits["chr"].map(normalise_chrom).to_numpy()
+    chrom = normalise_chroms(hits["chr"]).to_numpy()
     pos = hits["ps"].to_numpy()
     free = np.ones(len(hits), dtype=bool)
     leads = []
@@ -118,7 +124,7 @@ def read_gff3_genes(path: str | os.PathLike) -> pd.DataFrame:
     return pd.DataFrame({
         "gene_id": ids.str.replace(r"^gene:", "", regex=True).to_numpy(),
         "name": names.fillna(ids).to_numpy(),
-        "chrom": table["seqid"].map(normalise_chrom).to_numpy(),
+        "chrom": normalise_chroms(table["seqid"]).to_numpy(),
         "start": table["start"].astype(int).to_numpy(),
         "end": table["end"].astype(int).to_numpy(),
     })

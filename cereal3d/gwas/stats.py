@@ -1,9 +1,14 @@
-"""Genomic inflation and significance thresholds."""
+"""Genomic inflation and significance thresholds.
+
+Distributions come from scipy.special (chi-square inverse survival, inverse regularised incomplete
+beta): the same numbers as scipy.stats' chi2.isf and beta.ppf, at a third of the import time that
+each small GWAS job pays.
+"""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats
+from scipy import special
 
 #: The median of a chi-square with one degree of freedom, as the GWAS literature rounds it
 #: (lambda_GC = median(chi2) / 0.456).
@@ -18,7 +23,7 @@ def lambda_gc(p_values: np.ndarray) -> float:
     p = p[np.isfinite(p)]
     if p.size == 0:
         raise ValueError("lambda_GC needs at least one finite p-value")
-    chi2 = stats.chi2.isf(p, df=1)
+    chi2 = special.chdtri(1, p)
     return round(float(np.median(chi2) / CHI2_1DF_MEDIAN), LAMBDA_DECIMALS)
 
 
@@ -27,16 +32,18 @@ def bonferroni_threshold(alpha: float, n_tests: int) -> float:
     return alpha / n_tests
 
 
-def qq_band(n: int, level: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Expected -log10 p of the n order statistics of uniform p-values, and its pointwise band.
+def qq_band(n: int, ranks: np.ndarray | None = None, level: float = 0.95
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Expected -log10 p of the n order statistics of uniform p-values, and its pointwise band,
+    at `ranks` (1 = smallest p; all n by default).
 
     The i-th smallest of n uniform p-values follows Beta(i, n - i + 1).
     """
-    i = np.arange(1, n + 1)
+    i = np.arange(1, n + 1) if ranks is None else np.asarray(ranks)
     tail = (1 - level) / 2
     expected = -np.log10(i / (n + 1))
-    upper = -np.log10(stats.beta.ppf(tail, i, n - i + 1))
-    lower = -np.log10(stats.beta.ppf(1 - tail, i, n - i + 1))
+    upper = -np.log10(special.betaincinv(i, n - i + 1, tail))
+    lower = -np.log10(special.betaincinv(i, n - i + 1, 1 - tail))
     return expected, lower, upper
 
 

@@ -17,7 +17,11 @@ from cereal3d.errors import InputError
 from cereal3d.gwas import clump, gemma
 from cereal3d.gwas.phenotypes import CleaningRules, aligned, assemble, read_numeric_table
 from cereal3d.gwas.plink import Genotypes, write_plink
+from cereal3d.gwas.plots import one_per_cell
+from cereal3d.gwas.qc import snp_chunks
+from cereal3d.gwas.screen import ANALYSED, SKIPPED, TraitScreen, screen_trait
 from cereal3d.gwas.stats import lambda_gc, qq_band
+from cereal3d.gwas.summary import summary_row, summary_table
 
 CONFIG = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text())
 RULES = CleaningRules.from_config(CONFIG["gwas"]["phenotypes"])
@@ -279,3 +283,90 @@ def test_genotyped_landrace_without_phenotype_reaches_gemma_as_na(tmp_path):
     y = aligned(values, "t", ["L001", "L002", "L003"])
     gemma.write_phenotype(tmp_path / "p.txt", y)
     assert (tmp_path / "p.txt").read_text() == "1.0\n2.0\nNA\n"
+
+
+# ---------------------------------------------------------------- traits screened before GEMMA
+@pytest.mark.parametrize("values, reason", [
+    (np.full(40, 12.5), "no variance: all 40 values are 12.5"),
+    (12.5 + 1e-12 * np.arange(40), "no variance"),  # rounding, not variance
+    (np.zeros(40), "no variance: all 40 values are 0"),
+    (np.full(40, np.nan), "only 0 genotyped landrace(s) with a value"),
+    (np.r_[1.0, 2.0, 3.0, np.full(37, np.nan)], "only 3 genotyped landrace(s) with a value"),
+])
+def test_degenerate_traits_are_skipped_with_the_reason(values, reason):
+    screen = screen_trait("t", values, min_individuals=30)
+    assert screen.status == SKIPPED and screen.reason.startswith(reason)
+
+
+def test_a_trait_with_enough_varying_values_goes_to_gemma():
+    values = np.r_[np.linspace(10, 11, 30), np.full(10, np.nan)]
+    assert screen_trait("t", values, min_individuals=30) == TraitScreen("t", 30, ANALYSED, "")
+
+
+def test_summary_lists_skipped_traits_with_reason_and_no_statistics():
+    screen = pd.DataFrame({"trait": ["a", "b"], "n": [40, 3], "status": [ANALYSED, SKIPPED],
+                           "reason": ["", "only 3"]})
+    fit = {"trait": "a", "n_individuals": 40, "n_snps": 100, "n_snps_without_position": 2,
+           "pve": 0.5, "se_pve": 0.1, "lambda_gc": 1.01, "n_significant_snps": 0,
+           "n_suggestive_snps": 0, "reml_boundary": False}
+    empty = pd.DataFrame(columns=clump.CANDIDATE_COLUMNS)
+    table = summary_table(screen, {"a": summary_row(fit, pd.DataFrame(columns=clump.LEAD_COLUMNS), empty)})
+    assert table["status"].tolist() == [ANALYSED, SKIPPED]
+    assert table.loc[1, "reason"] == "only 3" and table.loc[1, "n"] == 3
+    assert table.loc[1, ["snps", "pve", "lambda_gc", "loci"]].isna().all()
+    assert table.loc[0, "snps_without_position"] == 2
+
+
+# ---------------------------------------------------------------- SNP chunks
+def test_snp_chunks_are_contiguous_and_cover_every_snp_once():
+    snps = pd.Series([f"s{i}" for i in range(10)])
+    chunks = snp_chunks(snps, 3, "g.bim")
+    assert [len(c) for c in chunks] == [3, 4, 3] and sum(chunks, []) == snps.tolist()
+
+
+def test_snp_chunks_refuse_repeated_ids():
+    snps = pd.Series(["a", ".", ".", "b"])
+    with pytest.raises(InputError, match=r"g.bim: 1 SNP ID\(s\) appear more than once \(\.\)"):
+        snp_chunks(snps, 2, "g.bim")
+    assert snp_chunks(snps, 1, "g.bim") == [snps.tolist()]  # one chunk needs no -snps
+
+
+def test_chunks_of_different_null_models_are_not_concatenated(tiny_bfile, tmp_path):
+    prefix, y, pheno = tiny_bfile
+    run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.05, max_missing=0.05)
+    other = tmp_path / "other.txt"
+    gemma.write_phenotype(other, np.random.default_rng(3).normal(size=len(y)))
+    chunks = []
+    for i, (phenotype, ids) in enumerate([(pheno, ["s1", "s2"]), (other, ["s3", "s4"])]):
+        (tmp_path / f"{i}.snps").write_text("\n".join(ids) + "\n")
+        chunks.append(gemma.lmm(prefix, run.output("cXX.txt"), phenotype, tmp_path / f"c{i}", "wald",
+                                0.05, 0.05, snps=tmp_path / f"{i}.snps"))
+    with pytest.raises(gemma.GemmaError, match="another null model"):
+        gemma.concatenate_chunks(chunks, tmp_path / "assoc.txt", tmp_path / "log.txt")
+
+
+# ---------------------------------------------------------------- SNPs without position
+def test_snps_without_position_join_no_locus_and_are_listed_apart():
+    assoc = ASSOC.assign(ps=[1_000_000, -9, 1_300_000, 5_000_000, 0, 1_050_000])
+    assoc.loc[assoc["rs"] == "f", "chr"] = 0
+    leads = clump.clump(assoc, "p_wald", 1e-6, window_kb=200)
+    assert leads["snp"].tolist() == ["a", "c"]  # b (-9), e (0) and f (chromosome 0) are unplaced
+    assert (leads["pos"] > 0).all() and (leads["window_start"] >= 1).all()
+    assert clump.unplaced_hits(assoc, "p_wald", 1e-6)["rs"].tolist() == ["b", "f", "e"]
+
+
+# ---------------------------------------------------------------- plots
+def test_thinning_keeps_one_point_per_cell_and_every_isolated_point():
+    rng = np.random.default_rng(4)
+    bulk = rng.uniform(0, 1, (100_000, 2))  # dense: far more points than cells
+    isolated = np.array([[5.0, 9.0], [7.0, 3.0]])
+    x, y = np.r_[bulk[:, 0], isolated[:, 0]], np.r_[bulk[:, 1], isolated[:, 1]]
+    kept = one_per_cell(x, y, (0, 10), (0, 10), (100, 100))
+    assert len(kept) == 100 + 2  # the 10 x 10 cells under the bulk, and both isolated points
+    assert set(kept[-2:]) == {100_000, 100_001}
+
+
+def test_qq_band_at_chosen_ranks_equals_the_full_band():
+    full = qq_band(1000)
+    ranks = np.array([1, 10, 500, 1000])
+    assert all(np.array_equal(f[ranks - 1], part) for f, part in zip(full, qq_band(1000, ranks)))
