@@ -1,9 +1,10 @@
 """Bench: the GWAS workflow's wall time against the GEMMA work it wraps.
 
 Simulates the panel at the paper's size (231 landraces x 165,004 SNPs), runs the gwas targets of
-the workflow (phenotypes, QC, kinship, seven LMM jobs, loci and plots, summary) with
-`snakemake --cores N` in a throw-away copy, then times the same GEMMA commands bare (kinship and the
-seven LMMs, one after another, on the workflow's own QC'd files) and prints
+the workflow (phenotypes, QC, kinship, the seven traits' LMMs in N SNP chunks each, loci and plots,
+summary) with `snakemake --cores N` in a throw-away copy, then times the same GEMMA commands bare (kinship and the
+seven LMMs over all SNPs, one after another, on the workflow's own input files), checks that the
+workflow's association tables are byte-identical to the bare ones, and prints
 
     ratio = workflow wall time / (sum of bare GEMMA run times / cores)      (aim <= 1.1)
 
@@ -73,6 +74,7 @@ def main() -> None:
             "known_genes": str(population_dir / "known_genes.tsv"),
             "traits": list(GWAS_TRAITS),
             "phenotypes": {"measured": False, "external": str(population_dir / "phenotypes.tsv")},
+            "lmm": {"snp_chunks": args.cores},
         }
     }
     snakefile = work / "Snakefile"
@@ -93,14 +95,14 @@ def main() -> None:
     if done.returncode != 0:
         sys.exit(f"workflow failed:\n{done.stderr[-3000:]}")
 
-    bare_s, bare_cpu_s = bare_gemma_seconds(work, config["gwas"])
+    bare_s, bare_cpu_s, differ = bare_gemma_seconds(work, config["gwas"])
     ideal_s = sum(bare_s.values()) / args.cores
     jobs = pd.concat([pd.read_csv(f, sep="\t").assign(job=f.stem)
                       for f in sorted((work / "benchmarks/gwas").glob("*.tsv"))])
     summary = pd.read_csv(work / "results/tables/gwas_summary.tsv", sep="\t")
     print(summary.to_string(index=False))
-    print("workflow jobs (wall s / CPU s): "
-          + ", ".join(f"{j.job} {j.s:.1f}/{j.cpu_time:.1f}" for j in jobs.itertuples()))
+    print("workflow jobs per rule (wall s and CPU s summed over its jobs):")
+    print(per_rule(jobs))
     print("bare GEMMA runs (wall s / CPU s): "
           + ", ".join(f"{k} {v:.1f}/{bare_cpu_s[k]:.1f}" for k, v in bare_s.items()))
     print(f"workflow wall time: {workflow_s:.1f} s with --cores {args.cores}")
@@ -108,38 +110,44 @@ def main() -> None:
     print(f"ratio: {workflow_s / ideal_s:.2f}x (aim <= 1.1x)")
     # CPU seconds do not depend on what else the machine runs: the workflow's own overhead
     print(f"CPU: workflow jobs {jobs['cpu_time'].sum():.1f} s vs bare GEMMA {sum(bare_cpu_s.values()):.1f} s")
+    print("p-values: " + (f"DIFFER from bare GEMMA for {', '.join(differ)}" if differ
+                          else "every trait's assoc.tsv byte-identical to its bare GEMMA run"))
 
 
-def bare_gemma_seconds(work: Path, gwas: dict) -> tuple[dict[str, float], dict[str, float]]:
-    """Time GEMMA alone (wall and CPU s): kinship and each trait's LMM, the workflow's commands on
-    its files."""
-    bfile = work / "results/gwas/genotypes/qc"
-    fam_ids = read_fam(f"{bfile}.fam")["iid"].tolist()
+def bare_gemma_seconds(work: Path, gwas: dict) -> tuple[dict[str, float], dict[str, float], list[str]]:
+    """Time GEMMA alone (wall and CPU s): kinship and each trait's LMM over all SNPs in one run, on
+    the workflow's own input files; also name the traits whose p-values differ from the workflow's."""
+    results = work / "results/gwas"
+    bfile = results / "genotypes/qc"
     bare = work / "bare"
     bare.mkdir()
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     filters = gemma.filter_args(gwas["maf"], gwas["max_missing"])
-    gemma.write_phenotype(bare / "ones.txt", np.ones(len(fam_ids)))
+    gemma.write_phenotype(bare / "ones.txt", np.ones(len(read_fam(f"{bfile}.fam"))))
     commands = {"kinship": ["-bfile", str(bfile), "-p", "ones.txt", "-gk", "1", *filters, "-o", "kinship"]}
-    kinship = work / "results/gwas/kinship/kinship.cXX.txt"
-    covariates = []
-    if gwas["lmm"]["n_pcs"]:
-        pcs = kinship_principal_components(np.loadtxt(kinship), gwas["lmm"]["n_pcs"])
-        np.savetxt(bare / "covariates.txt", np.column_stack([np.ones(len(fam_ids)), pcs]), fmt="%.10g")
-        covariates = ["-c", "covariates.txt"]
-    phenotypes = pd.read_csv(work / "results/tables/phenotypes.tsv", sep="\t")
     for trait in GWAS_TRAITS:
-        gemma.write_phenotype(bare / f"{trait}.txt", aligned(phenotypes, trait, fam_ids))
-        commands[trait] = ["-bfile", str(bfile), "-p", f"{trait}.txt", "-k", str(kinship),
-                           "-lmm", str(gemma.LMM_TESTS[gwas["lmm"]["test"]]), *filters, *covariates,
-                           "-o", trait]
+        commands[trait] = ["-bfile", str(bfile), "-p", str(results / "gemma_phenotypes" / f"{trait}.txt"),
+                           "-k", str(results / "kinship/kinship.cXX.txt"),
+                           "-c", str(results / "kinship/covariates.txt"),
+                           "-lmm", str(gemma.LMM_TESTS[gwas["lmm"]["test"]]), *filters, "-o", trait]
     seconds, cpu_seconds = {}, {}
     for name, command in commands.items():
         start, cpu_start = time.perf_counter(), _children_cpu_s()
         subprocess.run([gwas["gemma"], *command], cwd=bare, env=env, check=True, capture_output=True)
         seconds[name] = time.perf_counter() - start
         cpu_seconds[name] = _children_cpu_s() - cpu_start
-    return seconds, cpu_seconds
+    differ = [trait for trait in GWAS_TRAITS if (bare / "output" / f"{trait}.assoc.txt").read_text()
+              != (results / trait / "assoc.tsv").read_text()]
+    return seconds, cpu_seconds, differ
+
+
+def per_rule(jobs: pd.DataFrame) -> str:
+    """Wall and CPU seconds summed per rule, with the number of jobs: where the time goes."""
+    rule = jobs["job"].str.replace(r"^lmm_.*_\d+$", "lmm_chunk", regex=True).str.replace(
+        r"^results_.*$", "trait_results", regex=True)
+    grouped = jobs.assign(rule=rule).groupby("rule", sort=False).agg(
+        jobs=("s", "size"), wall_s=("s", "sum"), cpu_s=("cpu_time", "sum"))
+    return grouped.to_string(float_format=lambda v: f"{v:.1f}")
 
 
 def _children_cpu_s() -> float:

@@ -21,6 +21,15 @@ def get_gwas_analysed_traits(wildcards) -> list[str]:
     return analysed_traits(checkpoints.gwas_phenotypes.get().output.screen)
 
 
+def get_gwas_phenotype_file(wildcards) -> str:
+    """A trait's GEMMA -p file, written by the phenotype rule for the traits that passed its screen."""
+    screen = checkpoints.gwas_phenotypes.get().output.screen
+    if wildcards.trait not in analysed_traits(screen):
+        raise WorkflowError(f"trait {wildcards.trait} did not pass the screen before GEMMA; its "
+                            f"reason is in {screen}")
+    return f"results/gwas/gemma_phenotypes/{wildcards.trait}.txt"
+
+
 def get_gwas_trait_outputs(name: str):
     """An input function: results/gwas/{trait}/<name> for every analysed trait."""
     return lambda wildcards: expand(
@@ -109,7 +118,7 @@ rule gwas_lmm_chunk:
         genotypes=multiext(GWAS_QC, ".bed", ".bim", ".fam"),
         kinship="results/gwas/kinship/kinship.cXX.txt",
         covariates="results/gwas/kinship/covariates.txt",
-        phenotype="results/gwas/gemma_phenotypes/{trait}.txt",
+        phenotype=get_gwas_phenotype_file,
         snps="results/gwas/genotypes/chunks/{chunk}.snps.txt",
     output:
         assoc=temp("results/gwas/{trait}/chunks/{chunk}.assoc.txt"),
@@ -133,38 +142,16 @@ rule gwas_lmm_chunk:
         "../scripts/gwas_lmm_chunk.py"
 
 
-rule gwas_lmm:
+rule gwas_trait_results:
     input:
         assoc=expand("results/gwas/{{trait}}/chunks/{chunk}.assoc.txt", chunk=GWAS_CHUNKS),
         gemma_logs=expand("results/gwas/{{trait}}/chunks/{chunk}.log.txt", chunk=GWAS_CHUNKS),
+        annotation=GWAS["annotation"],
+        known_genes=get_known_genes,
     output:
         assoc="results/gwas/{trait}/assoc.tsv",
         fit="results/gwas/{trait}/lmm.json",
         gemma_log="results/gwas/{trait}/gemma.log.txt",
-    params:
-        lmm=GWAS["lmm"],
-        significance=GWAS["significance"],
-    log:
-        "logs/gwas/lmm_{trait}.log",
-    benchmark:
-        "benchmarks/gwas/lmm_{trait}.tsv"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    conda:
-        "../envs/gwas.yaml"
-    script:
-        "../scripts/gwas_lmm.py"
-
-
-rule gwas_loci:
-    input:
-        assoc="results/gwas/{trait}/assoc.tsv",
-        fit="results/gwas/{trait}/lmm.json",
-        annotation=GWAS["annotation"],
-        known_genes=get_known_genes,
-    output:
         leads="results/gwas/{trait}/leads.tsv",
         candidates="results/gwas/{trait}/candidates.tsv",
         manhattan=report(
@@ -180,12 +167,13 @@ rule gwas_loci:
             subcategory="{trait}",
         ),
     params:
-        clump=GWAS["clump"],
+        lmm=GWAS["lmm"],
         significance=GWAS["significance"],
+        clump=GWAS["clump"],
     log:
-        "logs/gwas/loci_{trait}.log",
+        "logs/gwas/results_{trait}.log",
     benchmark:
-        "benchmarks/gwas/loci_{trait}.tsv"
+        "benchmarks/gwas/results_{trait}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -193,7 +181,7 @@ rule gwas_loci:
     conda:
         "../envs/gwas.yaml"
     script:
-        "../scripts/gwas_loci.py"
+        "../scripts/gwas_trait_results.py"
 
 
 rule gwas_summary:

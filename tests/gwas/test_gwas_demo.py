@@ -95,7 +95,7 @@ def test_workflow_reports_the_same_lambda_gc_in_summary_log_and_plot_input(tmp_p
     assert summary["trait"].tolist() == ["panicle_length_cm", NULL_TRAIT]
     for row in summary.itertuples():
         fit = yaml.safe_load((work / f"results/gwas/{row.trait}/lmm.json").read_text())
-        log = (work / f"logs/gwas/lmm_{row.trait}.log").read_text()
+        log = (work / f"logs/gwas/results_{row.trait}.log").read_text()
         assert fit["lambda_gc"] == row.lambda_gc  # what the QQ plot prints
         assert f"lambda_GC = {row.lambda_gc:.3f}" in log
         assert (work / f"results/gwas/{row.trait}/manhattan.png").stat().st_size > 10_000

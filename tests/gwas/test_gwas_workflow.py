@@ -83,7 +83,7 @@ def test_snp_without_position_is_counted_and_joins_no_locus(gwas_run):
     assert unplaced["ps"] == -9 and unplaced["p_wald"] < 0.05 / M  # a real hit, but unplaced
     assert summary.loc["signal_cm", "snps_without_position"] == 1
     assert leads["snp"].tolist() == [f"s{PLACED_QTL}"] and (leads["window_start"] > 0).all()
-    assert f"s{UNPLACED_QTL}" in (work / "logs/gwas/loci_signal_cm.log").read_text()
+    assert f"s{UNPLACED_QTL}" in (work / "logs/gwas/results_signal_cm.log").read_text()
 
 
 @pytest.mark.workflow
