@@ -7,6 +7,9 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
+
+from cereal3d.gwas.screen import ANALYSED, TraitScreen, screen_table
 
 from helpers_workflow import (
     Plan,
@@ -134,6 +137,14 @@ def test_config_edit_reruns_only_the_rules_that_use_it(tmp_path: Path) -> None:
     workdir = copy_workflow(tmp_path / "workflow")
     samples = set(demo_sheet(workdir)["sample"])
     # Mark the whole demo as done: stand-in outputs, then --touch records each job's params.
+    create_placeholder_outputs(workdir, dry_run(workdir, "--forceall"))
+    # The GWAS checkpoint's trait screen and GEMMA phenotype files decide which jobs follow it, so
+    # their stand-ins must be real (every trait analysed); then the jobs after it get stand-ins too.
+    traits = yaml.safe_load((workdir / "config" / "config.yaml").read_text())["gwas"]["traits"]
+    screen_table([TraitScreen(t, 0, ANALYSED, "") for t in traits]).to_csv(
+        workdir / "results/gwas/traits.tsv", sep="\t", index=False)
+    for trait in traits:
+        (workdir / "results/gwas/gemma_phenotypes" / f"{trait}.txt").touch()
     create_placeholder_outputs(workdir, dry_run(workdir, "--forceall"))
     touched = snakemake(workdir, "--touch", "--forceall", "--cores", "1")
     assert touched.returncode == 0, touched.stderr[-3000:]
