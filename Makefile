@@ -33,8 +33,14 @@ lint: setup
 format: setup
 	$(BIN)/snakefmt Snakefile rules
 
+# `make bench` runs every self-contained benchmark; `make bench BENCH="tiller_traits --tillers 6"` one.
 bench: setup
-	$(BIN)/python -m bench
+	$(BIN)/python -m bench $(BENCH)
+
+# docs/validation.md from the last run's results/validation/ and benchmarks/.
+.PHONY: validation
+validation: setup
+	$(BIN)/python tools/write_validation.py
 
 clean:
 	rm -rf results logs benchmarks .snakemake
