@@ -23,10 +23,9 @@ def get_gwas_analysed_traits(wildcards) -> list[str]:
 
 def get_gwas_phenotype_file(wildcards) -> str:
     """A trait's GEMMA -p file, written by the phenotype rule for the traits that passed its screen."""
-    screen = checkpoints.gwas_phenotypes.get().output.screen
-    if wildcards.trait not in analysed_traits(screen):
+    if wildcards.trait not in get_gwas_analysed_traits(wildcards):
         raise WorkflowError(f"trait {wildcards.trait} did not pass the screen before GEMMA; its "
-                            f"reason is in {screen}")
+                            "reason is in results/gwas/traits.tsv")
     return f"results/gwas/gemma_phenotypes/{wildcards.trait}.txt"
 
 

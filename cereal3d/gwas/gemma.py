@@ -222,11 +222,10 @@ def concatenate_chunks(chunks: Sequence[LmmFit], assoc: Path, log: Path) -> LmmF
                     out.write(header)
                 shutil.copyfileobj(part, out)
     log.write_text("".join(chunk.log.read_text() for chunk in chunks))
-    header = assoc.open().readline().rstrip("\n").split("\t")
     first = chunks[0]
     return LmmFit(assoc=assoc, log=log, test=first.test, n_individuals=first.n_individuals,
                   n_snps=sum(chunk.n_snps for chunk in chunks), pve=first.pve, se_pve=first.se_pve,
-                  reml_boundary=_at_reml_boundary(first.pve, assoc, header))
+                  reml_boundary=_at_reml_boundary(first.pve, assoc, header.rstrip("\n").split("\t")))
 
 
 def _at_reml_boundary(pve: float, assoc: Path, header: list[str]) -> bool:
