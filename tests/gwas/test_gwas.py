@@ -4,21 +4,27 @@ from __future__ import annotations
 
 import os
 import subprocess
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from scipy import stats
 
 from cereal3d.errors import InputError
 from cereal3d.gwas import clump, gemma
 from cereal3d.gwas.phenotypes import CleaningRules, aligned, assemble, read_numeric_table
 from cereal3d.gwas.plink import Genotypes, write_plink
+from cereal3d.gwas.plots import one_per_cell
+from cereal3d.gwas.qc import snp_chunks
+from cereal3d.gwas.screen import ANALYSED, SKIPPED, TraitScreen, screen_trait
 from cereal3d.gwas.stats import lambda_gc, qq_band
+from cereal3d.gwas.summary import summary_row, summary_table
 
-RULES = CleaningRules(missing_values=("NA", "-9"), drop_flagged=True, outlier_method="sd",
-                      outlier_threshold=3.0, precedence="measured")
+CONFIG = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text())
+RULES = CleaningRules.from_config(CONFIG["gwas"]["phenotypes"])
 FAM = [f"L{i:03d}" for i in range(1, 41)]
 
 
@@ -99,13 +105,41 @@ def write(path: Path, rows: list[str]) -> Path:
 def test_bad_phenotype_token_is_an_error_naming_line_column_and_value(tmp_path):
     path = write(tmp_path / "p.tsv", ["landrace\tt", "L001\t1.5", "L002\tabc", "L003\tNA", "L004\t"])
     with pytest.raises(InputError, match=r"line 3 column t: 'abc'"):
-        read_numeric_table(path, ["t"], RULES.missing_values)
+        read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
 
 
 def test_missing_codes_become_missing_not_values(tmp_path):
     path = write(tmp_path / "p.tsv", ["landrace\tt", "L001\t-9", "L002\tNA", "L003\t", "L004\t2"])
-    table = read_numeric_table(path, ["t"], RULES.missing_values)
+    table = read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
     assert table["t"].isna().tolist() == [True, True, True, False]
+
+
+def test_numeric_missing_codes_are_compared_as_numbers(tmp_path):
+    cells = ["-9.0", "-9", " -9.00 ", "-9e0", "na", "nan", "-90", "-8.9", "9"]
+    path = write(tmp_path / "p.tsv", ["landrace\tt", *(f"L{i:03d}\t{c}" for i, c in enumerate(cells))])
+    table = read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
+    assert table["t"].isna().tolist() == [True] * 6 + [False] * 3
+    assert table["t"].dropna().tolist() == [-90.0, -8.9, 9.0]
+
+
+def test_values_outside_a_traits_physical_range_are_an_error_naming_file_line_and_column(tmp_path):
+    path = write(tmp_path / "p.tsv", ["landrace\tpanicle_length_cm\tflag_leaf_angle_deg\tnull_trait",
+                                      "L001\t21.5\t35\t-4", "L002\t-2.5\t40\t1",
+                                      "L003\t20\t181\t2", "L004\t0\t180\t3"])
+    with pytest.raises(InputError) as error:
+        read_numeric_table(path, ["panicle_length_cm", "flag_leaf_angle_deg", "null_trait"],
+                           RULES.missing_values, RULES.physical_ranges)
+    message = str(error.value)
+    assert message.startswith(str(path)) and "2 value(s) lie outside" in message
+    assert "line 3 column panicle_length_cm: -2.5 (not in 0 to inf)" in message
+    assert "line 4 column flag_leaf_angle_deg: 181 (not in 0 to 180)" in message
+    assert "null_trait" not in message  # no unit suffix, no physical range
+
+
+def test_infinite_phenotype_is_not_a_number(tmp_path):
+    path = write(tmp_path / "p.tsv", ["landrace\tt", "L001\tinf", "L002\t1"])
+    with pytest.raises(InputError, match=r"line 2 column t: 'inf'"):
+        read_numeric_table(path, ["t"], RULES.missing_values, RULES.physical_ranges)
 
 
 def test_unknown_landraces_are_an_error_listing_them():
@@ -131,20 +165,20 @@ def test_outliers_are_dropped_by_the_configured_rule_with_the_reason():
     table = assemble(["t"], FAM, RULES, external=external)
     assert table.dropped["landrace"].tolist() == ["L040"]
     assert "outlier" in table.dropped.loc[0, "reason"]
-    mad = CleaningRules(("NA",), True, "mad", 3.0, "measured")
+    mad = replace(RULES, outlier_method="mad")
     assert assemble(["t"], FAM, mad, external=external).dropped["landrace"].tolist() == ["L040"]
-    off = CleaningRules(("NA",), True, "none", 3.0, "measured")
+    off = replace(RULES, outlier_method="none")
     assert assemble(["t"], FAM, off, external=external).values["t"].notna().all()
 
 
 def test_measured_values_replace_external_ones_for_captured_landraces():
     external = pd.DataFrame({"landrace": FAM[:5], "t": [1.0, 2.0, 3.0, 4.0, 5.0]})
     measured = pd.DataFrame({"sample": ["D1", "D2"], "landrace": ["L002", "L002"], "t": [7.0, 9.0]})
-    measured_first = CleaningRules(("NA",), True, "none", 3.0, "measured")
+    measured_first = replace(RULES, outlier_method="none", precedence="measured")
     table = assemble(["t"], FAM, measured_first, measured=measured, external=external)
     assert table.values["t"].tolist() == [1.0, 8.0, 3.0, 4.0, 5.0]
     assert table.n_from_measured == {"t": 1}
-    external_first = CleaningRules(("NA",), True, "none", 3.0, "external")
+    external_first = replace(measured_first, precedence="external")
     table = assemble(["t"], FAM, external_first, measured=measured, external=external)
     assert table.values["t"].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
 
@@ -165,13 +199,14 @@ def tiny_bfile(tmp_path_factory):
     write_plink(prefix, Genotypes(dosages, bim, fam))
     y = dosages[17].astype(float) + rng.normal(0, 1, n)
     y[3] = np.nan
-    return prefix, y
+    gemma.write_phenotype(prefix.parent / "y.txt", y)
+    return prefix, y, prefix.parent / "y.txt"
 
 
 def test_lmm_p_values_and_pve_identical_to_a_direct_gemma_call(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, pheno = tiny_bfile
     run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.05, max_missing=0.05)
-    fit = gemma.lmm(prefix, run.output("cXX.txt"), y, tmp_path / "lmm", "wald", 0.05, 0.05)
+    fit = gemma.lmm(prefix, run.output("cXX.txt"), pheno, tmp_path / "lmm", "wald", 0.05, 0.05)
     direct = tmp_path / "direct"
     direct.mkdir()
     (direct / "p.txt").write_text("".join("NA\n" if np.isnan(v) else f"{v!r}\n" for v in y.tolist()))
@@ -192,21 +227,21 @@ def test_lmm_p_values_and_pve_identical_to_a_direct_gemma_call(tiny_bfile, tmp_p
 
 
 def test_gemma_write_failure_with_exit_0_is_an_error(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, pheno = tiny_bfile
     run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.05, max_missing=0.05)
     # a real GEMMA that cannot write more than 512 bytes (a full disk): it exits 0 regardless
     limited = tmp_path / "gemma_full_disk"
     limited.write_text('#!/bin/sh\ntrap "" XFSZ\nulimit -f 1\nexec gemma "$@"\n')
     limited.chmod(0o755)
     with pytest.raises(gemma.GemmaError, match="missing or incomplete|association rows"):
-        gemma.lmm(prefix, run.output("cXX.txt"), y, tmp_path / "lmm", "wald", 0.05, 0.05,
+        gemma.lmm(prefix, run.output("cXX.txt"), pheno, tmp_path / "lmm", "wald", 0.05, 0.05,
                   executable=str(limited))
 
 
 def test_gemma_reporting_an_error_is_an_error(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, pheno = tiny_bfile
     with pytest.raises(gemma.GemmaError, match="exited|printed"):
-        gemma.lmm(prefix, tmp_path / "no_such_kinship.txt", y, tmp_path / "lmm", "wald", 0.05, 0.05)
+        gemma.lmm(prefix, tmp_path / "no_such_kinship.txt", pheno, tmp_path / "lmm", "wald", 0.05, 0.05)
 
 
 def test_phenotype_reaches_gemma_only_as_floats_with_na(tmp_path):
@@ -217,7 +252,7 @@ def test_phenotype_reaches_gemma_only_as_floats_with_na(tmp_path):
 
 
 def test_configured_filters_are_always_passed_to_gemma(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, _ = tiny_bfile
     run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.45, max_missing=0.01)
     assert run.command[run.command.index("-maf") + 1] == "0.45"
     assert run.command[run.command.index("-miss") + 1] == "0.01"
@@ -225,12 +260,13 @@ def test_configured_filters_are_always_passed_to_gemma(tiny_bfile, tmp_path):
 
 
 def test_kinship_close_to_identity_flags_the_reml_boundary(tiny_bfile, tmp_path):
-    prefix, y = tiny_bfile
+    prefix, y, _ = tiny_bfile
     rng = np.random.default_rng(8)
     a = rng.normal(size=(len(y), 5))
     near_identity = tmp_path / "near_identity.txt"
     np.savetxt(near_identity, np.eye(len(y)) + 0.002 * (a @ a.T))
-    noise = rng.normal(size=len(y))  # under K ~ I, genetic and residual variance are not separable
+    noise = tmp_path / "noise.txt"  # under K ~ I, genetic and residual variance are not separable
+    gemma.write_phenotype(noise, rng.normal(size=len(y)))
     fit = gemma.lmm(prefix, near_identity, noise, tmp_path / "lmm", "wald", 0.05, 0.05)
     assert fit.reml_boundary and fit.pve > 0.999
 
@@ -247,3 +283,90 @@ def test_genotyped_landrace_without_phenotype_reaches_gemma_as_na(tmp_path):
     y = aligned(values, "t", ["L001", "L002", "L003"])
     gemma.write_phenotype(tmp_path / "p.txt", y)
     assert (tmp_path / "p.txt").read_text() == "1.0\n2.0\nNA\n"
+
+
+# ---------------------------------------------------------------- traits screened before GEMMA
+@pytest.mark.parametrize("values, reason", [
+    (np.full(40, 12.5), "no variance: all 40 values are 12.5"),
+    (12.5 + 1e-12 * np.arange(40), "no variance"),  # rounding, not variance
+    (np.zeros(40), "no variance: all 40 values are 0"),
+    (np.full(40, np.nan), "only 0 genotyped landrace(s) with a value"),
+    (np.r_[1.0, 2.0, 3.0, np.full(37, np.nan)], "only 3 genotyped landrace(s) with a value"),
+])
+def test_degenerate_traits_are_skipped_with_the_reason(values, reason):
+    screen = screen_trait("t", values, min_individuals=30)
+    assert screen.status == SKIPPED and screen.reason.startswith(reason)
+
+
+def test_a_trait_with_enough_varying_values_goes_to_gemma():
+    values = np.r_[np.linspace(10, 11, 30), np.full(10, np.nan)]
+    assert screen_trait("t", values, min_individuals=30) == TraitScreen("t", 30, ANALYSED, "")
+
+
+def test_summary_lists_skipped_traits_with_reason_and_no_statistics():
+    screen = pd.DataFrame({"trait": ["a", "b"], "n": [40, 3], "status": [ANALYSED, SKIPPED],
+                           "reason": ["", "only 3"]})
+    fit = {"trait": "a", "n_individuals": 40, "n_snps": 100, "n_snps_without_position": 2,
+           "pve": 0.5, "se_pve": 0.1, "lambda_gc": 1.01, "n_significant_snps": 0,
+           "n_suggestive_snps": 0, "reml_boundary": False}
+    empty = pd.DataFrame(columns=clump.CANDIDATE_COLUMNS)
+    table = summary_table(screen, {"a": summary_row(fit, pd.DataFrame(columns=clump.LEAD_COLUMNS), empty)})
+    assert table["status"].tolist() == [ANALYSED, SKIPPED]
+    assert table.loc[1, "reason"] == "only 3" and table.loc[1, "n"] == 3
+    assert table.loc[1, ["snps", "pve", "lambda_gc", "loci"]].isna().all()
+    assert table.loc[0, "snps_without_position"] == 2
+
+
+# ---------------------------------------------------------------- SNP chunks
+def test_snp_chunks_are_contiguous_and_cover_every_snp_once():
+    snps = pd.Series([f"s{i}" for i in range(10)])
+    chunks = snp_chunks(snps, 3, "g.bim")
+    assert [len(c) for c in chunks] == [3, 4, 3] and sum(chunks, []) == snps.tolist()
+
+
+def test_snp_chunks_refuse_repeated_ids():
+    snps = pd.Series(["a", ".", ".", "b"])
+    with pytest.raises(InputError, match=r"g.bim: 1 SNP ID\(s\) appear more than once \(\.\)"):
+        snp_chunks(snps, 2, "g.bim")
+    assert snp_chunks(snps, 1, "g.bim") == [snps.tolist()]  # one chunk needs no -snps
+
+
+def test_chunks_of_different_null_models_are_not_concatenated(tiny_bfile, tmp_path):
+    prefix, y, pheno = tiny_bfile
+    run = gemma.kinship(prefix, len(y), tmp_path / "k", maf=0.05, max_missing=0.05)
+    other = tmp_path / "other.txt"
+    gemma.write_phenotype(other, np.random.default_rng(3).normal(size=len(y)))
+    chunks = []
+    for i, (phenotype, ids) in enumerate([(pheno, ["s1", "s2"]), (other, ["s3", "s4"])]):
+        (tmp_path / f"{i}.snps").write_text("\n".join(ids) + "\n")
+        chunks.append(gemma.lmm(prefix, run.output("cXX.txt"), phenotype, tmp_path / f"c{i}", "wald",
+                                0.05, 0.05, snps=tmp_path / f"{i}.snps"))
+    with pytest.raises(gemma.GemmaError, match="another null model"):
+        gemma.concatenate_chunks(chunks, tmp_path / "assoc.txt", tmp_path / "log.txt")
+
+
+# ---------------------------------------------------------------- SNPs without position
+def test_snps_without_position_join_no_locus_and_are_listed_apart():
+    assoc = ASSOC.assign(ps=[1_000_000, -9, 1_300_000, 5_000_000, 0, 1_050_000])
+    assoc.loc[assoc["rs"] == "f", "chr"] = 0
+    leads = clump.clump(assoc, "p_wald", 1e-6, window_kb=200)
+    assert leads["snp"].tolist() == ["a", "c"]  # b (-9), e (0) and f (chromosome 0) are unplaced
+    assert (leads["pos"] > 0).all() and (leads["window_start"] >= 1).all()
+    assert clump.unplaced_hits(assoc, "p_wald", 1e-6)["rs"].tolist() == ["b", "f", "e"]
+
+
+# ---------------------------------------------------------------- plots
+def test_thinning_keeps_one_point_per_cell_and_every_isolated_point():
+    rng = np.random.default_rng(4)
+    bulk = rng.uniform(0, 1, (100_000, 2))  # dense: far more points than cells
+    isolated = np.array([[5.0, 9.0], [7.0, 3.0]])
+    x, y = np.r_[bulk[:, 0], isolated[:, 0]], np.r_[bulk[:, 1], isolated[:, 1]]
+    kept = one_per_cell(x, y, (0, 10), (0, 10), (100, 100))
+    assert len(kept) == 100 + 2  # the 10 x 10 cells under the bulk, and both isolated points
+    assert set(kept[-2:]) == {100_000, 100_001}
+
+
+def test_qq_band_at_chosen_ranks_equals_the_full_band():
+    full = qq_band(1000)
+    ranks = np.array([1, 10, 500, 1000])
+    assert all(np.array_equal(f[ranks - 1], part) for f, part in zip(full, qq_band(1000, ranks)))

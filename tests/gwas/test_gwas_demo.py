@@ -32,15 +32,14 @@ def demo_gwas(tmp_path_factory):
     kept, _ = filter_snps(population.genotypes, gwas["maf"], gwas["max_missing"])
     write_plink(out / "qc", kept)
     run = gemma.kinship(out / "qc", kept.n_individuals, out / "kinship", gwas["maf"], gwas["max_missing"])
-    n_pcs = gwas["lmm"]["n_pcs"]
-    covariates = None
-    if n_pcs:
-        pcs = kinship_principal_components(np.loadtxt(run.output("cXX.txt")), n_pcs)
-        covariates = np.column_stack([np.ones(kept.n_individuals), pcs])
+    pcs = kinship_principal_components(np.loadtxt(run.output("cXX.txt")), gwas["lmm"]["n_pcs"])
+    gemma.write_covariates(out / "covariates.txt", np.column_stack([np.ones(kept.n_individuals), pcs]))
 
     def association(trait: str) -> pd.DataFrame:
-        fit = gemma.lmm(out / "qc", run.output("cXX.txt"), population.measured_traits[trait].to_numpy(float),
-                        out / trait, gwas["lmm"]["test"], gwas["maf"], gwas["max_missing"], covariates)
+        (out / trait).mkdir()
+        gemma.write_phenotype(out / trait / "y.txt", population.measured_traits[trait].to_numpy(float))
+        fit = gemma.lmm(out / "qc", run.output("cXX.txt"), out / trait / "y.txt", out / trait,
+                        gwas["lmm"]["test"], gwas["maf"], gwas["max_missing"], out / "covariates.txt")
         return pd.read_csv(fit.assoc, sep="\t")
 
     traits = list(population.measured_traits.columns[1:])
@@ -96,7 +95,7 @@ def test_workflow_reports_the_same_lambda_gc_in_summary_log_and_plot_input(tmp_p
     assert summary["trait"].tolist() == ["panicle_length_cm", NULL_TRAIT]
     for row in summary.itertuples():
         fit = yaml.safe_load((work / f"results/gwas/{row.trait}/lmm.json").read_text())
-        log = (work / f"logs/gwas/lmm_{row.trait}.log").read_text()
+        log = (work / f"logs/gwas/results_{row.trait}.log").read_text()
         assert fit["lambda_gc"] == row.lambda_gc  # what the QQ plot prints
         assert f"lambda_GC = {row.lambda_gc:.3f}" in log
         assert (work / f"results/gwas/{row.trait}/manhattan.png").stat().st_size > 10_000
