@@ -369,3 +369,46 @@ gwas:
   clump:
     threshold: bonferroni       # leads from SNPs at: bonferroni | suggestive
     window_kb: 200              # a locus is lead +- this; candidate genes overlap it
+
+# ---------------------------------------------------------------- classify
+classify:
+  enabled: false                # add grain_classify (and grain_predict if predict.enabled) to all
+  table: results/tables/grain_traits.tsv   # grain traits, one row per grain (the grains stage's table)
+  traits: [l_mm, w_mm, h_mm, V_mm3, S_mm2, C_yz_mm, S_yz_mm2, C_xz_mm, S_xz_mm2, C_xy_mm, S_xy_mm2,
+           l_w, l_h, w_h, V_obb_mm3, S_V_per_mm, S_l_mm, S_w_mm, S_h_mm, V_l_mm2, V_w_mm2, V_h_mm2,
+           c_yz, c_xz, c_xy]     # the 25 traits the models learn from, in this order
+  exclude_flagged: true         # leave grains with QC flags out of training and CV
+  tasks:                        # each over the grains whose label is known (non-empty)
+    filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice]}}
+    subspecies: {label: subspecies, kind: binary, positive: japonica, where: {species: [rice]}}
+    variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]}}
+  folds: 10                     # stratified folds, grouped by scan
+  inner_folds: 3                # the tuned preset's grid search: grouped folds inside each training fold
+  seed: 20261221                # folds, shuffles and every model's randomness
+  controls: [plain]             # the paper preset again on: plain (ungrouped) folds, shuffled labels
+  permutation_repeats: 3        # shuffles per trait and test fold for permutation importance (0: none)
+  models: [cart, rf, svm, nb, mlp, xgboost]
+  presets: [paper, tuned]
+  paper:                        # the paper's settings (scikit-learn / XGBoost parameter names)
+    cart: {criterion: entropy, max_depth: 4, splitter: random}
+    rf: {n_estimators: 24, max_depth: 2, criterion: gini}
+    svm: {kernel: rbf, C: 6.0}
+    nb: {}
+    mlp: {hidden_layer_sizes: [100, 50], max_iter: 2000, learning_rate_init: 0.0003237,
+          early_stopping: true}
+    xgboost: {n_estimators: 20, max_depth: 5, learning_rate: 0.3}
+  grids:                        # the tuned preset: these values tried around the paper's settings
+    cart: {max_depth: [3, 5, 8], min_samples_leaf: [1, 10]}
+    rf: {max_depth: [4, 8]}
+    svm: {C: [1.0, 6.0, 30.0]}
+    nb: {var_smoothing: [1.0e-9, 1.0e-6]}
+    mlp: {learning_rate_init: [0.001, 0.01]}
+    xgboost: {max_depth: [2, 5]}
+  figure_traits: [l_mm, w_mm, h_mm, V_mm3, S_mm2, l_w]   # filled vs unfilled per variety (Fig. 15)
+  predict:
+    enabled: false              # label the grains of predict.scans with saved models
+    table: results/tables/grain_traits.tsv   # where the grains to label are
+    scans: []                   # their scans ([]: every scan of the table)
+    tasks: [filled, subspecies, variety]
+    model: xgboost
+    preset: tuned

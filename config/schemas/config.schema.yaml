@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: cereal3d workflow configuration (config/config.yaml). Every key is documented in config/README.md.
 type: object
 additionalProperties: false
-required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, validation, gwas]
+required: [samples, grain_scans, demo, ingest, sfm, dense, scale, tiller, validation, gwas, classify]
 properties:
   samples:
     type: string
@@ -558,3 +558,157 @@ properties:
         properties:
           threshold: {type: string, enum: [bonferroni, suggestive]}
           window_kb: {type: number, exclusiveMinimum: 0}
+
+  # ---------------------------------------------------------------- classify
+  classify:
+    type: object
+    additionalProperties: false
+    description: grain classification from the grain traits (grain_classify, grain_predict)
+    required: [enabled, table, traits, exclude_flagged, tasks, folds, inner_folds, seed, controls,
+               permutation_repeats, models, presets, paper, grids, figure_traits, predict]
+    properties:
+      enabled: {type: boolean, default: false, description: add the classification outputs to the workflow's targets}
+      table: {type: string, default: results/tables/grain_traits.tsv, description: grain traits table (one row per grain)}
+      traits:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string}
+        description: the trait columns the models learn from, in order (default the 25 grain traits)
+      exclude_flagged: {type: boolean, default: true, description: leave grains with QC flags out of training and CV}
+      tasks:
+        type: object
+        minProperties: 1
+        description: "classification tasks by name (default: filled, subspecies, variety)"
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [label, kind, positive, where]
+          properties:
+            label: {type: string, description: the table column holding the class}
+            kind: {type: string, enum: [binary, multiclass]}
+            positive: {type: [string, "null"], description: "a binary task's positive class (F1, AUC)"}
+            where:
+              type: object
+              description: "column -> allowed values: the grains that count"
+              additionalProperties: {type: array, items: {type: string}, minItems: 1}
+      folds: {type: integer, minimum: 2, default: 10, description: stratified folds grouped by scan}
+      inner_folds: {type: integer, minimum: 2, default: 3, description: the tuned preset's grouped inner folds}
+      seed: {type: integer, minimum: 0, default: 20261221, description: folds, shuffles and model randomness}
+      controls:
+        type: array
+        uniqueItems: true
+        items: {type: string, enum: [plain, shuffled]}
+        default: [plain]
+        description: the paper preset again on plain (ungrouped) folds and/or with shuffled labels
+      permutation_repeats: {type: integer, minimum: 0, default: 3, description: shuffles per trait and test fold for permutation importance}
+      models:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, enum: [cart, rf, svm, nb, mlp, xgboost]}
+        default: [cart, rf, svm, nb, mlp, xgboost]
+      presets:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, enum: [paper, tuned]}
+        default: [paper, tuned]
+        description: "paper: the paper's settings; tuned: grid search inside each training fold"
+      paper:
+        type: object
+        additionalProperties: false
+        required: [cart, rf, svm, nb, mlp, xgboost]
+        description: the paper's settings, as scikit-learn / XGBoost parameters
+        properties:
+          cart:
+            type: object
+            additionalProperties: false
+            default: {criterion: entropy, max_depth: 4, splitter: random}
+            properties:
+              criterion: {type: string, enum: [gini, entropy, log_loss]}
+              max_depth: {type: [integer, "null"], minimum: 1}
+              splitter: {type: string, enum: [best, random]}
+              min_samples_leaf: {type: integer, minimum: 1}
+          rf:
+            type: object
+            additionalProperties: false
+            default: {n_estimators: 24, max_depth: 2, criterion: gini}
+            properties:
+              n_estimators: {type: integer, minimum: 1}
+              max_depth: {type: [integer, "null"], minimum: 1}
+              criterion: {type: string, enum: [gini, entropy, log_loss]}
+          svm:
+            type: object
+            additionalProperties: false
+            default: {kernel: rbf, C: 6.0}
+            properties:
+              kernel: {type: string, enum: [rbf, linear, poly, sigmoid]}
+              C: {type: number, exclusiveMinimum: 0}
+              gamma: {type: [string, number]}
+          nb:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              var_smoothing: {type: number, exclusiveMinimum: 0}
+          mlp:
+            type: object
+            additionalProperties: false
+            default: {hidden_layer_sizes: [100, 50], max_iter: 2000, learning_rate_init: 0.0003237, early_stopping: true}
+            properties:
+              hidden_layer_sizes: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+              max_iter: {type: integer, minimum: 1}
+              learning_rate_init: {type: number, exclusiveMinimum: 0}
+              early_stopping: {type: boolean}
+              alpha: {type: number, minimum: 0}
+          xgboost:
+            type: object
+            additionalProperties: false
+            default: {n_estimators: 20, max_depth: 5, learning_rate: 0.3}
+            properties:
+              n_estimators: {type: integer, minimum: 1}
+              max_depth: {type: integer, minimum: 1}
+              learning_rate: {type: number, exclusiveMinimum: 0}
+      grids:
+        type: object
+        additionalProperties: false
+        required: [cart, rf, svm, nb, mlp, xgboost]
+        description: "the tuned preset: per model, parameter -> values tried (a parameter not named keeps its paper value)"
+        default:
+          cart: {max_depth: [3, 5, 8], min_samples_leaf: [1, 10]}
+          rf: {max_depth: [4, 8]}
+          svm: {C: [1.0, 6.0, 30.0]}
+          nb: {var_smoothing: [1.0e-9, 1.0e-6]}
+          mlp: {learning_rate_init: [0.001, 0.01]}
+          xgboost: {max_depth: [2, 5]}
+        properties:
+          cart: {$ref: "#/$defs/grid"}
+          rf: {$ref: "#/$defs/grid"}
+          svm: {$ref: "#/$defs/grid"}
+          nb: {$ref: "#/$defs/grid"}
+          mlp: {$ref: "#/$defs/grid"}
+          xgboost: {$ref: "#/$defs/grid"}
+      figure_traits:
+        type: array
+        minItems: 1
+        items: {type: string}
+        default: [l_mm, w_mm, h_mm, V_mm3, S_mm2, l_w]
+        description: traits shown filled vs unfilled per variety (Fig. 15)
+      predict:
+        type: object
+        additionalProperties: false
+        required: [enabled, table, scans, tasks, model, preset]
+        properties:
+          enabled: {type: boolean, default: false, description: label the grains of predict.scans with saved models}
+          table: {type: string, default: results/tables/grain_traits.tsv, description: the table holding the grains to label}
+          scans: {type: array, items: {type: string}, default: [], description: "their scans ([]: every scan)"}
+          tasks: {type: array, items: {type: string}, minItems: 1, default: [filled, subspecies, variety]}
+          model: {type: string, enum: [cart, rf, svm, nb, mlp, xgboost], default: xgboost}
+          preset: {type: string, enum: [paper, tuned], default: tuned}
+
+$defs:
+  grid:
+    type: object
+    description: parameter -> values tried by the grid search
+    additionalProperties: {type: array, minItems: 1}

@@ -1,0 +1,36 @@
+"""Trait importance over the grouped folds (the paper's Table 4 layout).
+
+Permutation importance (mean drop in test-fold accuracy when one trait's values are shuffled) is
+given for every model and preset; XGBoost's gain share besides. Both are means over the folds, with
+their SD over folds, and measured on test grains only, so an over-fitted trait does not look
+important. Traits are ranked within each model and preset, most important first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from cereal3d.classify.cv import FoldResult
+
+
+def importance_table(results: Sequence[FoldResult], traits: Sequence[str]) -> pd.DataFrame:
+    rows = []
+    grouped = [r for r in results if r.scheme == "grouped" and r.permutation is not None]
+    keys = dict.fromkeys((r.model, r.preset) for r in grouped)
+    for model, preset in keys:
+        mine = [r for r in grouped if (r.model, r.preset) == (model, preset)]
+        permutation = np.array([r.permutation for r in mine])
+        gains = np.array([r.gain for r in mine]) if mine[0].gain is not None else None
+        order = np.argsort(-(gains.mean(0) if gains is not None else permutation.mean(0)),
+                           kind="stable")
+        for rank, i in enumerate(order, start=1):
+            rows.append({
+                "model": model, "preset": preset, "trait": traits[i], "rank": rank,
+                "permutation_accuracy_drop": permutation[:, i].mean(),
+                "permutation_sd": permutation[:, i].std(ddof=1),
+                "xgboost_gain": gains[:, i].mean() if gains is not None else np.nan,
+                "xgboost_gain_sd": gains[:, i].std(ddof=1) if gains is not None else np.nan})
+    return pd.DataFrame(rows).round(5)
