@@ -395,7 +395,7 @@ classify:
     svm: {kernel: rbf, C: 6.0}
     nb: {}
     mlp: {hidden_layer_sizes: [100, 50], max_iter: 2000, learning_rate_init: 0.0003237,
-          early_stopping: true}
+          tol: 0.001}             # tol: not in the paper (stops when the loss gains < tol for 10 epochs)
     xgboost: {n_estimators: 20, max_depth: 5, learning_rate: 0.3}
   grids:                        # the tuned preset: these values tried around the paper's settings
     cart: {max_depth: [3, 5, 8], min_samples_leaf: [1, 10]}

@@ -15,13 +15,13 @@ rule grain_classify:
         metrics=f"{CLASSIFY_DIR}/{{task}}/cv_metrics.tsv",
         importance=f"{CLASSIFY_DIR}/{{task}}/importance.tsv",
         confusion=report(
-            expand(f"{CLASSIFY_DIR}/{{{{task}}}}/confusion_{{preset}}.png", preset=CLASSIFY["presets"]),
+            expand(CLASSIFY_DIR + "/{{task}}/confusion_{preset}.png", preset=CLASSIFY["presets"]),
             caption="../report/classify_confusion.rst",
             category="Grain classification",
             subcategory="{task}",
         ),
         roc=report(
-            expand(f"{CLASSIFY_DIR}/{{{{task}}}}/roc_{{preset}}.png", preset=CLASSIFY["presets"]),
+            expand(CLASSIFY_DIR + "/{{task}}/roc_{preset}.png", preset=CLASSIFY["presets"]),
             caption="../report/classify_roc.rst",
             category="Grain classification",
             subcategory="{task}",

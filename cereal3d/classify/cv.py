@@ -65,7 +65,8 @@ def splits(y: np.ndarray, groups: np.ndarray, folds: int, seed: int, grouped: bo
            ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Stratified folds, grouped by scan or (for the control) not."""
     if grouped:
-        return list(StratifiedGroupKFold(folds, shuffle=True, random_state=seed).split(y, y, groups))
+        grouped_folds = StratifiedGroupKFold(folds, shuffle=True, random_state=seed)
+        return list(grouped_folds.split(y, y, groups))
     return list(StratifiedKFold(folds, shuffle=True, random_state=seed).split(y, y))
 
 
@@ -117,7 +118,7 @@ def best_pipeline(fitted: BaseEstimator) -> BaseEstimator:
 
 
 def xgboost_gain(fitted: BaseEstimator) -> np.ndarray:
-    """Each trait's share of XGBoost's mean gain per split (as XGBClassifier.feature_importances_)."""
+    """Each trait's share of XGBoost's mean gain per split (its feature_importances_ by gain)."""
     booster = best_pipeline(fitted).named_steps["model"].get_booster()
     n_traits = booster.num_features()
     gain = booster.get_score(importance_type="gain")

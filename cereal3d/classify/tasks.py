@@ -152,7 +152,8 @@ def read_grain_table(path: str) -> pd.DataFrame:
         raise InputError(path, f"cannot be read as a TSV table ({error})",
                          "point classify.table at the grains stage's grain_traits.tsv") from None
     if "scan" not in table.columns:
-        raise InputError(path, "no 'scan' column", "the table needs one row per grain with its scan")
+        raise InputError(path, "no 'scan' column",
+                         "the table needs one row per grain with its scan")
     for column in LABEL_COLUMNS:
         if column in table.columns:
             table[column] = table[column].fillna("").astype(str)

@@ -655,11 +655,12 @@ properties:
           mlp:
             type: object
             additionalProperties: false
-            default: {hidden_layer_sizes: [100, 50], max_iter: 2000, learning_rate_init: 0.0003237, early_stopping: true}
+            default: {hidden_layer_sizes: [100, 50], max_iter: 2000, learning_rate_init: 0.0003237, tol: 0.001}
             properties:
               hidden_layer_sizes: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
               max_iter: {type: integer, minimum: 1}
               learning_rate_init: {type: number, exclusiveMinimum: 0}
+              tol: {type: number, exclusiveMinimum: 0, description: "training stops when the loss improves by less than this for 10 epochs"}
               early_stopping: {type: boolean}
               alpha: {type: number, minimum: 0}
           xgboost:
