@@ -57,30 +57,33 @@ def test_indica_japonica_at_least_99_percent_for_every_model_and_preset(grains) 
 
 @pytest.mark.parametrize("task", ["filled", "subspecies", "variety"])
 def test_shuffled_label_control_is_at_chance(grains, task) -> None:
-    """Labels shuffled across grains: no model beats the majority share, nor falls far below the
-    rate of guessing by the class shares (two standard errors on 1,000 grains: 3 points)."""
+    """Labels shuffled across grains: no model beats the majority share by more than two standard
+    errors on 1,000 grains (3 points). Below chance is allowed down to 8 points under guessing by
+    the class shares: with shuffled labels, a test fold rich in one class leaves its training folds
+    poor in it, so cross-validated accuracy falls a little below chance."""
     report = classify_task(grains.table, task, settings(controls=["shuffled"]), "fixture")
     shares = pd.Series(report.data.y).value_counts(normalize=True)
     shuffled = accuracies(report, "shuffled")
     assert len(shuffled) == 6
     assert (shuffled <= shares.max() + 0.03).all(), shuffled.to_dict()
-    assert (shuffled >= (shares ** 2).sum() - 0.03).all(), shuffled.to_dict()
+    assert (shuffled >= (shares ** 2).sum() - 0.08).all(), shuffled.to_dict()
     if task != "variety":  # the real labels are learnt (variety: at most ~50 %, see above)
         assert accuracies(report).max() >= shares.max() + 0.2
 
 
 def test_grouped_folds_stop_a_plate_leak_that_plain_folds_let_through() -> None:
     """A label drawn per scan, unrelated to the grains, and a 5 % offset per scan on every trait:
-    plain folds learn the plates and 'predict' the label; grouped folds are at chance."""
+    plain folds learn the plates and 'predict' the label; grouped folds are at chance. (XGBoost:
+    the paper's shallow forest, 24 trees of depth 2, cannot memorise 30 plates, 73 % on plain.)"""
     leaky = make_grain_table(GrainTableDesign(n_scans=30, plate_offset_rel=0.05, seed=5)).table
     scans = sorted(set(leaky["scan"]))
     batch = dict(zip(scans, np.random.default_rng(1).permutation(["a", "b"] * 15)))
     leaky["batch"] = leaky["scan"].map(batch)
     spec = {"label": "batch", "kind": "binary", "positive": "b", "where": {}}
-    cfg = settings(tasks={"batch": spec}, models=["rf", "xgboost"], controls=["plain"])
+    cfg = settings(tasks={"batch": spec}, models=["xgboost"], controls=["plain"])
     report = classify_task(leaky, "batch", cfg, "fixture")
-    assert (accuracies(report, "plain") >= 0.8).all(), accuracies(report, "plain").to_dict()
-    assert (accuracies(report, "grouped") <= 0.65).all(), accuracies(report).to_dict()
+    assert accuracies(report, "plain").item() >= 0.85
+    assert accuracies(report, "grouped").item() <= 0.65
 
 
 def test_grouped_folds_keep_each_scan_in_one_fold(grains) -> None:
@@ -92,10 +95,12 @@ def test_grouped_folds_keep_each_scan_in_one_fold(grains) -> None:
 
 def test_same_seed_gives_the_same_figures_and_another_seed_other_folds(grains) -> None:
     spec = TaskSpec.from_config("filled", classify_config()["tasks"]["filled"])
-    data = task_data(grains.table, spec, TRAITS, 5, True, 3, "f")
+    table = grains.table[grains.table["scan"].isin([f"S{i:03d}" for i in range(1, 17)])]
+    data = task_data(table, spec, TRAITS, 4, True, 3, "f")
     runs = []
     for seed in (7, 7, 8):
-        cfg = settings(models=["cart", "rf", "mlp", "xgboost"], seed=seed, permutation_repeats=2)
+        cfg = settings(folds=4, models=["cart", "rf", "mlp", "xgboost"], seed=seed,
+                       permutation_repeats=2)
         runs.append(cross_validate(data, cfg.models, cfg.cv))
     pd.testing.assert_frame_equal(fold_table(runs[0]), fold_table(runs[1]))
     assert all(np.array_equal(a.permutation, b.permutation) for a, b in zip(*runs[:2]))
