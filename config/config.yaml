@@ -431,9 +431,7 @@ gwas:
 classify:
   enabled: false                # add grain_classify (and grain_predict if predict.enabled) to all
   table: results/tables/grain_traits.tsv   # grain traits, one row per grain (the grains stage's table)
-  traits: [l_mm, w_mm, h_mm, V_mm3, S_mm2, C_yz_mm, S_yz_mm2, C_xz_mm, S_xz_mm2, C_xy_mm, S_xy_mm2,
-           l_w, l_h, w_h, V_obb_mm3, S_V_per_mm, S_l_mm, S_w_mm, S_h_mm, V_l_mm2, V_w_mm2, V_h_mm2,
-           c_yz, c_xz, c_xy]     # the 25 traits the models learn from, in this order
+  traits: null                  # trait columns the models learn from (null: the grains stage's 25)
   exclude_flagged: true         # leave grains with QC flags out of training and CV
   tasks:                        # each over the grains whose label is known (non-empty)
     filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice]}}

@@ -15,3 +15,4 @@ dependencies:
       - scikit-learn==1.9.1
       - xgboost==3.2.0
       - joblib==1.6.0
+      - opencv-python-headless==4.14.0.94   # cereal3d.grains.traits (the trait registry)

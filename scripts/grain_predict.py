@@ -4,7 +4,7 @@ from pathlib import Path
 
 from cereal3d.classify.persist import load_model
 from cereal3d.classify.predict import predict_grains
-from cereal3d.classify.tasks import read_grain_table
+from cereal3d.classify.tasks import configured_traits, read_grain_table
 from cereal3d.errors import InputError
 from cereal3d.io import script_logger, write_tsv
 
@@ -12,7 +12,7 @@ log = script_logger(snakemake.log[0], "grain_predict")  # noqa: F821 (snakemake 
 cfg, task = snakemake.params.cfg["predict"], snakemake.wildcards.task  # noqa: F821
 source = snakemake.input.table  # noqa: F821
 model_path = Path(snakemake.input.models) / f"{cfg['model']}_{cfg['preset']}.joblib"  # noqa: F821
-saved = load_model(model_path, snakemake.params.cfg["traits"])  # noqa: F821
+saved = load_model(model_path, configured_traits(snakemake.params.cfg))  # noqa: F821
 grains = read_grain_table(source)
 if cfg["scans"]:
     unknown = sorted(set(cfg["scans"]) - set(grains["scan"]))

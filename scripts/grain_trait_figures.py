@@ -1,15 +1,16 @@
 """Rule grain_trait_figures: the trait correlation heatmap and filled-vs-unfilled per variety."""
 
 from cereal3d.classify.figures import correlation_figure, filled_figure, save_figure
-from cereal3d.classify.tasks import check_traits, read_grain_table
+from cereal3d.classify.tasks import check_traits, configured_traits, read_grain_table
 from cereal3d.io import script_logger
 
 log = script_logger(snakemake.log[0], "grain_trait_figures")  # noqa: F821 (snakemake injects it)
 cfg, source = snakemake.params.cfg, snakemake.input.table  # noqa: F821
 grains = read_grain_table(source)
-check_traits(grains, cfg["traits"], source)
+traits = configured_traits(cfg)
+check_traits(grains, traits, source)
 if cfg["exclude_flagged"]:
     grains = grains[grains["flags"] == ""]
-save_figure(correlation_figure(grains, cfg["traits"]), snakemake.output.correlation)  # noqa: F821
+save_figure(correlation_figure(grains, traits), snakemake.output.correlation)  # noqa: F821
 save_figure(filled_figure(grains, cfg["figure_traits"]), snakemake.output.filled)  # noqa: F821
 log.info("trait figures from %d grains", len(grains))

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from cereal3d.errors import InputError
+from cereal3d.grains.traits import TRAIT_COLUMNS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,6 +51,11 @@ class TaskData:
     grains: pd.DataFrame
     n_flagged_left_out: int
     n_incomplete_left_out: int
+
+
+def configured_traits(cfg: dict[str, Any]) -> list[str]:
+    """The trait list of config `classify`: its `traits`, or the grains stage's 25 when null."""
+    return list(cfg["traits"] or TRAIT_COLUMNS)
 
 
 def check_traits(table: pd.DataFrame, traits: Sequence[str], source: str) -> None:

@@ -683,11 +683,12 @@ properties:
       enabled: {type: boolean, default: false, description: add the classification outputs to the workflow's targets}
       table: {type: string, default: results/tables/grain_traits.tsv, description: grain traits table (one row per grain)}
       traits:
-        type: array
+        type: [array, "null"]
         minItems: 1
         uniqueItems: true
         items: {type: string}
-        description: the trait columns the models learn from, in order (default the 25 grain traits)
+        default: null
+        description: "the trait columns the models learn from, in order (null: the 25 grain traits of cereal3d.grains.traits)"
       exclude_flagged: {type: boolean, default: true, description: leave grains with QC flags out of training and CV}
       tasks:
         type: object

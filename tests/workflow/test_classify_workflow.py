@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from helpers_workflow import copy_workflow, snakemake, write_yaml
+from helpers_workflow import REPO, copy_workflow, snakemake, write_yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from fixtures.grain_table import GrainTableDesign, make_grain_table  # noqa: E402
@@ -30,7 +30,8 @@ def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None
         "predict": {"enabled": True, "table": str(table), "scans": ["S002", "S005"],
                     "tasks": ["filled"], "model": "xgboost", "preset": "paper"}}})
     targets = [str(OUT / "filled" / "predictions.tsv"), str(OUT / "trait_correlation.png")]
-    result = snakemake(workflow, "--cores", "2", "--configfile", str(overrides), *targets)
+    result = snakemake(workflow, *targets, "--cores", "2", "--configfile", str(overrides),
+                       env={"PYTHONPATH": str(REPO)})  # this checkout's library
     assert result.returncode == 0, result.stdout + result.stderr
 
     metrics = pd.read_csv(workflow / OUT / "filled" / "cv_metrics.tsv", sep="\t")
@@ -40,7 +41,7 @@ def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None
     assert metrics["accuracy_pct"].between(70, 100).all()
     importance = pd.read_csv(workflow / OUT / "filled" / "importance.tsv", sep="\t")
     assert len(importance) == 4 * 25 and importance["xgboost_gain"].notna().sum() == 2 * 25
-    models = sorted(p.name for p in (workflow / OUT / "filled" / "model").iterdir())
+    models = sorted(p.name for p in (workflow / OUT / "filled" / "model").glob("*.joblib"))
     assert models == ["nb_paper.joblib", "nb_tuned.joblib", "xgboost_paper.joblib",
                       "xgboost_tuned.joblib"]
     for name in ("confusion_paper", "confusion_tuned", "roc_paper", "roc_tuned"):
