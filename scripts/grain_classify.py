@@ -11,7 +11,8 @@ from cereal3d.io import atomic_directory, script_logger, write_tsv
 log = script_logger(snakemake.log[0], "grain_classify")  # noqa: F821 (snakemake injects it)
 cfg, task = snakemake.params.cfg, snakemake.wildcards.task  # noqa: F821
 source = snakemake.input.table  # noqa: F821
-settings = ClassifySettings.from_config(cfg, configured_traits(cfg), snakemake.threads)  # noqa: F821
+settings = ClassifySettings.from_config(cfg, configured_traits(cfg),
+                                       snakemake.threads)  # noqa: F821
 result = classify_task(read_grain_table(source), task, settings, source)
 log.info("task %s: %d grains on %d scans, classes %s; left out: %d flagged, %d missing a trait",
          task, len(result.data.y), len(set(result.data.groups)), ", ".join(result.data.classes),
