@@ -3,7 +3,8 @@
 Permutation importance (mean drop in test-fold accuracy when one trait's values are shuffled) is
 given for every model and preset; XGBoost's gain share besides. Both are means over the folds, with
 their SD over folds, and measured on test grains only, so an over-fitted trait does not look
-important. Traits are ranked within each model and preset, most important first.
+important. Traits are ranked within each model and preset, most important first (by gain for
+XGBoost). With classify.permutation_repeats 0 the table is empty.
 """
 
 from __future__ import annotations
@@ -14,6 +15,9 @@ import numpy as np
 import pandas as pd
 
 from cereal3d.classify.cv import FoldResult
+
+COLUMNS = ["model", "preset", "trait", "rank", "permutation_accuracy_drop", "permutation_sd",
+           "xgboost_gain", "xgboost_gain_sd"]
 
 
 def importance_table(results: Sequence[FoldResult], traits: Sequence[str]) -> pd.DataFrame:
@@ -33,4 +37,4 @@ def importance_table(results: Sequence[FoldResult], traits: Sequence[str]) -> pd
                 "permutation_sd": permutation[:, i].std(ddof=1),
                 "xgboost_gain": gains[:, i].mean() if gains is not None else np.nan,
                 "xgboost_gain_sd": gains[:, i].std(ddof=1) if gains is not None else np.nan})
-    return pd.DataFrame(rows).round(5)
+    return pd.DataFrame(rows, columns=COLUMNS).round(5)

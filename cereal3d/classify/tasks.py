@@ -152,8 +152,7 @@ LABEL_COLUMNS = ("scan", "species", "variety", "subspecies", "filled", "landrace
 def read_grain_table(path: str) -> pd.DataFrame:
     """A grain-traits TSV with its label and flag columns as text (empty cells: unknown)."""
     try:
-        table = pd.read_csv(path, sep="\t", dtype={c: str for c in LABEL_COLUMNS},
-                            keep_default_na=False, na_values={"": ""})
+        table = pd.read_csv(path, sep="\t", dtype={c: str for c in LABEL_COLUMNS})
     except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as error:
         raise InputError(path, f"cannot be read as a TSV table ({error})",
                          "point classify.table at the grains stage's grain_traits.tsv") from None

@@ -7,7 +7,7 @@ import pytest
 
 from cereal3d.classify import persist
 from cereal3d.classify.run import ClassifySettings, classify_task
-from cereal3d.classify.tasks import TaskSpec, task_data
+from cereal3d.classify.tasks import TaskSpec, read_grain_table, task_data
 from cereal3d.errors import InputError
 from fixtures.grain_table import TRAITS, GrainTableDesign, classify_config, make_grain_table
 
@@ -104,3 +104,21 @@ def test_model_from_other_library_versions_is_refused(saved_model, monkeypatch) 
         persist.load_model(saved_model, TRAITS)
     assert "written with scikit-learn 1.9.1" in str(error.value)
     assert "this installation has scikit-learn 0.24.2" in str(error.value)
+
+
+def test_table_read_back_keeps_unknown_labels_empty_and_counts_only_known(grains, tmp_path) -> None:
+    table = grains.copy()
+    table.loc[:9, "filled"] = ""
+    path = tmp_path / "grain_traits.tsv"
+    table.to_csv(path, sep="\t", index=False)
+    read = read_grain_table(str(path))
+    assert (read.loc[:9, "filled"] == "").all() and (read["flags"] == "").all()
+    assert len(task_data(read, FILLED, TRAITS, 10, True, 3, "t").y) == len(table) - 10
+
+
+def test_unreadable_table_is_refused(tmp_path) -> None:
+    path = tmp_path / "grain_traits.tsv"
+    path.write_text("")
+    with pytest.raises(InputError) as error:
+        read_grain_table(str(path))
+    assert "cannot be read as a TSV table" in str(error.value)
