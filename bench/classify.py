@@ -8,7 +8,9 @@ varieties, filled and unfilled), whose Bayes-optimal accuracy per task is known.
 the cross-validation of the config's classify section (10 folds grouped by scan, nested grid search
 for the tuned preset) without its controls and importances; --full times the whole grain_classify
 job per task (controls, permutation importance, final fits) as well. The machine is shared: the
-load average is printed, and the median of --runs is what to quote.
+load average is printed, and the median of --runs is what to quote. With --threads 1 the work runs
+in this process and its CPU seconds are printed too: half of them is what 2 free cores would take
+(the folds are many small independent jobs), a figure the machine's other load does not inflate.
 """
 
 from __future__ import annotations
@@ -48,16 +50,21 @@ def main() -> int:
     print(f"{len(grains.table)} grains on {args.scans} scans; {len(settings.models.models)} models "
           f"x {len(data)} tasks x {len(settings.models.presets)} presets, {settings.cv.folds} "
           f"folds, {args.threads} threads; load average {os.getloadavg()[0]:.1f}", flush=True)
-    seconds, metrics = [], None
+    seconds, cpu_seconds, metrics = [], [], None
     for run in range(args.runs):
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         results = {task: cross_validate(d, settings.models, cv_only) for task, d in data.items()}
         seconds.append(time.perf_counter() - start)
+        cpu_seconds.append(time.process_time() - cpu_start)
         print(f"run {run + 1}: {seconds[-1]:.1f} s", flush=True)
         metrics = {task: summarise(fold_table(r)) for task, r in results.items()}
     median = statistics.median(seconds)
     print(f"\ncross-validation, all models x tasks x presets: median {median:.1f} s vs target "
           f"{TARGET_S:.0f} s = {median / TARGET_S:.2f} x the target")
+    if args.threads == 1:
+        on_two = statistics.median(cpu_seconds) / 2
+        print(f"CPU: median {2 * on_two:.1f} s in one process; on 2 free cores {on_two:.1f} s vs "
+              f"target {TARGET_S:.0f} s = {on_two / TARGET_S:.2f} x the target")
     for task, table in metrics.items():
         print(f"\n{task}: Bayes-optimal accuracy of the fixture's overlap "
               f"{100 * bayes_accuracy(grains, task):.1f} %")
