@@ -59,7 +59,8 @@ def configured_traits(cfg: dict[str, Any]) -> list[str]:
 
 
 def check_traits(table: pd.DataFrame, traits: Sequence[str], source: str) -> None:
-    """Refuse a table that lacks a trait column, or holds one with no value at all."""
+    """Refuse a table that lacks a trait column, holds one with no value at all or with one value
+    for every grain (a failed measurement, not a trait), or a size (mm, mm2, mm3) not above 0."""
     missing = [t for t in traits if t not in table.columns]
     if missing:
         raise InputError(source, f"trait column(s) {', '.join(missing)} missing",
@@ -71,6 +72,16 @@ def check_traits(table: pd.DataFrame, traits: Sequence[str], source: str) -> Non
         raise InputError(source, f"trait column(s) {', '.join(empty)} hold no number",
                          "check the grains stage's log for why that trait was not measured, or "
                          "leave it out of classify.traits")
+    constant = [t for t in traits if values[t].nunique() == 1]
+    if constant:
+        raise InputError(source, f"trait column(s) {', '.join(constant)} hold one value for "
+                         "every grain", "check how the grains stage measured it, or leave it out "
+                         "of classify.traits")
+    sizes = [t for t in traits if t.endswith(("_mm", "_mm2", "_mm3"))]
+    not_positive = [t for t in sizes if (values[t] <= 0).any()]
+    if not_positive:
+        raise InputError(source, f"size trait(s) {', '.join(not_positive)} hold values <= 0",
+                         "a length, area or volume is positive; check the grains stage's output")
 
 
 def task_data(table: pd.DataFrame, spec: TaskSpec, traits: Sequence[str], folds: int,

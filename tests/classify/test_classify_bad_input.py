@@ -66,6 +66,16 @@ def test_all_empty_trait_column_is_refused(grains) -> None:
     assert "trait column(s) c_xz hold no number" in refused(grains.assign(c_xz=np.nan))
 
 
+def test_constant_trait_column_is_refused(grains) -> None:
+    assert "trait column(s) l_h hold one value for every grain" in refused(grains.assign(l_h=3.0))
+
+
+def test_size_trait_not_above_zero_is_refused(grains) -> None:
+    table = grains.copy()
+    table.loc[4, "V_mm3"] = -2.0
+    assert "size trait(s) V_mm3 hold values <= 0" in refused(table)
+
+
 def test_grains_with_a_missing_trait_are_left_out_and_counted(grains) -> None:
     table = grains.copy()
     table.loc[[0, 5], "V_mm3"] = np.nan
