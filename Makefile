@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.cereal3d-installed
 CORES  ?= 2
 
-.PHONY: setup system run test lint format bench clean
+.PHONY: setup system run test lint format bench clean config-docs
 
 setup: system $(STAMP)
 
@@ -41,6 +41,10 @@ bench: setup
 .PHONY: validation
 validation: setup
 	$(BIN)/python tools/write_validation.py
+
+# config/README.md is generated from the schema (descriptions and defaults of every key).
+config-docs: setup
+	$(BIN)/python tools/config_docs.py
 
 clean:
 	rm -rf results logs benchmarks .snakemake

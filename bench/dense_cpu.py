@@ -19,7 +19,6 @@ import tempfile
 from pathlib import Path
 
 import pycolmap
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
@@ -27,6 +26,7 @@ from cereal3d.dense.cpu import CpuParams, run_cpu_mvs  # noqa: E402
 from cereal3d.dense.views import load_views  # noqa: E402
 from cereal3d.evaluation.dense import dense_accuracy  # noqa: E402
 from fixtures.cylinder_scene import render_cylinder_scene  # noqa: E402
+from fixtures.defaults import default_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE_S_PER_MP = 16.0 / 0.8
@@ -40,7 +40,7 @@ def main() -> int:
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["dense"]["cpu"]
+    cfg = default_config()["dense"]["cpu"]
     params = CpuParams.from_config(cfg)
     with tempfile.TemporaryDirectory() as tmp:
         if args.sample:

@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -31,6 +30,8 @@ from cereal3d.grains.params import GrainParams  # noqa: E402
 from cereal3d.grains.read import check_units, layout_extent_mm, read_scan  # noqa: E402
 from cereal3d.grains.stage import StageLayout  # noqa: E402
 from cereal3d.simulate.grain_batch import GrainDemoConfig, write_grain_scan  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.defaults import default_config  # noqa: E402
 
 PAPER = {"s_per_grain_total": 9.6, "s_per_grain_processing": 4.8,
          "l_mm": 2.07, "w_mm": 0.97, "h_mm": 1.13, "sphere_S": 2.83, "sphere_V": 1.75}
@@ -43,7 +44,7 @@ def main() -> int:
     parser.add_argument("--scans", nargs="+", default=["R01_1", "W01_1", "M01_1", "sphere"])
     parser.add_argument("--batch", type=Path, help="folder holding {scan}.ply and truth/{scan}.tsv")
     args = parser.parse_args()
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg = default_config()
     stage = StageLayout.from_config(cfg["grains"]["layout"])
     params = GrainParams.from_config(cfg["grains"]["measure"])
     specs = GrainDemoConfig.from_config(cfg["demo"]["grains"], stage).scan_specs()

@@ -36,6 +36,8 @@ from cereal3d.gwas.stats import kinship_principal_components
 from cereal3d.io import write_tsv
 from cereal3d.simulate.genome import write_gff3
 from cereal3d.simulate.population import GWAS_TRAITS, PopulationConfig, simulate_population
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.defaults import default_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKFLOW_PARTS = ("Snakefile", "rules", "scripts", "config", "envs", "report")
@@ -47,7 +49,7 @@ def main() -> None:
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench" / "gwas")
     args = parser.parse_args()
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config = default_config()
     out = args.out.resolve()
     shutil.rmtree(out, ignore_errors=True)
     population_dir = out / "population"

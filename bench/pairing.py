@@ -11,26 +11,28 @@ per pairing — and prints pairs, matching time, registered images and the camer
 from __future__ import annotations
 
 import argparse
+import sys
 import copy
 import dataclasses
 import shutil
 import time
 from pathlib import Path
 
-import yaml
 
 from cereal3d.ingest.capture import IngestParams, check_usable, stage_capture
 from cereal3d.io import write_json
 from cereal3d.sfm.run import SfmParams, extract_features, match_and_map
 from cereal3d.simulate.capture import CaptureConfig, write_capture
 from cereal3d.evaluation.sfm import camera_centre_error, model_camera_centres, read_true_cameras
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.defaults import default_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def render_capture(out: Path, n_images: int, image_size: tuple[int, int], seed: int) -> Path:
     """A demo-like capture with `n_images` phone images of `image_size` (width, height)."""
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config = default_config()
     capture = copy.deepcopy(config["demo"]["capture"])
     capture["n_images"] = n_images
     capture["phone"]["image_size"] = list(image_size)
@@ -43,7 +45,7 @@ def render_capture(out: Path, n_images: int, image_size: tuple[int, int], seed: 
 
 
 def bench(capture: Path, work: Path, sfm: SfmParams, threads: int) -> list[dict]:
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config = default_config()
     ingest = IngestParams.from_config(config["ingest"])
     staging = work / "images"
     manifest = stage_capture(
@@ -107,7 +109,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=20261214)
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench" / "pairing")
     args = parser.parse_args()
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config = default_config()
     # Mapping on all threads (not the one-thread deterministic mode): the bench compares pairings.
     sfm = dataclasses.replace(SfmParams.from_config(config["sfm"]), deterministic_mapping=False)
     if args.max_num_features:

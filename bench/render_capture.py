@@ -16,15 +16,17 @@ not CPU time) is reported beside the ratio.
 from __future__ import annotations
 
 import argparse
+import sys
 import dataclasses
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
-import yaml
 
 from cereal3d.simulate.capture import CaptureConfig, write_capture
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.defaults import default_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 120.0
@@ -48,7 +50,7 @@ def main() -> None:
         "--size", type=int, nargs=2, default=[1600, 1200], metavar=("WIDTH", "HEIGHT")
     )
     args = parser.parse_args()
-    defaults = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["demo"]["capture"]
+    defaults = default_config()["demo"]["capture"]
     cfg = CaptureConfig.from_config(defaults)
     cfg = dataclasses.replace(
         cfg, n_images=args.images, phone=dataclasses.replace(cfg.phone, image_size=tuple(args.size))

@@ -18,10 +18,11 @@ from pathlib import Path
 
 import pandas as pd
 import pycolmap
-import yaml
 
 from cereal3d.io import read_json
 from cereal3d.scale.outputs import measure_scale
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.defaults import default_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 2.0
@@ -46,7 +47,7 @@ def main() -> int:
     parser.add_argument("--results", type=Path, default=ROOT / "results")
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config = default_config()
     samples = args.samples or [
         s
         for s in pd.read_csv(ROOT / config["samples"], sep="\t", dtype=str)["sample"]

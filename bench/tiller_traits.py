@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 import open3d as o3d
 import pandas as pd
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
@@ -31,6 +30,7 @@ from cereal3d.tiller import TillerParams, measure_auto  # noqa: E402
 from cereal3d.tiller.measure import moves_under_slicing  # noqa: E402
 from fixtures.tiller_clouds import simulated_scene_cloud  # noqa: E402
 from cereal3d.evaluation.tiller import agreement_table  # noqa: E402
+from fixtures.defaults import default_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 30.0
@@ -66,7 +66,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--models", type=Path, default=None)
     args = parser.parse_args()
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg = default_config()
     params = TillerParams.from_config(cfg["tiller"]["auto"])
     truth_root = ROOT / cfg["validation"]["truth_root"]
     rows, seconds, check_seconds, moves = [], [], [], {trait: [] for trait in TRAITS}

@@ -10,6 +10,7 @@ from typing import Any
 
 import pytest
 import yaml
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL_CAPTURE_YAML = ROOT / "tests" / "data" / "small_capture.yaml"
@@ -28,7 +29,7 @@ def small_capture_config() -> dict[str, Any]:
     """The small test capture's settings: {"capture": demo.capture config, "sample", "landrace",
     "seed", "traits"}; config/config.yaml's demo.capture with tests/data/small_capture.yaml applied.
     """
-    defaults = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["demo"]["capture"]
+    defaults = default_config()["demo"]["capture"]
     small = yaml.safe_load(SMALL_CAPTURE_YAML.read_text())
     small["capture"] = _deep_update(copy.deepcopy(defaults), small["capture"])
     return small
@@ -85,7 +86,7 @@ def small_sfm(small_capture: Path, tmp_path_factory: pytest.TempPathFactory) -> 
     from cereal3d.ingest.capture import IngestParams
     from cereal3d.sfm.run import SfmParams
 
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config = default_config()
     return ingest_and_map(small_capture, tmp_path_factory.mktemp("sfm"),
                           IngestParams.from_config(config["ingest"]),
                           SfmParams.from_config(config["sfm"]))

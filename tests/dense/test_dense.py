@@ -9,7 +9,6 @@ import numpy as np
 import open3d as o3d
 import pycolmap
 import pytest
-import yaml
 
 from cereal3d.dense.colmap_backend import (
     CudaSupport, choose_backend, colmap_binary_has_cuda, colmap_commands, patch_match_options,
@@ -25,9 +24,10 @@ from cereal3d.dense.region import RegionParams, tiller_region, view_depth_limits
 from cereal3d.dense.views import View, load_views
 from cereal3d.evaluation.dense import dense_accuracy
 from fixtures.cylinder_scene import render_cylinder_scene
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[2]
-DENSE_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["dense"]
+DENSE_CONFIG = default_config()["dense"]
 
 
 def pinhole_view(name: str, centre: np.ndarray, target: np.ndarray, size=(320, 240), f=300.0) -> View:

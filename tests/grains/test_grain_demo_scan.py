@@ -2,22 +2,21 @@
 and the reference sphere, against their truth."""
 
 import pytest
-import yaml
 
 from cereal3d.grains.measure import measure_scan
 from cereal3d.grains.stage import StageLayout
 from cereal3d.simulate.grain_batch import GrainDemoConfig, scan_rng
 from cereal3d.simulate.grain_scans import simulate_grain_scan
 from fixtures.grain_scenes import default_params
+from fixtures.defaults import default_config
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
 def demo():
-    from pathlib import Path
 
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text())
+    cfg = default_config()
     stage = StageLayout.from_config(cfg["grains"]["layout"])
     return stage, GrainDemoConfig.from_config(cfg["demo"]["grains"], stage).scan_specs(), cfg["demo"]["seed"]
 

@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 from scipy import stats
 
 from cereal3d.errors import InputError
@@ -22,8 +21,9 @@ from cereal3d.gwas.qc import snp_chunks
 from cereal3d.gwas.screen import ANALYSED, SKIPPED, TraitScreen, screen_trait
 from cereal3d.gwas.stats import lambda_gc, qq_band
 from cereal3d.gwas.summary import summary_row, summary_table
+from fixtures.defaults import default_config
 
-CONFIG = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text())
+CONFIG = default_config()
 RULES = CleaningRules.from_config(CONFIG["gwas"]["phenotypes"])
 FAM = [f"L{i:03d}" for i in range(1, 41)]
 

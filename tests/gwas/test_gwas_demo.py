@@ -17,9 +17,10 @@ from cereal3d.gwas.qc import filter_snps
 from cereal3d.gwas.stats import kinship_principal_components, lambda_gc
 from cereal3d.simulate.population import NULL_TRAIT, PopulationConfig, simulate_population
 from helpers_workflow import copy_workflow, snakemake, write_yaml
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[2]
-CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+CONFIG = default_config()
 
 
 @pytest.fixture(scope="module")

@@ -10,13 +10,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-import yaml
 from PIL import Image
 
 from cereal3d.errors import InputError
 from cereal3d.ingest.capture import IngestParams, check_usable, stage_capture
+from fixtures.defaults import default_config
 
-CONFIG = yaml.safe_load(Path(__file__).parents[2].joinpath("config/config.yaml").read_text())
+CONFIG = default_config()
 PARAMS = dataclasses.replace(IngestParams.from_config(CONFIG["ingest"]), min_images=5)
 SIZE = (480, 360)
 

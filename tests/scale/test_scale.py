@@ -9,7 +9,6 @@ import numpy as np
 import open3d as o3d
 import pycolmap
 import pytest
-import yaml
 from scipy.stats import norm
 
 from cereal3d.errors import InputError
@@ -18,9 +17,10 @@ from cereal3d.scale.model import mm_per_sfm_unit_of, scale_point_cloud, scale_sp
 from cereal3d.scale.outputs import measure_scale, plot_scale, scale_summary, unscaled_summary
 from cereal3d.scale.samples import SampleSettings, collect_depth_points
 from cereal3d.evaluation.scale import scale_error
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[2]
-SCALE_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["scale"]
+SCALE_CONFIG = default_config()["scale"]
 KDE = KdeSettings.from_config(SCALE_CONFIG)
 SAMPLING = SampleSettings.from_config(SCALE_CONFIG)
 TRUE_K = 0.0123  # SfM units per mm in the synthetic sets

@@ -5,13 +5,11 @@ too, camera centres match the truth, pairs scale, and a capture that cannot regi
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import cv2
 import numpy as np
 import pycolmap
 import pytest
-import yaml
 from PIL import Image
 
 from cereal3d.errors import InputError
@@ -21,8 +19,9 @@ from cereal3d.io import atomic_directory
 from cereal3d.sfm.run import SfmParams, check_registration, choose_pairs
 from cereal3d.evaluation.sfm import camera_centre_error, model_camera_centres, read_true_cameras
 from conftest import ingest_and_map
+from fixtures.defaults import default_config
 
-CONFIG = yaml.safe_load(Path(__file__).parents[2].joinpath("config/config.yaml").read_text())
+CONFIG = default_config()
 INGEST = IngestParams.from_config(CONFIG["ingest"])
 SFM = SfmParams.from_config(CONFIG["sfm"])  # the defaults the demo runs with
 

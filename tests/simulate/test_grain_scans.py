@@ -23,10 +23,9 @@ from cereal3d.simulate.grain_batch import (
 )
 from cereal3d.simulate.grain_separability import stated_separability
 from cereal3d.simulate.grain_shapes import VarietySpec, draw_grain, grain_mesh
+from fixtures.defaults import default_config
 
-CONFIG = yaml.safe_load(
-    (Path(__file__).resolve().parents[2] / "config" / "config.yaml").read_text()
-)
+CONFIG = default_config()
 SEED = 7
 
 

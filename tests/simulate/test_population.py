@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 import statsmodels.api as sm
 
 from cereal3d.gwas.plink import Genotypes, encode_bed, minor_allele_frequency, read_plink, write_plink
@@ -15,6 +14,7 @@ from cereal3d.simulate.genome import IRGSP1_CHROMOSOME_LENGTHS_BP
 from cereal3d.simulate.population import (
     GWAS_TRAITS, NULL_TRAIT, PopulationConfig, simulate_population,
 )
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[2]
 N_SNPS = 6000
@@ -22,7 +22,7 @@ SEED = 20261214
 
 
 def population_config(**overrides) -> PopulationConfig:
-    cfg = copy.deepcopy(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["demo"]["population"])
+    cfg = copy.deepcopy(default_config()["demo"]["population"])
     cfg.update(n_snps=N_SNPS, **overrides)
     return PopulationConfig.from_config(cfg)
 

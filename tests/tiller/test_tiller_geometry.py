@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from cereal3d.tiller.landmarks import LENGTH_TRAITS, traits_from_landmarks
 from cereal3d.tiller import TillerParams, measure_auto
@@ -22,11 +21,12 @@ from cereal3d.tiller.profile import (chromaticity, colour_change_s, nodes_at_she
                                      radius_step, sheath_start_s)
 from cereal3d.tiller.skeleton import Skeleton
 from fixtures.tiller_clouds import LeafSpec, SceneSpec, TillerSpec, make_scene
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-CONFIG_AUTO = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["tiller"]["auto"]
+CONFIG_AUTO = default_config()["tiller"]["auto"]
 
 
 def tiller_params(**overrides) -> TillerParams:

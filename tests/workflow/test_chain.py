@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from scipy.spatial import cKDTree
 
 from cereal3d.dense.cpu import CpuParams, run_cpu_mvs
@@ -27,9 +26,10 @@ from cereal3d.tiller import TillerParams, measure_sample
 from cereal3d.evaluation.dense import (
     DenseAccuracy, capture_dense_accuracy, sample_polyline, stem_centreline_mm, to_truth_frame,
 )
+from fixtures.defaults import default_config
 
 ROOT = Path(__file__).resolve().parents[2]
-CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+CONFIG = default_config()
 
 
 @dataclasses.dataclass(frozen=True)

@@ -35,7 +35,6 @@ import numpy as np
 import pandas as pd
 import pycolmap
 import pytest
-import yaml
 from PIL import Image
 
 from cereal3d.config_file import check_config_yaml
@@ -47,9 +46,10 @@ from cereal3d.scale.outputs import measure_scale, scale_summary
 from cereal3d.sheets import check_something_selected, read_sheet_table
 from cereal3d.tiller.landmarks import read_picked_points
 from helpers_workflow import copy_workflow, snakemake, write_yaml
+from fixtures.defaults import default_config
 
 REPO = Path(__file__).resolve().parents[2]
-CONFIG = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+CONFIG = default_config()
 INGEST = dataclasses.replace(IngestParams.from_config(CONFIG["ingest"]), min_images=4)
 SIZE = (480, 360)
 SHEET_COLUMNS = ("sample", "landrace", "images", "depth")

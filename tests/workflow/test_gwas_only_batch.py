@@ -10,13 +10,13 @@ import copy
 
 import pandas as pd
 import pytest
-import yaml
 
 from cereal3d.gwas.plink import write_plink
 from cereal3d.io import write_tsv
 from cereal3d.simulate.genome import write_gff3
 from cereal3d.simulate.population import PopulationConfig, simulate_population
 from helpers_workflow import REPO, copy_workflow, dry_run, snakemake, write_yaml
+from fixtures.defaults import default_config
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
 
@@ -27,7 +27,7 @@ TRAITS = ["stem_length_cm", "null_trait"]
 def gwas_batch(tmp_path_factory):
     workflow = copy_workflow(tmp_path_factory.mktemp("cereal3d"))
     project = tmp_path_factory.mktemp("gwas_project")
-    cfg = copy.deepcopy(yaml.safe_load((REPO / "config" / "config.yaml").read_text())["demo"]["population"])
+    cfg = copy.deepcopy(default_config()["demo"]["population"])
     cfg.update(n_landraces=80, n_snps=1500, polygenic_n_snps=50)
     population = simulate_population(PopulationConfig.from_config(cfg), seed=1)
     write_plink(project / "genotypes" / "panel", population.genotypes)
