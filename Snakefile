@@ -32,6 +32,7 @@ include: "rules/dense.smk"
 include: "rules/scale.smk"
 include: "rules/tiller.smk"
 include: "rules/grains.smk"
+include: "rules/classify.smk"
 include: "rules/validate.smk"
 
 

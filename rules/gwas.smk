@@ -1,24 +1,53 @@
-# GWAS with GEMMA: phenotype table, genotype QC, one kinship, one LMM job per trait (a failing trait
-# does not stop the others under --keep-going), lead SNPs, candidate genes, plots, summary table.
+# GWAS with GEMMA: phenotype table and the traits fit for GEMMA (a checkpoint: a trait with too few
+# values or no variance is skipped, with its reason in the summary), genotype QC, one kinship, each
+# trait's LMM in SNP chunks side by side (a failing trait does not stop the others under
+# --keep-going), lead SNPs, candidate genes, plots, summary table.
+
+from cereal3d.gwas.screen import analysed_traits
 
 GWAS = config["gwas"]
 GWAS_TRAITS = GWAS["traits"]
 GWAS_QC = "results/gwas/genotypes/qc"
+GWAS_CHUNKS = range(GWAS["lmm"]["snp_chunks"])
 
 
 wildcard_constraints:
     trait="|".join(map(re.escape, GWAS_TRAITS)),
+    chunk=r"\d+",
 
 
-rule gwas_phenotypes:
+def get_gwas_analysed_traits(wildcards) -> list[str]:
+    """The traits that passed the phenotype rule's screen (known once that rule has run)."""
+    return analysed_traits(checkpoints.gwas_phenotypes.get().output.screen)
+
+
+def get_gwas_phenotype_file(wildcards) -> str:
+    """A trait's GEMMA -p file, written by the phenotype rule for the traits that passed its screen."""
+    if wildcards.trait not in get_gwas_analysed_traits(wildcards):
+        raise WorkflowError(f"trait {wildcards.trait} did not pass the screen before GEMMA; its "
+                            "reason is in results/gwas/traits.tsv")
+    return f"results/gwas/gemma_phenotypes/{wildcards.trait}.txt"
+
+
+def get_gwas_trait_outputs(name: str):
+    """An input function: results/gwas/{trait}/<name> for every analysed trait."""
+    return lambda wildcards: expand(
+        "results/gwas/{trait}/{name}", trait=get_gwas_analysed_traits(wildcards), name=name
+    )
+
+
+checkpoint gwas_phenotypes:
     input:
         unpack(get_gwas_phenotype_sources),
     output:
         table="results/tables/phenotypes.tsv",
         dropped="results/tables/phenotypes_dropped.tsv",
+        screen="results/gwas/traits.tsv",
+        gemma=directory("results/gwas/gemma_phenotypes"),
     params:
         cfg=GWAS["phenotypes"],
         traits=GWAS_TRAITS,
+        min_individuals=GWAS["lmm"]["min_individuals"],
     log:
         "logs/gwas/phenotypes.log",
     benchmark:
@@ -39,6 +68,7 @@ rule gwas_genotype_qc:
     output:
         multiext(GWAS_QC, ".bed", ".bim", ".fam"),
         report="results/gwas/genotypes/qc.json",
+        chunks=expand("results/gwas/genotypes/chunks/{chunk}.snps.txt", chunk=GWAS_CHUNKS),
     params:
         maf=GWAS["maf"],
         max_missing=GWAS["max_missing"],
@@ -62,10 +92,12 @@ rule gwas_kinship:
     output:
         kinship="results/gwas/kinship/kinship.cXX.txt",
         gemma_log="results/gwas/kinship/kinship.log.txt",
+        covariates="results/gwas/kinship/covariates.txt",
     params:
         maf=GWAS["maf"],
         max_missing=GWAS["max_missing"],
         gemma=GWAS["gemma"],
+        n_pcs=GWAS["lmm"]["n_pcs"],
     log:
         "logs/gwas/kinship.log",
     benchmark:
@@ -80,42 +112,45 @@ rule gwas_kinship:
         "../scripts/gwas_kinship.py"
 
 
-rule gwas_lmm:
+rule gwas_lmm_chunk:
     input:
         genotypes=multiext(GWAS_QC, ".bed", ".bim", ".fam"),
         kinship="results/gwas/kinship/kinship.cXX.txt",
-        phenotypes="results/tables/phenotypes.tsv",
+        covariates="results/gwas/kinship/covariates.txt",
+        phenotype=get_gwas_phenotype_file,
+        snps="results/gwas/genotypes/chunks/{chunk}.snps.txt",
     output:
-        assoc="results/gwas/{trait}/assoc.tsv",
-        fit="results/gwas/{trait}/lmm.json",
-        gemma_log="results/gwas/{trait}/gemma.log.txt",
+        assoc=temp("results/gwas/{trait}/chunks/{chunk}.assoc.txt"),
+        gemma_log=temp("results/gwas/{trait}/chunks/{chunk}.log.txt"),
     params:
-        lmm=GWAS["lmm"],
+        test=GWAS["lmm"]["test"],
         maf=GWAS["maf"],
         max_missing=GWAS["max_missing"],
-        significance=GWAS["significance"],
         gemma=GWAS["gemma"],
     log:
-        "logs/gwas/lmm_{trait}.log",
+        "logs/gwas/lmm_{trait}_{chunk}.log",
     benchmark:
-        "benchmarks/gwas/lmm_{trait}.tsv"
+        "benchmarks/gwas/lmm_{trait}_{chunk}.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=60,
     conda:
         "../envs/gwas.yaml"
     script:
-        "../scripts/gwas_lmm.py"
+        "../scripts/gwas_lmm_chunk.py"
 
 
-rule gwas_loci:
+rule gwas_trait_results:
     input:
-        assoc="results/gwas/{trait}/assoc.tsv",
-        fit="results/gwas/{trait}/lmm.json",
+        assoc=expand("results/gwas/{{trait}}/chunks/{chunk}.assoc.txt", chunk=GWAS_CHUNKS),
+        gemma_logs=expand("results/gwas/{{trait}}/chunks/{chunk}.log.txt", chunk=GWAS_CHUNKS),
         annotation=GWAS["annotation"],
         known_genes=get_known_genes,
     output:
+        assoc="results/gwas/{trait}/assoc.tsv",
+        fit="results/gwas/{trait}/lmm.json",
+        gemma_log="results/gwas/{trait}/gemma.log.txt",
         leads="results/gwas/{trait}/leads.tsv",
         candidates="results/gwas/{trait}/candidates.tsv",
         manhattan=report(
@@ -131,12 +166,13 @@ rule gwas_loci:
             subcategory="{trait}",
         ),
     params:
-        clump=GWAS["clump"],
+        lmm=GWAS["lmm"],
         significance=GWAS["significance"],
+        clump=GWAS["clump"],
     log:
-        "logs/gwas/loci_{trait}.log",
+        "logs/gwas/results_{trait}.log",
     benchmark:
-        "benchmarks/gwas/loci_{trait}.tsv"
+        "benchmarks/gwas/results_{trait}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -144,18 +180,19 @@ rule gwas_loci:
     conda:
         "../envs/gwas.yaml"
     script:
-        "../scripts/gwas_loci.py"
+        "../scripts/gwas_trait_results.py"
 
 
 rule gwas_summary:
     input:
-        fits=expand("results/gwas/{trait}/lmm.json", trait=GWAS_TRAITS),
-        leads=expand("results/gwas/{trait}/leads.tsv", trait=GWAS_TRAITS),
-        candidates=expand("results/gwas/{trait}/candidates.tsv", trait=GWAS_TRAITS),
+        screen="results/gwas/traits.tsv",
+        fits=get_gwas_trait_outputs("lmm.json"),
+        leads=get_gwas_trait_outputs("leads.tsv"),
+        candidates=get_gwas_trait_outputs("candidates.tsv"),
+        plots=get_gwas_trait_outputs("manhattan.png"),
+        qq=get_gwas_trait_outputs("qq.png"),
     output:
         summary="results/tables/gwas_summary.tsv",
-    params:
-        traits=GWAS_TRAITS,
     log:
         "logs/gwas/summary.log",
     benchmark:
@@ -170,13 +207,5 @@ rule gwas_summary:
         "../scripts/gwas_summary.py"
 
 
-FINAL_TARGETS.extend(
-    [
-        *rules.gwas_summary.output,
-        *expand(
-            "results/gwas/{trait}/{name}",
-            trait=GWAS_TRAITS,
-            name=["assoc.tsv", "leads.tsv", "candidates.tsv", "manhattan.png", "qq.png"],
-        ),
-    ]
-)
+# the summary asks for every analysed trait's outputs
+FINAL_TARGETS.append(rules.gwas_summary.output.summary)

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from cereal3d.errors import InputError
+from cereal3d.gwas.plink import has_position
 
 LEAD_COLUMNS = ["locus", "chrom", "snp", "pos", "p", "beta", "se", "af", "n_significant_snps",
                 "window_start", "window_end", "n_candidate_genes", "known_genes"]
@@ -28,11 +29,22 @@ def normalise_chrom(name: object) -> str:
     return re.sub(r"^(chr|chromosome)?0*", "", text, flags=re.IGNORECASE) or text
 
 
+def normalise_chroms(names: pd.Series) -> pd.Series:
+    """`normalise_chrom` over a column, once per distinct name."""
+    text = names.astype(str)
+    return text.map({name: normalise_chrom(name) for name in text.unique()})
+
+
 def clump(assoc: pd.DataFrame, p_column: str, p_threshold: float, window_kb: float) -> pd.DataFrame:
-    """Loci from an association table (columns chr, rs, ps, beta, se, af and `p_column`)."""
+    """Loci from an association table (columns chr, rs, ps, beta, se, af and `p_column`).
+
+    SNPs without a position (`has_position`) have no window and join no locus; the caller
+    reports them (`unplaced_hits`).
+    """
     window_bp = int(round(1000 * window_kb))
-    hits = assoc[assoc[p_column] < p_threshold].sort_values([p_column, "chr", "ps"])
-    chrom = hits["chr"].map(normalise_chrom).to_numpy()
+    placed = assoc[has_position(assoc["chr"], assoc["ps"])]
+    hits = placed[placed[p_column] < p_threshold].sort_values([p_column, "chr", "ps"])
+    chrom = normalise_chroms(hits["chr"]).to_numpy()
     pos = hits["ps"].to_numpy()
     free = np.ones(len(hits), dtype=bool)
     leads = []
@@ -49,6 +61,12 @@ def clump(assoc: pd.DataFrame, p_column: str, p_threshold: float, window_kb: flo
             "window_start": max(1, int(pos[i]) - window_bp), "window_end": int(pos[i]) + window_bp,
         })
     return pd.DataFrame(leads, columns=LEAD_COLUMNS[:-2])
+
+
+def unplaced_hits(assoc: pd.DataFrame, p_column: str, p_threshold: float) -> pd.DataFrame:
+    """The SNPs beyond `p_threshold` that have no position, so no locus: best first."""
+    unplaced = assoc[~has_position(assoc["chr"], assoc["ps"])]
+    return unplaced[unplaced[p_column] < p_threshold].sort_values(p_column)
 
 
 def candidate_genes(leads: pd.DataFrame, genes: pd.DataFrame, known: pd.DataFrame | None) -> pd.DataFrame:
@@ -106,7 +124,7 @@ def read_gff3_genes(path: str | os.PathLike) -> pd.DataFrame:
     return pd.DataFrame({
         "gene_id": ids.str.replace(r"^gene:", "", regex=True).to_numpy(),
         "name": names.fillna(ids).to_numpy(),
-        "chrom": table["seqid"].map(normalise_chrom).to_numpy(),
+        "chrom": normalise_chroms(table["seqid"]).to_numpy(),
         "start": table["start"].astype(int).to_numpy(),
         "end": table["end"].astype(int).to_numpy(),
     })
