@@ -239,6 +239,13 @@ def get_grain_scan(wildcards) -> pd.Series:
     return GRAIN_SCANS.loc[wildcards.scan]
 
 
+def get_fixture_depth_mm(wildcards) -> float | None:
+    """The scan's fixture depth in mm, or None where the sheet leaves it empty (a column that
+    also holds numbers reads such a cell back as NaN)."""
+    depth = get_grain_scan(wildcards)["fixture_depth_mm"]
+    return None if pd.isna(depth) else float(depth)
+
+
 def grain_reference(row: pd.Series) -> dict[str, str]:
     """The file a scan's traits are validated against: the demo truth beside a simulated scan
     (when validation.against_truth), else the sheet's manual file; {} when there is neither."""

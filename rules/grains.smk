@@ -54,7 +54,7 @@ rule grains:
     params:
         cfg=config["grains"],
         layout=lambda wildcards: get_grain_scan(wildcards)["layout"],
-        fixture_depth_mm=lambda wildcards: get_grain_scan(wildcards)["fixture_depth_mm"],
+        fixture_depth_mm=get_fixture_depth_mm,
     log:
         "logs/grains/{scan}.log",
     benchmark:
