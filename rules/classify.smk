@@ -15,13 +15,18 @@ rule grain_classify:
         metrics=f"{CLASSIFY_DIR}/{{task}}/cv_metrics.tsv",
         importance=f"{CLASSIFY_DIR}/{{task}}/importance.tsv",
         confusion=report(
-            expand(CLASSIFY_DIR + "/{{task}}/confusion_{preset}.png", preset=CLASSIFY["presets"]),
+            expand(
+                "results/grains/classify/{{task}}/confusion_{preset}.png",
+                preset=CLASSIFY["presets"],
+            ),
             caption="../report/classify_confusion.rst",
             category="Grain classification",
             subcategory="{task}",
         ),
         roc=report(
-            expand(CLASSIFY_DIR + "/{{task}}/roc_{preset}.png", preset=CLASSIFY["presets"]),
+            expand(
+                "results/grains/classify/{{task}}/roc_{preset}.png", preset=CLASSIFY["presets"]
+            ),
             caption="../report/classify_roc.rst",
             category="Grain classification",
             subcategory="{task}",

@@ -255,3 +255,29 @@ def grain_reference(row: pd.Series) -> dict[str, str]:
 
 
 GRAIN_REFERENCES = {scan: grain_reference(row) for scan, row in GRAIN_SCANS.iterrows()}
+
+
+# The GWAS traits that passed the phenotype screen (a checkpoint of rules/gwas.smk).
+from cereal3d.gwas.screen import analysed_traits
+
+
+def get_gwas_analysed_traits(wildcards) -> list[str]:
+    """The traits that passed the phenotype rule's screen (known once that rule has run)."""
+    return analysed_traits(checkpoints.gwas_phenotypes.get().output.screen)
+
+
+def get_gwas_phenotype_file(wildcards) -> str:
+    """A trait's GEMMA -p file, written by the phenotype rule for the traits that passed its screen."""
+    if wildcards.trait not in get_gwas_analysed_traits(wildcards):
+        raise WorkflowError(
+            f"trait {wildcards.trait} did not pass the screen before GEMMA; its "
+            "reason is in results/gwas/traits.tsv"
+        )
+    return f"results/gwas/gemma_phenotypes/{wildcards.trait}.txt"
+
+
+def get_gwas_trait_outputs(name: str):
+    """An input function: results/gwas/{trait}/<name> for every analysed trait."""
+    return lambda wildcards: expand(
+        "results/gwas/{trait}/{name}", trait=get_gwas_analysed_traits(wildcards), name=name
+    )

@@ -3,8 +3,6 @@
 # trait's LMM in SNP chunks side by side (a failing trait does not stop the others under
 # --keep-going), lead SNPs, candidate genes, plots, summary table.
 
-from cereal3d.gwas.screen import analysed_traits
-
 GWAS = config["gwas"]
 GWAS_TRAITS = GWAS["traits"]
 GWAS_QC = "results/gwas/genotypes/qc"
@@ -14,26 +12,6 @@ GWAS_CHUNKS = range(GWAS["lmm"]["snp_chunks"])
 wildcard_constraints:
     trait="|".join(map(re.escape, GWAS_TRAITS)),
     chunk=r"\d+",
-
-
-def get_gwas_analysed_traits(wildcards) -> list[str]:
-    """The traits that passed the phenotype rule's screen (known once that rule has run)."""
-    return analysed_traits(checkpoints.gwas_phenotypes.get().output.screen)
-
-
-def get_gwas_phenotype_file(wildcards) -> str:
-    """A trait's GEMMA -p file, written by the phenotype rule for the traits that passed its screen."""
-    if wildcards.trait not in get_gwas_analysed_traits(wildcards):
-        raise WorkflowError(f"trait {wildcards.trait} did not pass the screen before GEMMA; its "
-                            "reason is in results/gwas/traits.tsv")
-    return f"results/gwas/gemma_phenotypes/{wildcards.trait}.txt"
-
-
-def get_gwas_trait_outputs(name: str):
-    """An input function: results/gwas/{trait}/<name> for every analysed trait."""
-    return lambda wildcards: expand(
-        "results/gwas/{trait}/{name}", trait=get_gwas_analysed_traits(wildcards), name=name
-    )
 
 
 checkpoint gwas_phenotypes:
