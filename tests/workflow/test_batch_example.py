@@ -39,5 +39,6 @@ def test_the_example_plans_a_labs_batch_through_the_workflows_validation(tmp_pat
     plan = dry_run(project, "-s", str(workflow / "Snakefile"), "--configfile", str(EXAMPLE))
     per_sample = {"ingest", "sfm", "dense", "scale", "model", "tiller"}
     assert {rule: plan.counts()[rule] for rule in per_sample} == dict.fromkeys(per_sample, 1)
-    assert plan.counts()["gwas_lmm"] == len(example["gwas"]["traits"])
+    # the per-trait GEMMA jobs are planned once the phenotype checkpoint has screened the traits
+    assert plan.counts()["gwas_phenotypes"] == 1
     assert not any(rule.startswith(("simulate", "validate")) for rule in plan.rules())

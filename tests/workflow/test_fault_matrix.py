@@ -39,7 +39,7 @@ from PIL import Image
 
 from cereal3d.config_file import check_config_yaml
 from cereal3d.errors import InputError
-from cereal3d.gwas.phenotypes import read_numeric_table
+from cereal3d.gwas.phenotypes import CleaningRules, read_numeric_table
 from cereal3d.gwas.plink import read_plink
 from cereal3d.ingest.capture import IngestParams, check_usable, stage_capture
 from cereal3d.scale.outputs import measure_scale, scale_summary
@@ -401,7 +401,8 @@ def landmarks_other_file(root: Path) -> Case:
 def phenotype_not_numeric(root: Path) -> Case:
     table = root / "phenotypes.tsv"
     table.write_text("landrace\tpanicle_length_cm\nL1\t21.5\nL2\t22,1\n")
-    return Case([table], lambda: read_numeric_table(table, ["panicle_length_cm"], ("NA", "-9")) and "no error",
+    return Case([table], lambda: read_numeric_table(table, ["panicle_length_cm"], ("NA", "-9"),
+                                                         CleaningRules.from_config(CONFIG["gwas"]["phenotypes"]).physical_ranges) and "no error",
                 str(table), "line 3 column panicle_length_cm")
 
 
@@ -530,7 +531,7 @@ def batch(tmp_path: Path) -> Path:
         "images": ["captures/A/photos", "captures/B/photos"],
         "depth": ["captures/A/depth", "captures/B/depth"],
     }).to_csv(work / "samples.tsv", sep="\t", index=False)
-    write_yaml(work / "override.yaml", {"samples": "samples.tsv", "demo": {"enabled": False},
+    write_yaml(work / "override.yaml", {"samples": "samples.tsv", "grain_scans": None, "demo": {"enabled": False},
                                         "ingest": {"min_images": 4}})
     return work
 

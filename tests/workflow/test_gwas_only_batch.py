@@ -48,7 +48,8 @@ def gwas_batch(tmp_path_factory):
 def test_without_a_sample_sheet_only_the_gwas_rules_are_planned(gwas_batch):
     _, plan, _, _ = gwas_batch
     assert plan.rules() - {"all"} and all(rule.startswith("gwas_") for rule in plan.rules() - {"all"})
-    assert plan.counts()["gwas_lmm"] == len(TRAITS) and plan.counts()["gwas_kinship"] == 1
+    # the per-trait GEMMA jobs are planned once the phenotype checkpoint has screened the traits
+    assert plan.counts()["gwas_phenotypes"] == 1
 
 
 def test_the_gwas_runs_on_the_external_phenotypes_from_the_project_folder(gwas_batch):
