@@ -467,14 +467,15 @@ gwas:
 
 # ---------------------------------------------------------------- classify
 classify:
-  enabled: false                # add grain_classify (and grain_predict if predict.enabled) to all
+  enabled: true                 # add grain_classify (and grain_predict if predict.enabled) to all
   table: results/tables/grain_traits.tsv   # grain traits, one row per grain (the grains stage's table)
   traits: null                  # trait columns the models learn from (null: the grains stage's 25)
   exclude_flagged: true         # leave grains with QC flags out of training and CV
   tasks:                        # each over the grains whose label is known (non-empty)
     filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice]}}
     subspecies: {label: subspecies, kind: binary, positive: japonica, where: {species: [rice]}}
-    variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]}}
+    # variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]}}
+    #   (needs every variety on at least 3 scans; the demo has one plate per variety)
   folds: 10                     # stratified folds, grouped by scan
   inner_folds: 3                # the tuned preset's grid search: grouped folds inside each training fold
   seed: 20261221                # folds, shuffles and every model's randomness

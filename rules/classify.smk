@@ -100,7 +100,7 @@ rule grain_predict:
         "../scripts/grain_predict.py"
 
 
-if CLASSIFY["enabled"]:
+if CLASSIFY["enabled"] and len(GRAIN_SCANS):
     FINAL_TARGETS.extend(
         expand(f"{CLASSIFY_DIR}/{{task}}/cv_metrics.tsv", task=CLASSIFY["tasks"])
         + rules.grain_trait_figures.output

@@ -2747,9 +2747,9 @@ properties:
     properties:
       enabled:
         type: boolean
-        default: false
-        description: add the classification outputs to `all` (needs `classify.table`, written by the
-          grains stage)
+        default: true
+        description: add the classification outputs to `all` when the batch has grain scans (the
+          grains stage writes `classify.table`)
       table:
         type: string
         default: results/tables/grain_traits.tsv
@@ -2784,15 +2784,10 @@ properties:
             where:
               species:
                 - rice
-          variety:
-            label: variety
-            kind: multiclass
-            positive:
-            where:
-              species:
-                - rice
         minProperties: 1
-        description: "classification tasks by name (default: filled, subspecies, variety)"
+        description: "classification tasks by name (default: filled, subspecies). Add `variety: {label:
+          variety, kind: multiclass, positive: null, where: {species: [rice]}}` when every variety has
+          plates on at least 3 scans (2 with the paper preset alone): grouped folds need them"
         additionalProperties:
           type: object
           additionalProperties: false
