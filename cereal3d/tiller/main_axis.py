@@ -148,9 +148,9 @@ def stem_start(axis_line: np.ndarray, params: TillerParams) -> int:
     below it (not nearer, so the last points taken do not steer it round the corner; that long,
     so a hole's wobble in the axis does not tilt it): a gently bent stem is followed, and the turn
     onto the clamp is not. The axis may leave that line for up to `base_wobble_mm` and come back
-    to it (a stereo stem's axis wobbles by more than the tolerance over a hole; on one run of demo
-    capture D01 by 9 mm for 14 mm, and stopping there cut 10.7 cm off the stem); off it for longer, it has
-    turned onto the clamp, and the stem starts at the last point on it.
+    to it (over a hole a stereo stem's axis can wobble by more than the tolerance, some 9 mm for
+    14 mm, and stopping there would cut off the stem below); off it for longer, it has turned onto
+    the clamp, and the stem starts at the last point on it.
     """
     s = arc_length(axis_line)
     start = int(np.searchsorted(s, params.base_search_mm))
