@@ -5,8 +5,10 @@ For a binary task, F1 and AUC are those of the positive class (class index 1). F
 task, F1 is the macro mean over the classes present in the fold's test grains and AUC the
 one-vs-rest macro mean over those classes, each class's AUC ranking its own score column; this
 equals scikit-learn's `multi_class="ovr"` average but also accepts decision scores (SVM), which
-need not sum to one. A fold whose test grains hold one class has no AUC (NaN, left out of the
-mean; the number of folds that had one is reported).
+need not sum to one. A fold whose test grains hold one class has no AUC, and a binary fold whose
+test grains hold no positive grain has no F1 (its precision and recall are undefined; scoring it 0
+would drag the mean down for a model that made no error): NaN, left out of the mean, and the
+number of folds that had each is reported. Grouped folds of few scans often hold one class.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ def fold_metrics(y_true: np.ndarray, y_pred: np.ndarray, scores: np.ndarray,
         aucs = [roc_auc_score(y_true == k, scores[:, k]) for k in present]
         auc = float(np.mean(aucs)) if len(present) > 1 else np.nan
     else:
-        f1 = f1_score(y_true, y_pred, pos_label=1, zero_division=0)
+        f1 = f1_score(y_true, y_pred, pos_label=1, zero_division=0) if 1 in present else np.nan
         auc = roc_auc_score(y_true, scores[:, 1]) if len(present) > 1 else np.nan
     return {"accuracy": accuracy_score(y_true, y_pred), "f1": float(f1), "auc": float(auc)}
 
@@ -51,7 +53,8 @@ def summarise(folds: pd.DataFrame) -> pd.DataFrame:
         "accuracy_sd_pct": grouped["accuracy"].std(ddof=1) * 100,
         "f1": grouped["f1"].mean(), "f1_sd": grouped["f1"].std(ddof=1),
         "auc": grouped["auc"].mean(), "auc_sd": grouped["auc"].std(ddof=1),
-        "n_folds": grouped.size(), "n_folds_with_auc": grouped["auc"].count(),
+        "n_folds": grouped.size(), "n_folds_with_f1": grouped["f1"].count(),
+        "n_folds_with_auc": grouped["auc"].count(),
     }).reset_index()
     return table.round({"accuracy_pct": 2, "accuracy_sd_pct": 2, "f1": 4, "f1_sd": 4,
                         "auc": 4, "auc_sd": 4})
