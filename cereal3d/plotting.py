@@ -13,10 +13,12 @@ from cereal3d.io import atomic_path  # noqa: E402
 from cereal3d.verify import check_png  # noqa: E402
 
 
-def save_figure(fig: plt.Figure, path: str | os.PathLike, dpi: int = 110) -> None:
+def save_figure(fig: plt.Figure, path: str | os.PathLike, dpi: int = 110, fit: str = "layout") -> None:
     """Write `fig` as PNG, atomically and decoded back before it is kept (a failed or cut write
-    leaves no file), and close it."""
-    fig.tight_layout()
+    leaves no file), and close it. `fit`: "layout" (tight_layout first), "bbox" (the saved image
+    cropped to what is drawn) or "none" (the figure as laid out)."""
+    if fit == "layout":
+        fig.tight_layout()
     with atomic_path(path, check_png) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png")
+        fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight" if fit == "bbox" else None)
     plt.close(fig)

@@ -2,7 +2,8 @@
 
 from pathlib import Path
 
-from cereal3d.classify.figures import confusion_figure, roc_figure, save_figure
+from cereal3d.classify.figures import confusion_figure, roc_figure
+from cereal3d.plotting import save_figure
 from cereal3d.classify.persist import save_model
 from cereal3d.classify.run import ClassifySettings, classify_task
 from cereal3d.classify.tasks import configured_traits, read_grain_table
@@ -21,8 +22,8 @@ write_tsv(snakemake.output.metrics, result.metrics)  # noqa: F821
 write_tsv(snakemake.output.importance, result.importance)  # noqa: F821
 for preset, confusion, roc in zip(settings.models.presets, snakemake.output.confusion,  # noqa: F821
                                   snakemake.output.roc):  # noqa: F821
-    save_figure(confusion_figure(result, preset, settings.models.models), confusion)
-    save_figure(roc_figure(result, preset, settings.models.models), roc)
+    save_figure(confusion_figure(result, preset, settings.models.models), confusion, fit="bbox")
+    save_figure(roc_figure(result, preset, settings.models.models), roc, fit="bbox")
 atomic_directory(lambda tmp: [save_model(tmp / f"{m.model}_{m.preset}.joblib", m)
                               for m in result.models], Path(snakemake.output.models))  # noqa: F821
 for row in result.metrics.itertuples():

@@ -5,7 +5,6 @@ distributions per variety (Fig. 15)."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 
 import matplotlib
@@ -19,13 +18,6 @@ from sklearn.metrics import confusion_matrix, roc_curve  # noqa: E402
 
 from cereal3d.classify.cv import out_of_fold  # noqa: E402
 from cereal3d.classify.run import TaskReport  # noqa: E402
-from cereal3d.io import atomic_path  # noqa: E402
-
-
-def save_figure(figure: Figure, path: str | os.PathLike) -> None:
-    with atomic_path(path) as tmp:
-        figure.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-    plt.close(figure)
 
 
 def _panels(n: int) -> tuple[Figure, np.ndarray]:

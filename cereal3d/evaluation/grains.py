@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from cereal3d.grains.traits import TRAIT_COLUMNS  # noqa: E402
-from cereal3d.io import atomic_path  # noqa: E402
+from cereal3d.plotting import save_figure  # noqa: E402
 
 #: Traits shown in the scatter figure.
 SCATTER_TRAITS = ("l_mm", "w_mm", "h_mm", "S_mm2", "V_mm3", "S_xy_mm2")
@@ -85,7 +85,4 @@ def scatter_figure(path: str | os.PathLike, pairs: pd.DataFrame) -> None:
         ax.set_xlabel(f"reference {trait}")
         ax.set_ylabel(f"measured {trait}")
     axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
-    plt.close(fig)
+    save_figure(fig, path, 100)

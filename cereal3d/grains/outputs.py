@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from cereal3d.io import atomic_path  # noqa: E402
+from cereal3d.plotting import save_figure  # noqa: E402
 
 _PLY_DTYPE = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("grain", "<i4")])
 
@@ -67,6 +68,4 @@ def layout_figure(path: str | os.PathLike, stage_points: np.ndarray, stage_label
     ax.set_xlabel("stage x (mm)")
     ax.set_ylabel("stage y (mm)")
     ax.set_title(title)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
-    plt.close(fig)
+    save_figure(fig, path, fit="bbox")

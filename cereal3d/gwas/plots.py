@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 from cereal3d.gwas.clump import normalise_chroms  # noqa: E402
 from cereal3d.gwas.plink import has_position  # noqa: E402
 from cereal3d.gwas.stats import LAMBDA_DECIMALS, qq_band  # noqa: E402
-from cereal3d.io import atomic_path  # noqa: E402
+from cereal3d.plotting import save_figure  # noqa: E402
 
 CHROM_COLOURS = ("#1f4e79", "#7f9fbf")
 SUGGESTIVE_COLOUR, SIGNIFICANT_COLOUR = "#e69f00", "#d62728"
@@ -95,7 +95,7 @@ def manhattan(
     ax.set_title(f"{trait}: {len(assoc):,} SNPs"
                  + (f" ({n_unplaced:,} without position, not drawn)" if n_unplaced else ""))
     ax.legend(loc="upper right", fontsize=8, frameon=False)
-    _save(fig, path)
+    save_figure(fig, path, DPI)
 
 
 def qq(path: str | os.PathLike, p_values: np.ndarray, trait: str, lambda_gc: float) -> None:
@@ -120,11 +120,5 @@ def qq(path: str | os.PathLike, p_values: np.ndarray, trait: str, lambda_gc: flo
     ax.set_ylabel("observed -log10 p")
     ax.set_title(trait)
     ax.legend(loc="lower right", fontsize=8, frameon=False)
-    _save(fig, path)
+    save_figure(fig, path, DPI)
 
-
-def _save(fig: plt.Figure, path: str | os.PathLike) -> None:
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=DPI, format="png")
-    plt.close(fig)

@@ -15,8 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pycolmap  # noqa: E402
 
-from cereal3d.io import atomic_path  # noqa: E402
-from cereal3d.verify import check_png  # noqa: E402
+from cereal3d.plotting import save_figure  # noqa: E402
 from cereal3d.scale.estimate import (
     KdeSettings,
     PooledScale,
@@ -185,9 +184,7 @@ def plot_scale(result: SampleScale, path: str | Path) -> None:
         fontsize=9,
     )
     right.legend(fontsize=8)
-    with atomic_path(path, check_png) as tmp:
-        figure.savefig(tmp, dpi=110, format="png")
-    plt.close(figure)
+    save_figure(figure, path, fit="none")
 
 
 NO_DEPTH_NOTE = "no depth frame: model left in SfM units"
@@ -217,6 +214,4 @@ def plot_unscaled(sample: str, path: str | Path) -> None:
     """The kde.png of a sample without depth frames: the note instead of a KDE."""
     figure = plt.figure(figsize=(6, 2))
     figure.text(0.5, 0.5, f"sample {sample}: {NO_DEPTH_NOTE}", ha="center", va="center")
-    with atomic_path(path) as tmp:
-        figure.savefig(tmp, dpi=110, format="png")
-    plt.close(figure)
+    save_figure(figure, path, fit="none")
