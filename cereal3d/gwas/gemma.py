@@ -21,12 +21,13 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from cereal3d.process import run_tied
 
 #: GEMMA's upper bound on the REML variance ratio lambda (its default -lmax).
 LAMBDA_UPPER_BOUND = 1e5
@@ -76,7 +77,7 @@ def run_gemma(
     if shutil.which(executable) is None:
         raise GemmaError(f"'{executable}' is not on PATH; install GEMMA 0.98.5 (apt-get install gemma)")
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    done = subprocess.run(command, cwd=workdir, env=env, capture_output=True, text=True)
+    done = run_tied(command, cwd=workdir, env=env, capture_output=True, text=True)
     stdout = done.stdout + done.stderr
     said_error = [line.strip() for line in stdout.splitlines() if "error" in line.lower()]
     if done.returncode != 0 or said_error:
