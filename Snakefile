@@ -33,7 +33,7 @@ include: "rules/scale.smk"
 include: "rules/tiller.smk"
 include: "rules/grains.smk"
 include: "rules/classify.smk"
-include: "rules/validate.smk"
+include: "rules/evaluate.smk"
 
 
 if config["gwas"]["genotypes"]:  # null: a batch without GWAS

@@ -246,15 +246,24 @@ def get_fixture_depth_mm(wildcards) -> float | None:
     return None if pd.isna(depth) else float(depth)
 
 
+# The references the validate_* rules of rules/evaluate.smk compare with.
+from cereal3d.evaluation.tiller import truth_files
+
+
+def truth_of(samples: list[str], name: str) -> dict[str, str]:
+    """sample -> its truth file `name`, for the samples that have one (none unless against_truth)."""
+    if not config["validation"]["against_truth"]:
+        return {}
+    demo_outdir = DEMO_OUTDIR if config["demo"]["enabled"] else None
+    return truth_files(samples, config["validation"]["truth_root"], demo_outdir, name)
+
+
 def grain_reference(row: pd.Series) -> dict[str, str]:
     """The file a scan's traits are validated against: the demo truth beside a simulated scan
     (when validation.against_truth), else the sheet's manual file; {} when there is neither."""
     if config["validation"]["against_truth"] and is_demo_path(row["ply"]):
         return {"truth": str(Path(row["ply"]).parent / "truth" / f"{row['scan']}.tsv")}
     return {"manual": row["manual"]} if row.get("manual") else {}
-
-
-GRAIN_REFERENCES = {scan: grain_reference(row) for scan, row in GRAIN_SCANS.iterrows()}
 
 
 # The GWAS traits that passed the phenotype screen (a checkpoint of rules/gwas.smk).

@@ -1,5 +1,5 @@
 # Grain scans: the demo batch (simulate), one job per scan (segmentation, completion, 25 traits),
-# the table over all scans and its validation against the demo truth or the sheet's manual files.
+# the table over all scans (its validation: rules/evaluate.smk).
 from cereal3d.simulate.grain_batch import GrainDemoConfig
 from cereal3d.grains.stage import StageLayout
 
@@ -91,37 +91,5 @@ rule grain_table:
         "../scripts/grain_table.py"
 
 
-rule validate_grains:
-    input:
-        table="results/tables/grain_traits.tsv",
-        references=[path for refs in GRAIN_REFERENCES.values() for path in refs.values()],
-    output:
-        metrics="results/validation/grain_metrics.tsv",
-        pairs="results/validation/grain_pairs.tsv",
-        sphere="results/validation/grain_sphere.json",
-        scatter=report(
-            "results/validation/grain_scatter.png",
-            caption="../report/validation_grains.rst",
-            category="Validation",
-        ),
-    params:
-        references=GRAIN_REFERENCES,
-        sphere_radius_mm=config["grains"]["sphere_radius_mm"],
-    log:
-        "logs/validation/grains.log",
-    benchmark:
-        "benchmarks/validation/grains.tsv"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    conda:
-        "../envs/tiller.yaml"
-    script:
-        "../scripts/validate_grains.py"
-
-
 if len(GRAIN_SCANS):
     FINAL_TARGETS.extend(rules.grain_table.output)
-if any(GRAIN_REFERENCES.values()):
-    FINAL_TARGETS.extend(rules.validate_grains.output)

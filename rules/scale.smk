@@ -50,31 +50,7 @@ rule model:
         "../scripts/model.py"
 
 
-# Demo only: the scale against the simulated truth (validation may read truth/).
-rule validate_scale:
-    input:
-        scale="results/scale/{sample}/scale.json",
-        sparse="results/sfm/{sample}/sparse",
-        truth=f"{config['validation']['truth_root']}/{{sample}}/truth",
-    output:
-        json="results/validation/scale/{sample}.json",
-    log:
-        "logs/validation/scale_{sample}.log",
-    benchmark:
-        "benchmarks/validation/scale_{sample}.tsv"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    conda:
-        "../envs/reconstruct.yaml"
-    script:
-        "../scripts/validate_scale.py"
-
-
 # Every reconstructed sample gets a scale.json (one without depth frames: a note that its model
 # stays in SfM units); only those with a scale get a model in mm.
 FINAL_TARGETS.extend(expand(rules.scale.output.json, sample=RECONSTRUCTED))
 FINAL_TARGETS.extend(expand(rules.model.output.ply, sample=SCALED))
-if config["demo"]["enabled"]:
-    FINAL_TARGETS.extend(expand(rules.validate_scale.output.json, sample=SCALED))

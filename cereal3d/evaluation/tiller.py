@@ -140,12 +140,14 @@ def manual_tiller_lengths(sheet: pd.DataFrame) -> dict[str, float]:
     return {str(s): float(v) for s, v in zip(sheet["sample"], values) if pd.notna(v)}
 
 
-def truth_files(samples: list[str], truth_root: str, demo_outdir: str | None) -> dict[str, str]:
-    """sample -> {truth_root}/{sample}/truth/truth.json where it exists, or where the demo's
+def truth_files(
+    samples: list[str], truth_root: str, demo_outdir: str | None, name: str
+) -> dict[str, str]:
+    """sample -> {truth_root}/{sample}/truth/{name} where it exists, or where the demo's
     simulate rules will write it (`truth_root` inside `demo_outdir`)."""
     import os
     from pathlib import Path
 
-    files = {s: f"{truth_root}/{s}/truth/truth.json" for s in samples}
+    files = {s: f"{truth_root}/{s}/truth/{name}" for s in samples}
     in_demo = demo_outdir is not None and Path(truth_root).is_relative_to(demo_outdir)
     return {s: f for s, f in files.items() if in_demo or os.path.exists(f)}

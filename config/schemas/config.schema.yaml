@@ -2551,8 +2551,11 @@ properties:
       against_truth:
         type: boolean
         default: true
-        description: compare every trait with `{truth_root}/{sample}/truth/truth.json` where it 
-          exists (demo captures); the sheet's `manual_tiller_length_cm` is compared whenever given
+        description: the one switch for every comparison with simulated truth (rules/evaluate.smk)
+          where it exists (demo captures and scans) - camera centres, scale, tiller traits against
+          `{truth_root}/{sample}/truth/`, grain traits against the demo scan's truth; the sheets'
+          manual measurements (`manual_tiller_length_cm`, a grain scan's `manual` file) are
+          compared whenever given
 
   # ---------------------------------------------------------------- gwas
   gwas:

@@ -20,11 +20,12 @@ SCANS = ("sphere", "R01_1")
 def grains_run(tmp_path_factory):
     work = copy_workflow(tmp_path_factory.mktemp("grains_workflow"))
     (work / "Snakefile").write_text('configfile: "config/config.yaml"\n\ninclude: "rules/common.smk"\n'
-                                    'include: "rules/grains.smk"\n\n'
+                                    'include: "rules/grains.smk"\ninclude: "rules/evaluate.smk"\n\n'
                                     "rule all:\n    input:\n        get_final_targets,\n    default_target: True\n")
     sheet = pd.read_csv(work / "config" / "grain_scans.tsv", sep="\t", dtype=str)
     sheet[sheet["scan"].isin(SCANS)].to_csv(work / "grains.tsv", sep="\t", index=False)
-    overrides = write_yaml(work / "override.yaml", {"grain_scans": "grains.tsv"})
+    overrides = write_yaml(work / "override.yaml", {"grain_scans": "grains.tsv", "samples": None,
+                                             "gwas": {"genotypes": None}})  # grains only
     run = snakemake(work, "--cores", "2", "--configfile", str(overrides), env={"PYTHONPATH": str(REPO)},
                     timeout_s=900)
     assert run.returncode == 0, run.stderr[-4000:]

@@ -31,7 +31,7 @@ def _write_model(path, scene) -> None:
 def tiller_run(tmp_path_factory):
     work = copy_workflow(tmp_path_factory.mktemp("tiller_workflow"))
     (work / "Snakefile").write_text('configfile: "config/config.yaml"\n\ninclude: "rules/common.smk"\n'
-                                    'include: "rules/tiller.smk"\ninclude: "rules/validate.smk"\n\n'
+                                    'include: "rules/tiller.smk"\ninclude: "rules/evaluate.smk"\n\n'
                                     "rule all:\n    input:\n        get_final_targets,\n    default_target: True\n")
     truths = {}
     for sample, seed in (("A1", 21), ("B2", 22)):
