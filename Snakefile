@@ -13,15 +13,18 @@ from cereal3d.errors import InputError
 from snakemake.exceptions import WorkflowError
 
 DEFAULT_CONFIG = os.path.join(workflow.basedir, "config", "config.yaml")
+DEMO_CONFIG = os.path.join(workflow.basedir, "config", "demo.yaml")  # the demo generator
 
 try:  # Snakemake's own message for a YAML slip names no line
-    if os.path.exists(DEFAULT_CONFIG):
-        check_config_yaml(DEFAULT_CONFIG)
+    for config_path in (DEFAULT_CONFIG, DEMO_CONFIG):
+        if os.path.exists(config_path):
+            check_config_yaml(config_path)
 except InputError as error:
     raise WorkflowError(str(error)) from None
 
 
 configfile: DEFAULT_CONFIG
+configfile: DEMO_CONFIG
 
 
 include: "rules/common.smk"

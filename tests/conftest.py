@@ -27,7 +27,7 @@ def _deep_update(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, A
 
 def small_capture_config() -> dict[str, Any]:
     """The small test capture's settings: {"capture": demo.capture config, "sample", "landrace",
-    "seed", "traits"}; config/config.yaml's demo.capture with tests/data/small_capture.yaml applied.
+    "seed", "traits"}; the schema defaults of demo.capture with tests/data/small_capture.yaml applied.
     """
     defaults = default_config()["demo"]["capture"]
     small = yaml.safe_load(SMALL_CAPTURE_YAML.read_text())

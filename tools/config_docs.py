@@ -32,6 +32,10 @@ run `make config-docs`. The schema holds each key's description and default and 
 config file when the workflow loads (a wrong key or value stops Snakemake with a message naming
 it); a key that a config file leaves out takes the default below. Sample sheets are validated by
 `config/schemas/samples.schema.yaml` and `config/schemas/grain_scans.schema.yaml`.
+
+The workflow loads `config/config.yaml` (the keys a lab sets, at the demo's values), then
+`config/demo.yaml` (the demo generator's settings), then any `--configfile` in the order given;
+`config/batch.example.yaml` lists what a lab's own batch sets.
 """
 
 

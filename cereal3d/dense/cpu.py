@@ -34,7 +34,7 @@ class CpuParams:
 
     @classmethod
     def from_config(cls, cfg: dict[str, Any]) -> CpuParams:
-        """From the `dense.cpu` section of config.yaml (the only place defaults live)."""
+        """From the validated config's `dense.cpu` section (defaults: its schema entries)."""
         return cls(
             max_image_size_px=int(cfg["max_image_size_px"]),
             neighbours=NeighbourParams(**cfg["neighbours"]),

@@ -1,4 +1,4 @@
-"""The grain stage's parameters, taken from the validated config (config.yaml's `grains:` section)."""
+"""The grain stage's parameters, taken from the validated config's `grains:` section."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Any
 
 @dataclasses.dataclass(frozen=True)
 class GrainParams:
-    """Every value comes from config/config.yaml (schema: config/schemas/config.schema.yaml)."""
+    """Every value comes from the validated config (defaults: config/schemas/config.schema.yaml)."""
 
     min_scan_points: int
     voxel_mm: float

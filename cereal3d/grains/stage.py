@@ -38,7 +38,7 @@ class StageLayout:
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any]) -> StageLayout:
-        """From the `grains.layout` section of config.yaml (see config/README.md)."""
+        """From the config's `grains.layout` section (see config/README.md)."""
         layout = cls(
             rows=int(cfg["rows"]),
             columns=int(cfg["columns"]),

@@ -111,7 +111,7 @@ class VideoConfig:
 
 @dataclass(frozen=True)
 class CaptureConfig:
-    """The demo.capture section of config.yaml (see config/README.md)."""
+    """The demo.capture section of the config (see config/README.md)."""
 
     n_images: int
     phone: PhoneConfig

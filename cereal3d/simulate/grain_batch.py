@@ -1,4 +1,4 @@
-"""The demo batch of grain scans: its settings (demo.grains in config.yaml) and the files it writes.
+"""The demo batch of grain scans: its settings (demo.grains in config/demo.yaml) and the files it writes.
 
 Per scan, under the batch folder: `{scan}.ply` (the merged cloud, binary PLY, mm), what a lab
 records by hand, `labels/{scan}.tsv` (position, filled) and `manual/{scan}.tsv` (position, l_mm,
@@ -75,7 +75,7 @@ MICROMETER_SD_MM = 0.01
 
 @dataclass(frozen=True)
 class GrainDemoConfig:
-    """The demo.grains section of config.yaml (see config/README.md) with the stage layout."""
+    """The demo.grains section of the config (see config/README.md) with the stage layout."""
 
     plates_per_variety: int
     varieties: Mapping[str, VarietySpec]

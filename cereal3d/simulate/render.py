@@ -24,7 +24,7 @@ NO_HIT = np.iinfo(np.uint32).max
 
 @dataclass(frozen=True)
 class RenderOptions:
-    """How images are formed. Defaults are given by the capture config (config.yaml demo.capture)."""
+    """How images are formed. Defaults are given by the capture config (demo.capture, config/demo.yaml)."""
 
     supersampling: int = 3  # s: an edge pixel averages s x s sub-pixel rays
     depth_edge_fraction: float = (

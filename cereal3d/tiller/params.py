@@ -1,6 +1,7 @@
-"""The tiller stage's parameters, built from the `tiller` section of config/config.yaml.
+"""The tiller stage's parameters, built from the validated config's `tiller` section.
 
-Defaults live in config/config.yaml alone; every field is documented in config/README.md.
+Defaults live in the schema alone (config/schemas/config.schema.yaml); every field is documented
+in config/README.md.
 """
 
 from __future__ import annotations

@@ -1918,7 +1918,7 @@ properties:
         type: object
         default: {}
         description: "`tiller.auto` holds the automatic mode's parameters (lengths in mm of the actual-size
-          model; see README \"Tiller traits and validation\" for what each step does): `clamp_grip_mm`
+          model; docs/methods/tiller.md says what each step does): `clamp_grip_mm`
           is a property of the capture rig, not of the plant: the length of stem held inside the clamp's
           jaws, which no camera sees; measure it once for a rig (the demo rig holds 12 mm)."
         additionalProperties: false

@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-import yaml
 
 from cereal3d.grains.stage import GRID, SINGLE, StageLayout
+from fixtures.defaults import default_config
 
-CONFIG = Path(__file__).resolve().parents[2] / "config" / "config.yaml"
 
 
 def _layout() -> StageLayout:
-    return StageLayout.from_config(yaml.safe_load(CONFIG.read_text())["grains"]["layout"])
+    return StageLayout.from_config(default_config()["grains"]["layout"])
 
 
 def test_grid_positions_numbered_row_by_row_and_centred() -> None:
