@@ -42,9 +42,11 @@ scale:
 tiller:
   mode: auto                    # auto: picks where the sheet's landmarks column has them; landmarks: picks required
   on_error: flag                # fail: a sample with no (or two) tillers stops its job; flag: empty traits, flagged
-  auto:
-    clamp_grip_mm: 12.0         # stem held inside the clamp jaws (your rig; the demo rig: 12 mm), added at the base
-    white_balance: none         # none | wall: colours scaled per channel so that the wall averages grey, for photos with a colour cast
+  auto:                         # the automatic mode, in groups: isolation, skeleton, axis, leaves, panicle, nodes, slicing_check
+    axis:
+      clamp_grip_mm: 12.0       # stem held inside the clamp jaws (your rig; the demo rig: 12 mm), added at the base
+    isolation:
+      white_balance: none       # none | wall: colours scaled per channel so that the wall averages grey, for photos with a colour cast
 
 # ---------------------------------------------------------------- grains
 grains:

@@ -190,7 +190,7 @@ def _the_tiller(parts: dict[int, _Component], pts: np.ndarray, params: TillerPar
                                f"{gap:.0f} mm apart at the nearest",
                          "capture one tiller at a time, or crop the model to one tiller in CloudCompare; "
                          "if they are pieces of one tiller, the dense model has a hole wider than "
-                         "tiller.auto.fragment_gap_mm there: reconstruct it again, or raise that setting")
+                         "tiller.auto.isolation.fragment_gap_mm there: reconstruct it again, or raise that setting")
     return main
 
 

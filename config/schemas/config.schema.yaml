@@ -1923,520 +1923,567 @@ properties:
           jaws, which no camera sees; measure it once for a rig (the demo rig holds 12 mm)."
         additionalProperties: false
         properties:
-          voxel_mm:
-            type: number
-            default: 1.0
-            description: the model is thinned to this voxel first
-            exclusiveMinimum: 0
-          extra_planes:
-            type: integer
-            default: 2
-            description: further large planes (floor, table) removed with what lies beyond them
-            minimum: 0
-          blade_min_width_mm:
-            type: number
-            default: 8.0
-            description: '... and its 1st width at least this (a spikelet is flat but narrow)'
-            exclusiveMinimum: 0
-          panicle_tip_percentile:
-            type: number
-            default: 99.0
-            description: the panicle's tip is this percentile of its points' distances from its base
-              (an apical branch curving past the apex, or a stray point, does not set it)
-            exclusiveMinimum: 0
-            maximum: 100
-          panicle_cover_percentile:
-            type: number
-            default: 90.0
-            description: a leaf within the panicle's breadth (this percentile of its points' 
-              distances from the base-tip line) that hangs on past its tip ...
-            exclusiveMinimum: 0
-            maximum: 100
-          panicle_cover_min_points:
-            type: integer
-            default: 20
-            description: '... with this many points there may hide the tip (flag `panicle_tip_uncertain`)'
-            minimum: 1
-          panicle_base_cues_mm:
-            type: number
-            default: 15.0
-            description: the panicle base is where the peduncle's colour changes to the panicle's; 
-              where its narrowing to the rachis is found too, farther than this from the colour 
-              change, the base is flagged `panicle_base_ambiguous` (on the simulated clouds and the 
-              demo the two agree within 4.3 mm; on a 70 % thinned demo cloud they were 37 mm apart, 
-              and the colour change 33 mm off)
-            exclusiveMinimum: 0
-          fragment_gap_mm:
-            type: number
-            default: 40.0
-            description: large pieces this close are one broken tiller (flag tiller_fragmented)
-            exclusiveMinimum: 0
-          support_max_chroma:
-            type: number
-            default: 0.08
-            description: grey/black parts (max - min of RGB in [0, 1] below this) are support
-            minimum: 0
-            maximum: 1
-          support_max_colour_share:
-            type: number
-            default: 0.1
-            description: "... a skeleton slice is support when fewer than this share of its points are
-              clearly coloured (chroma at least twice `support_max_chroma`): a stem's halo of wall-coloured
-              points can make half a stem slice grey, yet many of its points are plainly green; a metal
-              support has hardly any"
-            exclusiveMinimum: 0
-            maximum: 1
-          colour_white_level:
-            type: number
-            default: 1.0
-            description: "a model whose brightest colours (the 99th percentile of its points' brightest
-              channel) are dimmer than this is brightened to it before isolation, so that the exposure
-              of the photos does not matter: the grey and plant tests compare absolute chroma, which a
-              dim exposure shrinks (at half exposure D02 lost its panicle and all its leaves before; the
-              demo models, at 0.94–0.95, give the same traits brightened, and the simulated clouds are
-              at 1.0)"
-            exclusiveMinimum: 0
-            maximum: 1
-          white_balance:
-            default: none
-            description: "`wall`: after brightening, each colour channel is scaled so that the wall's
-              points (within `wall_distance_mm` of its plane) average grey, undoing a colour cast of the
-              photos, which makes the grey support look coloured to the grey and plant tests (a cool cast
-              of 3 % was enough, on a simulated rig, for the bluish grey frame bar to pass for stem).
-              For a wall of many colourful markers, which averages about grey (the demo's within 5 %);
-              `qc.colour_gains` gives the gains whether they are applied or not. `none`: colours as they
-              are; a wall of one colour, or of a few large patches, would be \"corrected\" to grey"
-            enum: [wall, none]
-          white_balance_flag_above:
-            type: number
-            default: 0.1
-            description: 'with `white_balance: wall`, a gain farther than this from 1 flags the stem and
-              tiller lengths `colour_cast`: a strong cast clipped at white leaves a residue (about 5 %
-              of blue with blue × 1.2), enough on a simulated rig for the frame bar to pass for stem'
-            minimum: 0
-          plane_min_extent_mm:
-            type: number
-            default: 200.0
-            description: '... when at least this wide both ways'
-            exclusiveMinimum: 0
-          plane_min_fill:
-            type: number
-            default: 0.5
-            description: '... and its points cover this share of its extent (not a flat tiller)'
-            exclusiveMinimum: 0
-            maximum: 1
-          plane_fill_cell_mm:
-            type: number
-            default: 25.0
-            description: '... counted on a grid of this cell (a real wall is reconstructed in patches)'
-            exclusiveMinimum: 0
-          wall_distance_mm:
-            type: number
-            default: 4.0
-            description: RANSAC inlier distance of the wall plane
-            exclusiveMinimum: 0
-          front_min_mm:
-            type: number
-            default: 12.0
-            description: keep points this far in front of the wall ...
-            exclusiveMinimum: 0
-          front_max_mm:
-            type: number
-            default: 600.0
-            description: '... and no farther'
-            exclusiveMinimum: 0
-          link_mm:
-            type: number
-            default: 4.0
-            description: longest graph edge; a flag leaf this close to the panicle touches it (flag 
-              `leaf_touches_panicle`)
-            exclusiveMinimum: 0
-          bridge_mm:
-            type: number
-            default: 12.0
-            description: holes up to this size are bridged
-            exclusiveMinimum: 0
-          slice_mm:
-            type: number
-            default: 3.0
-            description: level-set slice thickness of the skeleton
-            exclusiveMinimum: 0
-          thick_mm:
-            type: number
-            default: 11.0
-            description: a slice wider than this (2nd width) is not stem, sheath or blade
-            exclusiveMinimum: 0
-          thin_gap_mm:
-            type: number
-            default: 35.0
-            description: a run of slices that fail the thin test but span at most this is closed 
-              into the thin structure (on a multi-view stereo cloud single slices of a stem fail it;
-              a leaf junction is bulky over some 30 mm; a clamp, pole or bushy panicle is larger)
-            exclusiveMinimum: 0
-          thick_radius_mm:
-            type: number
-            default: 15.0
-            description: neighbourhood radius of the bulkiness test
-            exclusiveMinimum: 0
-          thick_depth_mm:
-            type: number
-            default: 7.0
-            description: 'bulky: 3rd width at least this ...'
-            exclusiveMinimum: 0
-          bulky_width_mm:
-            type: number
-            default: 20.0
-            description: '... and 2nd width at least this (pole, clamp)'
-            exclusiveMinimum: 0
-          min_tiller_mm:
-            type: number
-            default: 250.0
-            description: a tiller's thin skeleton is at least this long
-            exclusiveMinimum: 0
-          end_radius_mm:
-            type: number
-            default: 40.0
-            description: thick parts this close to an end of the stem are the clamp
-            exclusiveMinimum: 0
-          min_leaf_mm:
-            type: number
-            default: 60.0
-            description: a side branch at least this long and flat is a leaf
-            exclusiveMinimum: 0
-          long_leaf_mm:
-            type: number
-            default: 150.0
-            description: '... as is any side branch this long, flat or not (multi-view stereo may keep
-              only a strip of a smooth blade; no spikelet or panicle branch is that long)'
-            exclusiveMinimum: 0
-          collar_fit_mm:
-            type: number
-            default: 30.0
-            description: first stretch of a branch fitted to place its collar (halfway between where
-              that stretch's line crosses the stem axis and where the branch's level sets split from
-              the stem's)
-            exclusiveMinimum: 0
-          junction_slices_mm:
-            type: number
-            default: 6.0
-            description: the skeleton slices this close past a leaf's junction may hold part of its 
-              section only (the part nearest the stem is still in the stem's slice), which pulls 
-              their centroids off the midline ...
-            minimum: 0
-          junction_offline_mm:
-            type: number
-            default: 2.0
-            description: "... and such a slice, when its centroid lies this far off the line through the
-              rest of the first stretch, is left out of the line that places the collar (not out of the
-              blade's direction). At 9 degrees a first centroid 5 mm off put a hand-built flag leaf's
-              collar 12 mm late and its length 5.4 % short, unflagged"
-            exclusiveMinimum: 0
-          angle_arm_mm:
-            type: number
-            default: 25.0
-            description: blade and stem points this far from the collar define the leaf angle; the 
-              stem's direction there is the line fitted to the axis within this either side of the 
-              collar
-            exclusiveMinimum: 0
-          panicle_width_mm:
-            type: number
-            default: 10.0
-            description: the axis this wide beyond the last leaf is the panicle
-            exclusiveMinimum: 0
-          node_band_mm:
-            type: number
-            default: 4.0
-            description: width of a node band
-            exclusiveMinimum: 0
-          node_window_mm:
-            type: number
-            default: 20.0
-            description: stem on each side a node is compared with
-            exclusiveMinimum: 0
-          node_min_internode_mm:
-            type: number
-            default: 30.0
-            description: nodes closer than this are one node
-            exclusiveMinimum: 0
-          max_sheath_mm:
-            type: number
-            default: 300.0
-            description: 'the longest sheath: each node is sought this far below its collar, with two
-              `node_window_mm` of stem below that to compare with; node_1 farther below the flag collar
-              than this is flagged'
-            exclusiveMinimum: 0
-          max_exsertion_mm:
-            type: number
-            default: 250.0
-            description: "the flag leaf's collar farther than this below the panicle base (farther than
-              any panicle is exserted): the leaf found may be leaf 2, the flag leaf lost; the leaves are
-              flagged `leaf_numbering_uncertain`"
-            exclusiveMinimum: 0
-          max_blade_like_axis_mm:
-            type: number
-            default: 100.0
-            description: 'the main axis looking like a blade (its slices, over `collar_fit_mm`, flat and
-              wide: `blade_flatness`, `blade_min_width_mm`) for longer than this before the panicle base:
-              it followed the flag blade, not the peduncle (a blade touching the panicle can carry the
-              geodesics to it); the panicle, stem, first internode and flag leaf are flagged `axis_along_blade`.
-              A blade not yet split off the stem past its collar makes the axis look flat for a few centimetres'
-            exclusiveMinimum: 0
-          trace_step_mm:
-            type: number
-            default: 25.0
-            description: "a flag blade that touches the panicle is followed along its own course, node
-              to node of the skeleton, in steps of at most this: it bridges the crossings where a level
-              set holds blade and panicle together (on demo D01 the blade crosses the rachis over about
-              2 cm). The course's points, within the blade's breadth, are the flag leaf; what the skeleton's
-              flag leaf ran on into off that course is panicle. Taken when it reaches farther from the
-              collar than the skeleton's flag leaf"
-            exclusiveMinimum: 0
-          trace_max_turn_deg:
-            type: number
-            default: 20.0
-            description: "... each step within this of the direction of the course's last `collar_fit_mm`:
-              a blade is a smooth curve, and the panicle's branches leave its course at larger angles"
-            exclusiveMinimum: 0
-            maximum: 90
-          max_organ_to_stem:
-            type: number
-            default: 1.0
-            description: 'a panicle or flag leaf longer than this times the stem is implausible: every
-              length flagged `implausible_proportions`'
-            exclusiveMinimum: 0
-          max_leaf_angle_deg:
-            type: number
-            default: 90.0
-            description: a leaf angle above this (the blade's first stretch pointing back towards 
-              the stem base) is flagged `implausible_angle`
-            exclusiveMinimum: 0
-            maximum: 180
-          wall_iterations:
-            type: integer
-            default: 1000
-            description: RANSAC iterations (wall and further planes)
-            minimum: 1
-          knn:
-            type: integer
-            default: 10
-            description: neighbours in the geodesic graph
-            minimum: 1
-          min_component_points:
-            type: integer
-            default: 200
-            description: smaller pieces are stray points
-            minimum: 1
-          bridge_min_points:
-            type: integer
-            default: 20
-            description: pieces smaller than this are not bridged
-            minimum: 1
-          tip_fragment_min_points:
-            type: integer
-            default: 5
-            description: "a leaf is flagged `leaf_broken` (its tip, and so its length, may lie farther)
-              when the pieces dropped as strays within `fragment_gap_mm` past its tip hold `bridge_min_points`,
-              or this many points on the blade's course (within `trace_max_turn_deg` of the direction
-              of its last `collar_fit_mm`, or `link_mm` across it): the last centimetres of a thin tip
-              come out of multi-view stereo as a sparse strip. On the hand-built scenes such a strip of
-              11 points left a flag leaf 7 % short with no flag; stray points scattered round the blades
-              of the bench's clouds and the demo models are never on that course"
-            minimum: 1
-          min_panicle_branches:
-            type: integer
-            default: 2
-            description: branches within collar_fit_mm that mark the panicle base
-            minimum: 1
-          min_panicle_branch_mm:
-            type: number
-            default: 30.0
-            description: "... each of them at least this long: a primary branch of a rice panicle is several
-              centimetres, while multi-view stereo leaves short spurs along the peduncle (taken for the
-              panicle's first branches, they put its base 5–9 cm too high on demo captures D01 and D03;
-              D03's panicle length went from 27.5 to 21.7 cm, truth 20.3)"
-            minimum: 0
-          axis_wide_ratio:
-            type: number
-            default: 1.6
-            description: axis slices this much wider than typical are interpolated over
-            minimum: 1
-          axis_round_ratio:
-            type: number
-            default: 1.5
-            description: '... as are slices this much flatter than round'
-            minimum: 1
-          axis_tie_cos:
-            type: number
-            default: 0.05
-            description: 'at a fork, branches this close in straightness (cosine): the one carrying more
-              points is the stem (past a collar the stem carries the panicle, a blade only itself)'
-            minimum: 0
-            maximum: 2
-          blade_flatness:
-            type: number
-            default: 2.5
-            description: 1st / 2nd width of a blade slice
-            minimum: 1
-          wall_min_fraction:
-            type: number
-            default: 0.05
-            description: a plane with fewer inliers is not the wall (flag wall_not_found)
-            exclusiveMinimum: 0
-            maximum: 1
-          second_tiller_fraction:
-            type: number
-            default: 0.5
-            description: another separate structure this long (x the tiller) is a second tiller
-            exclusiveMinimum: 0
-            maximum: 1
-          grey_stretch_fraction:
-            type: number
-            default: 0.2
-            description: "a grey part with at least this much thin structure beyond it (x the tiller's
-              thin length) is a shaded stretch of the tiller, not its support: a clamp holds the tiller
-              at its end, with little beyond it (on demo capture D02 a wall-coloured 40 mm of the peduncle
-              otherwise cut off the panicle)"
-            exclusiveMinimum: 0
-          node_darkness:
-            type: number
-            default: 0.12
-            description: a node is this much darker than the stem either side ...
-            exclusiveMinimum: 0
-            maximum: 1
-          node_swelling:
-            type: number
-            default: 0.2
-            description: "... or this much wider. A band both darker and wider (a node's ring) between
-              a collar and the next collar down is that leaf's node, before the colour change and the
-              widening are asked: on one run of demo captures D01 and D02, where the widening was ambiguous
-              and a culm tinted by the wall passed the colour test, the first internode went from −23
-              % and −20 % to +1.3 % and +0.1 %"
-            exclusiveMinimum: 0
-            maximum: 1
-          sheath_min_widening:
-            type: number
-            default: 0.1
-            description: where no colour change marks a node, the sheath's start is the split of the
-              stem below the collar into a narrower and a wider stretch (least absolute deviations 
-              over the whole stretch); the wider one is at least this much wider (relative), else 
-              the highest node band is taken, flagged `sheath_start_not_found`
-            exclusiveMinimum: 0
-          sheath_fit_margin:
-            type: number
-            default: 0.05
-            description: when a split more than 2 × `node_window_mm` away from node 1's fits within 
-              this (relative cost) as well, the first internode is flagged `sheath_start_ambiguous` 
-              (a stem too noisy to say where the sheath starts; clean clouds give margins above 
-              0.15, the demo's stereo stems below 0.04)
-            minimum: 0
-          sheath_colour_contrast:
-            type: number
-            default: 1.5
-            description: a node (and the panicle base) is where the stem's colour changes, when the 
-              two colours differ by this many times the points' spread about them (the median 
-              absolute residual of each chromaticity channel); otherwise the widening (the neck) is 
-              used. On the demo clouds the clear changes score 1.5 or more, D02's stem, which does 
-              not change colour, 1.23
-            exclusiveMinimum: 0
-          sheath_colour_sharpness:
-            type: number
-            default: 0.5
-            description: "... and at least this share of the change happens within `node_window_mm` of
-              the node (a culm that yellows gradually along its length is no sheath's start)"
-            minimum: 0
-            maximum: 1
-          bladeless_sheath_min_mm:
-            type: number
-            default: 40.0
-            description: 'a leaf whose blade is lost (broken off, or not reconstructed) leaves its sheath.
-              One is sought between each node and the next collar down, and between the flag collar and
-              the panicle base: a stretch at least this long, `sheath_min_widening` wider than the stem
-              on both sides of it (each side at least `node_window_mm`). Found, it counts as a leaf, flagged
-              `blade_lost` (no length or angle), and the leaves below keep their numbers, flagged `renumbered_past_lost_blade`'
-            exclusiveMinimum: 0
-          bladeless_sheath_min_fit:
-            type: number
-            default: 0.5
-            description: "... when one width for that stretch and one for the stem around it explain at
-              least this share of the variance of the stem's radius profile (bin medians). Sheaths whose
-              blade was taken out of simulated clouds score 0.79–0.94; the exposed stem between two leaves
-              less than 0.05 (3 demo models, 9 simulated clouds)"
-            exclusiveMinimum: 0
-            maximum: 1
-          bladeless_sheath_doubt_fit:
-            type: number
-            default: 0.2
-            description: "... a stretch explaining at least this share, but less than `bladeless_sheath_min_fit`,
-              may be such a sheath on a noisy stem: the leaves from there on (and node 1, when it lies
-              above the flag collar) are flagged `leaf_numbering_uncertain`, not renumbered. With the
-              stems' points scattered by 1.5–2 mm, lost blades' sheaths on simulated clouds fit 0.2–0.5,
-              and bare stretches of the demo models 0.2–0.3"
-            exclusiveMinimum: 0
-            maximum: 1
-          seed:
-            type: integer
-            default: 1
-            description: RANSAC seed
-            minimum: 0
-          clamp_grip_mm:
-            type: number
-            default: 12.0
-            description: 'stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at
-              the base'
-            minimum: 0
-          base_search_mm:
-            type: number
-            default: 150.0
-            description: "the axis's skeleton is rooted next to the clamp, and the clamp's edges and the
-              frame's bar (reconstructed as thin lines) can carry it round the clamp first: the stem's
-              straight run is sought this far along the axis from its root (longer than that detour) ..."
-            minimum: 0
-          base_line_tol_mm:
-            type: number
-            default: 7.0
-            description: "... and followed back towards the root while each next axis point stays within
-              this distance of the line through the stem from ½ to 3 × `collar_fit_mm` below it: where
-              the axis leaves that line the stem comes out of the clamp. Above the skeleton's wobble (about
-              3 mm each way on a CPU dense cloud), below the clamp's half-width (11 mm on the demo rig).
-              On demo captures D01–D03 the stem base moved from 30–58 mm off the truth, up the clamp or
-              along the bar, to 2–9 mm; D02's stem length from 139.95 to 131.96 cm, truth 131.93. Isolation
-              gives the tiller back the plant-coloured points of the dropped clamp within this distance
-              of the stem's line, in a run from the stem base with no gap over `link_mm` (the stem's last
-              millimetres, in the slices that hold stem and clamp): on the bench's clouds the stem base
-              went from 5–9 mm short to within 1 mm"
-            exclusiveMinimum: 0
-          base_wobble_mm:
-            type: number
-            default: 15.0
-            description: "... or leaves that line for at most this long and comes back onto it: a stereo
-              stem's axis wobbles by more than `base_line_tol_mm` over a hole (on one run of demo capture
-              D01 by 9 mm for 11–14 mm, 9 and 15 cm below the clamp; stopping there cut 10.7 cm off the
-              stem, −9.6 %, now +1.1 %), while the turn onto the clamp stays off the line (18 mm and more
-              on the demo captures)"
-            minimum: 0
-          slicing_check_phases_mm:
-            type: array
-            default:
-              - 1.0
-              - 2.0
-            items: {type: number, exclusiveMinimum: 0}
-            description: "the skeleton is built again with its slices cut this much later (each between
-              0 and `slice_mm`; `[]`: no check), and the organs and traits found again on each; their
-              values go to `traits.json`'s `qc.values_with_slices_cut_later_mm`. Costs one skeleton and
-              organ search per phase (the bench's default run: 2.5 s of its median 6.2 s per tiller; the
-              demo models: about 5 s of 21 s)"
-          slicing_tolerance_rel:
-            type: number
-            default: 0.03
-            description: "... a length that one of them moves by more than this (relative), or does not
-              give, is flagged `slicing_unstable` (the issue's 3 % tolerance: where a third of a slice
-              moves a value by more, the cloud, not the tiller, decided it)"
-            exclusiveMinimum: 0
-          slicing_tolerance_deg:
-            type: number
-            default: 5.0
-            description: "... and an angle moved by more than this (degrees; the issue's 5°)"
-            exclusiveMinimum: 0
+          isolation:
+            type: object
+            default: {}
+            description: "the tiller cut out of the model: the wall and further planes removed, the
+              pieces in front of it, the support and clamp told apart by colour and bulk"
+            additionalProperties: false
+            properties:
+              voxel_mm:
+                type: number
+                default: 1.0
+                description: the model is thinned to this voxel first
+                exclusiveMinimum: 0
+              wall_distance_mm:
+                type: number
+                default: 4.0
+                description: RANSAC inlier distance of the wall plane
+                exclusiveMinimum: 0
+              wall_iterations:
+                type: integer
+                default: 1000
+                description: RANSAC iterations (wall and further planes)
+                minimum: 1
+              wall_min_fraction:
+                type: number
+                default: 0.05
+                description: a plane with fewer inliers is not the wall (flag wall_not_found)
+                exclusiveMinimum: 0
+                maximum: 1
+              front_min_mm:
+                type: number
+                default: 12.0
+                description: keep points this far in front of the wall ...
+                exclusiveMinimum: 0
+              front_max_mm:
+                type: number
+                default: 600.0
+                description: '... and no farther'
+                exclusiveMinimum: 0
+              extra_planes:
+                type: integer
+                default: 2
+                description: further large planes (floor, table) removed with what lies beyond them
+                minimum: 0
+              plane_min_extent_mm:
+                type: number
+                default: 200.0
+                description: '... when at least this wide both ways'
+                exclusiveMinimum: 0
+              plane_min_fill:
+                type: number
+                default: 0.5
+                description: '... and its points cover this share of its extent (not a flat tiller)'
+                exclusiveMinimum: 0
+                maximum: 1
+              plane_fill_cell_mm:
+                type: number
+                default: 25.0
+                description: '... counted on a grid of this cell (a real wall is reconstructed in patches)'
+                exclusiveMinimum: 0
+              min_tiller_mm:
+                type: number
+                default: 250.0
+                description: a tiller's thin skeleton is at least this long
+                exclusiveMinimum: 0
+              second_tiller_fraction:
+                type: number
+                default: 0.5
+                description: another separate structure this long (x the tiller) is a second tiller
+                exclusiveMinimum: 0
+                maximum: 1
+              fragment_gap_mm:
+                type: number
+                default: 40.0
+                description: large pieces this close are one broken tiller (flag tiller_fragmented)
+                exclusiveMinimum: 0
+              support_max_chroma:
+                type: number
+                default: 0.08
+                description: grey/black parts (max - min of RGB in [0, 1] below this) are support
+                minimum: 0
+                maximum: 1
+              support_max_colour_share:
+                type: number
+                default: 0.1
+                description: "... a skeleton slice is support when fewer than this share of its points are
+                  clearly coloured (chroma at least twice `support_max_chroma`): a stem's halo of wall-coloured
+                  points can make half a stem slice grey, yet many of its points are plainly green; a metal
+                  support has hardly any"
+                exclusiveMinimum: 0
+                maximum: 1
+              colour_white_level:
+                type: number
+                default: 1.0
+                description: "a model whose brightest colours (the 99th percentile of its points' brightest
+                  channel) are dimmer than this is brightened to it before isolation, so that the exposure
+                  of the photos does not matter: the grey and plant tests compare absolute chroma, which a
+                  dim exposure shrinks (at half exposure D02 lost its panicle and all its leaves before; the
+                  demo models, at 0.94–0.95, give the same traits brightened, and the simulated clouds are
+                  at 1.0)"
+                exclusiveMinimum: 0
+                maximum: 1
+              white_balance:
+                default: none
+                description: "`wall`: after brightening, each colour channel is scaled so that the wall's
+                  points (within `wall_distance_mm` of its plane) average grey, undoing a colour cast of the
+                  photos, which makes the grey support look coloured to the grey and plant tests (a cool cast
+                  of 3 % was enough, on a simulated rig, for the bluish grey frame bar to pass for stem).
+                  For a wall of many colourful markers, which averages about grey (the demo's within 5 %);
+                  `qc.colour_gains` gives the gains whether they are applied or not. `none`: colours as they
+                  are; a wall of one colour, or of a few large patches, would be \"corrected\" to grey"
+                enum: [wall, none]
+              white_balance_flag_above:
+                type: number
+                default: 0.1
+                description: 'with `white_balance: wall`, a gain farther than this from 1 flags the stem and
+                  tiller lengths `colour_cast`: a strong cast clipped at white leaves a residue (about 5 %
+                  of blue with blue × 1.2), enough on a simulated rig for the frame bar to pass for stem'
+                minimum: 0
+              grey_stretch_fraction:
+                type: number
+                default: 0.2
+                description: "a grey part with at least this much thin structure beyond it (x the tiller's
+                  thin length) is a shaded stretch of the tiller, not its support: a clamp holds the tiller
+                  at its end, with little beyond it (on demo capture D02 a wall-coloured 40 mm of the peduncle
+                  otherwise cut off the panicle)"
+                exclusiveMinimum: 0
+              seed:
+                type: integer
+                default: 1
+                description: RANSAC seed
+                minimum: 0
+          skeleton:
+            type: object
+            default: {}
+            description: "the geodesic graph over the tiller's points and its level-set slices (the
+              skeleton), with holes bridged and thick parts (clamp, pole) set apart"
+            additionalProperties: false
+            properties:
+              knn:
+                type: integer
+                default: 10
+                description: neighbours in the geodesic graph
+                minimum: 1
+              link_mm:
+                type: number
+                default: 4.0
+                description: longest graph edge; a flag leaf this close to the panicle touches it (flag 
+                  `leaf_touches_panicle`)
+                exclusiveMinimum: 0
+              min_component_points:
+                type: integer
+                default: 200
+                description: smaller pieces are stray points
+                minimum: 1
+              bridge_mm:
+                type: number
+                default: 12.0
+                description: holes up to this size are bridged
+                exclusiveMinimum: 0
+              bridge_min_points:
+                type: integer
+                default: 20
+                description: pieces smaller than this are not bridged
+                minimum: 1
+              slice_mm:
+                type: number
+                default: 3.0
+                description: level-set slice thickness of the skeleton
+                exclusiveMinimum: 0
+              thick_mm:
+                type: number
+                default: 11.0
+                description: a slice wider than this (2nd width) is not stem, sheath or blade
+                exclusiveMinimum: 0
+              thin_gap_mm:
+                type: number
+                default: 35.0
+                description: a run of slices that fail the thin test but span at most this is closed 
+                  into the thin structure (on a multi-view stereo cloud single slices of a stem fail it;
+                  a leaf junction is bulky over some 30 mm; a clamp, pole or bushy panicle is larger)
+                exclusiveMinimum: 0
+              thick_radius_mm:
+                type: number
+                default: 15.0
+                description: neighbourhood radius of the bulkiness test
+                exclusiveMinimum: 0
+              thick_depth_mm:
+                type: number
+                default: 7.0
+                description: 'bulky: 3rd width at least this ...'
+                exclusiveMinimum: 0
+              bulky_width_mm:
+                type: number
+                default: 20.0
+                description: '... and 2nd width at least this (pole, clamp)'
+                exclusiveMinimum: 0
+              end_radius_mm:
+                type: number
+                default: 40.0
+                description: thick parts this close to an end of the stem are the clamp
+                exclusiveMinimum: 0
+          axis:
+            type: object
+            default: {}
+            description: "the main axis (stem to panicle tip) and the stem's base at the clamp"
+            additionalProperties: false
+            properties:
+              axis_wide_ratio:
+                type: number
+                default: 1.6
+                description: axis slices this much wider than typical are interpolated over
+                minimum: 1
+              axis_round_ratio:
+                type: number
+                default: 1.5
+                description: '... as are slices this much flatter than round'
+                minimum: 1
+              axis_tie_cos:
+                type: number
+                default: 0.05
+                description: 'at a fork, branches this close in straightness (cosine): the one carrying more
+                  points is the stem (past a collar the stem carries the panicle, a blade only itself)'
+                minimum: 0
+                maximum: 2
+              max_blade_like_axis_mm:
+                type: number
+                default: 100.0
+                description: 'the main axis looking like a blade (its slices, over `collar_fit_mm`, flat and
+                  wide: `blade_flatness`, `blade_min_width_mm`) for longer than this before the panicle base:
+                  it followed the flag blade, not the peduncle (a blade touching the panicle can carry the
+                  geodesics to it); the panicle, stem, first internode and flag leaf are flagged `axis_along_blade`.
+                  A blade not yet split off the stem past its collar makes the axis look flat for a few centimetres'
+                exclusiveMinimum: 0
+              max_organ_to_stem:
+                type: number
+                default: 1.0
+                description: 'a panicle or flag leaf longer than this times the stem is implausible: every
+                  length flagged `implausible_proportions`'
+                exclusiveMinimum: 0
+              clamp_grip_mm:
+                type: number
+                default: 12.0
+                description: 'stem held inside the clamp jaws (rig protocol; the demo rig: 12 mm), added at
+                  the base'
+                minimum: 0
+              base_search_mm:
+                type: number
+                default: 150.0
+                description: "the axis's skeleton is rooted next to the clamp, and the clamp's edges and the
+                  frame's bar (reconstructed as thin lines) can carry it round the clamp first: the stem's
+                  straight run is sought this far along the axis from its root (longer than that detour) ..."
+                minimum: 0
+              base_line_tol_mm:
+                type: number
+                default: 7.0
+                description: "... and followed back towards the root while each next axis point stays within
+                  this distance of the line through the stem from ½ to 3 × `collar_fit_mm` below it: where
+                  the axis leaves that line the stem comes out of the clamp. Above the skeleton's wobble (about
+                  3 mm each way on a CPU dense cloud), below the clamp's half-width (11 mm on the demo rig).
+                  On demo captures D01–D03 the stem base moved from 30–58 mm off the truth, up the clamp or
+                  along the bar, to 2–9 mm; D02's stem length from 139.95 to 131.96 cm, truth 131.93. Isolation
+                  gives the tiller back the plant-coloured points of the dropped clamp within this distance
+                  of the stem's line, in a run from the stem base with no gap over `link_mm` (the stem's last
+                  millimetres, in the slices that hold stem and clamp): on the bench's clouds the stem base
+                  went from 5–9 mm short to within 1 mm"
+                exclusiveMinimum: 0
+              base_wobble_mm:
+                type: number
+                default: 15.0
+                description: "... or leaves that line for at most this long and comes back onto it: a stereo
+                  stem's axis wobbles by more than `base_line_tol_mm` over a hole (on one run of demo capture
+                  D01 by 9 mm for 11–14 mm, 9 and 15 cm below the clamp; stopping there cut 10.7 cm off the
+                  stem, −9.6 %, now +1.1 %), while the turn onto the clamp stays off the line (18 mm and more
+                  on the demo captures)"
+                minimum: 0
+          leaves:
+            type: object
+            default: {}
+            description: "the leaves branching off the axis: blades, collars, their lengths and
+              angles"
+            additionalProperties: false
+            properties:
+              min_leaf_mm:
+                type: number
+                default: 60.0
+                description: a side branch at least this long and flat is a leaf
+                exclusiveMinimum: 0
+              long_leaf_mm:
+                type: number
+                default: 150.0
+                description: '... as is any side branch this long, flat or not (multi-view stereo may keep
+                  only a strip of a smooth blade; no spikelet or panicle branch is that long)'
+                exclusiveMinimum: 0
+              blade_flatness:
+                type: number
+                default: 2.5
+                description: 1st / 2nd width of a blade slice
+                minimum: 1
+              blade_min_width_mm:
+                type: number
+                default: 8.0
+                description: '... and its 1st width at least this (a spikelet is flat but narrow)'
+                exclusiveMinimum: 0
+              collar_fit_mm:
+                type: number
+                default: 30.0
+                description: first stretch of a branch fitted to place its collar (halfway between where
+                  that stretch's line crosses the stem axis and where the branch's level sets split from
+                  the stem's)
+                exclusiveMinimum: 0
+              junction_slices_mm:
+                type: number
+                default: 6.0
+                description: the skeleton slices this close past a leaf's junction may hold part of its 
+                  section only (the part nearest the stem is still in the stem's slice), which pulls 
+                  their centroids off the midline ...
+                minimum: 0
+              junction_offline_mm:
+                type: number
+                default: 2.0
+                description: "... and such a slice, when its centroid lies this far off the line through the
+                  rest of the first stretch, is left out of the line that places the collar (not out of the
+                  blade's direction). At 9 degrees a first centroid 5 mm off put a hand-built flag leaf's
+                  collar 12 mm late and its length 5.4 % short, unflagged"
+                exclusiveMinimum: 0
+              angle_arm_mm:
+                type: number
+                default: 25.0
+                description: blade and stem points this far from the collar define the leaf angle; the 
+                  stem's direction there is the line fitted to the axis within this either side of the 
+                  collar
+                exclusiveMinimum: 0
+              trace_step_mm:
+                type: number
+                default: 25.0
+                description: "a flag blade that touches the panicle is followed along its own course, node
+                  to node of the skeleton, in steps of at most this: it bridges the crossings where a level
+                  set holds blade and panicle together (on demo D01 the blade crosses the rachis over about
+                  2 cm). The course's points, within the blade's breadth, are the flag leaf; what the skeleton's
+                  flag leaf ran on into off that course is panicle. Taken when it reaches farther from the
+                  collar than the skeleton's flag leaf"
+                exclusiveMinimum: 0
+              trace_max_turn_deg:
+                type: number
+                default: 20.0
+                description: "... each step within this of the direction of the course's last `collar_fit_mm`:
+                  a blade is a smooth curve, and the panicle's branches leave its course at larger angles"
+                exclusiveMinimum: 0
+                maximum: 90
+              max_leaf_angle_deg:
+                type: number
+                default: 90.0
+                description: a leaf angle above this (the blade's first stretch pointing back towards 
+                  the stem base) is flagged `implausible_angle`
+                exclusiveMinimum: 0
+                maximum: 180
+              tip_fragment_min_points:
+                type: integer
+                default: 5
+                description: "a leaf is flagged `leaf_broken` (its tip, and so its length, may lie farther)
+                  when the pieces dropped as strays within `fragment_gap_mm` past its tip hold `bridge_min_points`,
+                  or this many points on the blade's course (within `trace_max_turn_deg` of the direction
+                  of its last `collar_fit_mm`, or `link_mm` across it): the last centimetres of a thin tip
+                  come out of multi-view stereo as a sparse strip. On the hand-built scenes such a strip of
+                  11 points left a flag leaf 7 % short with no flag; stray points scattered round the blades
+                  of the bench's clouds and the demo models are never on that course"
+                minimum: 1
+          panicle:
+            type: object
+            default: {}
+            description: "the panicle: its branches, tip and base"
+            additionalProperties: false
+            properties:
+              panicle_width_mm:
+                type: number
+                default: 10.0
+                description: the axis this wide beyond the last leaf is the panicle
+                exclusiveMinimum: 0
+              min_panicle_branches:
+                type: integer
+                default: 2
+                description: branches within collar_fit_mm that mark the panicle base
+                minimum: 1
+              min_panicle_branch_mm:
+                type: number
+                default: 30.0
+                description: "... each of them at least this long: a primary branch of a rice panicle is several
+                  centimetres, while multi-view stereo leaves short spurs along the peduncle (taken for the
+                  panicle's first branches, they put its base 5–9 cm too high on demo captures D01 and D03;
+                  D03's panicle length went from 27.5 to 21.7 cm, truth 20.3)"
+                minimum: 0
+              panicle_tip_percentile:
+                type: number
+                default: 99.0
+                description: the panicle's tip is this percentile of its points' distances from its base
+                  (an apical branch curving past the apex, or a stray point, does not set it)
+                exclusiveMinimum: 0
+                maximum: 100
+              panicle_cover_percentile:
+                type: number
+                default: 90.0
+                description: a leaf within the panicle's breadth (this percentile of its points' 
+                  distances from the base-tip line) that hangs on past its tip ...
+                exclusiveMinimum: 0
+                maximum: 100
+              panicle_cover_min_points:
+                type: integer
+                default: 20
+                description: '... with this many points there may hide the tip (flag `panicle_tip_uncertain`)'
+                minimum: 1
+              panicle_base_cues_mm:
+                type: number
+                default: 15.0
+                description: the panicle base is where the peduncle's colour changes to the panicle's; 
+                  where its narrowing to the rachis is found too, farther than this from the colour 
+                  change, the base is flagged `panicle_base_ambiguous` (on the simulated clouds and the 
+                  demo the two agree within 4.3 mm; on a 70 % thinned demo cloud they were 37 mm apart, 
+                  and the colour change 33 mm off)
+                exclusiveMinimum: 0
+              max_exsertion_mm:
+                type: number
+                default: 250.0
+                description: "the flag leaf's collar farther than this below the panicle base (farther than
+                  any panicle is exserted): the leaf found may be leaf 2, the flag leaf lost; the leaves are
+                  flagged `leaf_numbering_uncertain`"
+                exclusiveMinimum: 0
+          nodes:
+            type: object
+            default: {}
+            description: "the nodes below the panicle (the first internode's ends), by swelling and
+              darkness, and the leaf sheaths that hide them"
+            additionalProperties: false
+            properties:
+              node_window_mm:
+                type: number
+                default: 20.0
+                description: stem on each side a node is compared with
+                exclusiveMinimum: 0
+              node_min_internode_mm:
+                type: number
+                default: 30.0
+                description: nodes closer than this are one node
+                exclusiveMinimum: 0
+              node_band_mm:
+                type: number
+                default: 4.0
+                description: width of a node band
+                exclusiveMinimum: 0
+              node_darkness:
+                type: number
+                default: 0.12
+                description: a node is this much darker than the stem either side ...
+                exclusiveMinimum: 0
+                maximum: 1
+              node_swelling:
+                type: number
+                default: 0.2
+                description: "... or this much wider. A band both darker and wider (a node's ring) between
+                  a collar and the next collar down is that leaf's node, before the colour change and the
+                  widening are asked: on one run of demo captures D01 and D02, where the widening was ambiguous
+                  and a culm tinted by the wall passed the colour test, the first internode went from −23
+                  % and −20 % to +1.3 % and +0.1 %"
+                exclusiveMinimum: 0
+                maximum: 1
+              max_sheath_mm:
+                type: number
+                default: 300.0
+                description: 'the longest sheath: each node is sought this far below its collar, with two
+                  `node_window_mm` of stem below that to compare with; node_1 farther below the flag collar
+                  than this is flagged'
+                exclusiveMinimum: 0
+              sheath_min_widening:
+                type: number
+                default: 0.1
+                description: where no colour change marks a node, the sheath's start is the split of the
+                  stem below the collar into a narrower and a wider stretch (least absolute deviations 
+                  over the whole stretch); the wider one is at least this much wider (relative), else 
+                  the highest node band is taken, flagged `sheath_start_not_found`
+                exclusiveMinimum: 0
+              sheath_fit_margin:
+                type: number
+                default: 0.05
+                description: when a split more than 2 × `node_window_mm` away from node 1's fits within 
+                  this (relative cost) as well, the first internode is flagged `sheath_start_ambiguous` 
+                  (a stem too noisy to say where the sheath starts; clean clouds give margins above 
+                  0.15, the demo's stereo stems below 0.04)
+                minimum: 0
+              sheath_colour_contrast:
+                type: number
+                default: 1.5
+                description: a node (and the panicle base) is where the stem's colour changes, when the 
+                  two colours differ by this many times the points' spread about them (the median 
+                  absolute residual of each chromaticity channel); otherwise the widening (the neck) is 
+                  used. On the demo clouds the clear changes score 1.5 or more, D02's stem, which does 
+                  not change colour, 1.23
+                exclusiveMinimum: 0
+              sheath_colour_sharpness:
+                type: number
+                default: 0.5
+                description: "... and at least this share of the change happens within `node_window_mm` of
+                  the node (a culm that yellows gradually along its length is no sheath's start)"
+                minimum: 0
+                maximum: 1
+              bladeless_sheath_min_mm:
+                type: number
+                default: 40.0
+                description: 'a leaf whose blade is lost (broken off, or not reconstructed) leaves its sheath.
+                  One is sought between each node and the next collar down, and between the flag collar and
+                  the panicle base: a stretch at least this long, `sheath_min_widening` wider than the stem
+                  on both sides of it (each side at least `node_window_mm`). Found, it counts as a leaf, flagged
+                  `blade_lost` (no length or angle), and the leaves below keep their numbers, flagged `renumbered_past_lost_blade`'
+                exclusiveMinimum: 0
+              bladeless_sheath_min_fit:
+                type: number
+                default: 0.5
+                description: "... when one width for that stretch and one for the stem around it explain at
+                  least this share of the variance of the stem's radius profile (bin medians). Sheaths whose
+                  blade was taken out of simulated clouds score 0.79–0.94; the exposed stem between two leaves
+                  less than 0.05 (3 demo models, 9 simulated clouds)"
+                exclusiveMinimum: 0
+                maximum: 1
+              bladeless_sheath_doubt_fit:
+                type: number
+                default: 0.2
+                description: "... a stretch explaining at least this share, but less than `bladeless_sheath_min_fit`,
+                  may be such a sheath on a noisy stem: the leaves from there on (and node 1, when it lies
+                  above the flag collar) are flagged `leaf_numbering_uncertain`, not renumbered. With the
+                  stems' points scattered by 1.5–2 mm, lost blades' sheaths on simulated clouds fit 0.2–0.5,
+                  and bare stretches of the demo models 0.2–0.3"
+                exclusiveMinimum: 0
+                maximum: 1
+          slicing_check:
+            type: object
+            default: {}
+            description: "every length and angle measured again with the skeleton's slices shifted,
+              to flag values the slicing decided"
+            additionalProperties: false
+            properties:
+              slicing_check_phases_mm:
+                type: array
+                default:
+                  - 1.0
+                  - 2.0
+                items: {type: number, exclusiveMinimum: 0}
+                description: "the skeleton is built again with its slices cut this much later (each between
+                  0 and `slice_mm`; `[]`: no check), and the organs and traits found again on each; their
+                  values go to `traits.json`'s `qc.values_with_slices_cut_later_mm`. Costs one skeleton and
+                  organ search per phase (the bench's default run: 2.5 s of its median 6.2 s per tiller; the
+                  demo models: about 5 s of 21 s)"
+              slicing_tolerance_rel:
+                type: number
+                default: 0.03
+                description: "... a length that one of them moves by more than this (relative), or does not
+                  give, is flagged `slicing_unstable` (the issue's 3 % tolerance: where a third of a slice
+                  moves a value by more, the cloud, not the tiller, decided it)"
+                exclusiveMinimum: 0
+              slicing_tolerance_deg:
+                type: number
+                default: 5.0
+                description: "... and an angle moved by more than this (degrees; the issue's 5°)"
+                exclusiveMinimum: 0
 
   # ---------------------------------------------------------------- grains
   grains:

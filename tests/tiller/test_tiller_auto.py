@@ -38,7 +38,7 @@ def simulated_cloud(simulated_clouds):
 @pytest.fixture(scope="module")
 def simulated_results(simulated_clouds):
     # the demo rig holds 12 mm of stem in the clamp; the config's check against the slicing
-    params = tiller_params(clamp_grip_mm=12.0, slicing_check_phases_mm=tuple(CONFIG_AUTO["slicing_check_phases_mm"]))
+    params = tiller_params(clamp_grip_mm=12.0, slicing_check_phases_mm=tuple(CONFIG_AUTO["slicing_check"]["slicing_check_phases_mm"]))
     return [measure_auto(c.points_mm, c.colors / 255.0, params, "simulated") for c in simulated_clouds]
 
 

@@ -30,7 +30,7 @@ CONFIG_AUTO = default_config()["tiller"]["auto"]
 
 
 def tiller_params(**overrides) -> TillerParams:
-    """The config defaults (config/config.yaml tiller.auto), but the hand-built scenes have no
+    """The schema defaults of tiller.auto, but the hand-built scenes have no
     clamp grip, and the check against the slicing is off: it only adds flags, and would double
     the time of each measure. Its own tests (test_tiller_slicing, the simulated clouds of
     test_tiller_auto) and the workflow's run it."""

@@ -35,7 +35,7 @@ def model_batch(tmp_path_factory):
     write_yaml(project / "my_batch.yaml", {
         "samples": "samples.tsv", "grain_scans": None, "demo": {"enabled": False},
         "gwas": {"genotypes": None},
-        "tiller": {"auto": {"clamp_grip_mm": 0.0}},  # the hand-built rig holds no stem in its clamp
+        "tiller": {"auto": {"axis": {"clamp_grip_mm": 0.0}}},  # the hand-built rig holds no stem in its clamp
     })
     args = ("-s", str(workflow / "Snakefile"), "--configfile", "my_batch.yaml")
     plan = dry_run(project, *args)

@@ -62,7 +62,7 @@ def tiller_run(tmp_path_factory):
     (work / "grain_scans.tsv").write_text("scan\tply\tspecies\tvariety\tlayout\n")  # no grain scans
     overrides = write_yaml(work / "override.yaml", {
         "samples": "samples.tsv", "grain_scans": "grain_scans.tsv", "demo": {"enabled": False},
-        "tiller": {"auto": {"clamp_grip_mm": 0.0},  # the hand-built rig holds no stem in its clamp
+        "tiller": {"auto": {"axis": {"clamp_grip_mm": 0.0}},  # the hand-built rig holds no stem in its clamp
                    "on_error": "flag"},
         "validation": {"truth_root": "truth"},
     })
