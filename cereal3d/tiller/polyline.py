@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from itertools import chain
+
 import numpy as np
+from scipy.spatial import cKDTree
 
 #: Points within this many typical stem radii of the axis are the stem's surface (farther: a leaf
 #: or a branch alongside it).
@@ -15,25 +18,29 @@ def arc_length(polyline: np.ndarray) -> np.ndarray:
 
 def project_on_polyline(polyline: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Arc length of each point's closest point on the polyline, and its distance to it (a
-    polyline of one point, an axis of one skeleton node, gives arc length 0)."""
+    polyline of one point, an axis of one skeleton node, gives arc length 0).
+
+    Only the segments that can hold the closest point are tried: a segment's points all lie within
+    half its length of its midpoint, so one whose midpoint is farther from the point than the
+    nearest vertex plus half the longest segment cannot beat that vertex. Among segments at the
+    same distance the first along the polyline wins."""
     if len(polyline) < 2:
         return np.zeros(len(points)), np.linalg.norm(points - polyline[0], axis=1)
     s0 = arc_length(polyline)
     a, b = polyline[:-1], polyline[1:]
     ab = b - a
     length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
-    best_s = np.zeros(len(points))
-    best_d = np.full(len(points), np.inf)
-    for start in range(0, len(points), 20000):
-        p = points[start:start + 20000]
-        t = np.clip(((p[:, None, :] - a[None]) * ab[None]).sum(-1) / length2[None], 0, 1)
-        closest = a[None] + t[..., None] * ab[None]
-        d = np.linalg.norm(p[:, None, :] - closest, axis=2)
-        j = np.argmin(d, axis=1)
-        rows = np.arange(len(p))
-        best_d[start:start + 20000] = d[rows, j]
-        best_s[start:start + 20000] = s0[j] + t[rows, j] * np.sqrt(length2[j])
-    return best_s, best_d
+    vertex_d, _ = cKDTree(polyline).query(points)
+    candidates = cKDTree((a + b) / 2).query_ball_point(points, vertex_d + 0.5 * np.sqrt(length2.max()) + 1e-9)
+    counts = np.fromiter(map(len, candidates), int, len(points))
+    seg = np.fromiter(chain.from_iterable(candidates), int, int(counts.sum()))
+    point = np.repeat(np.arange(len(points)), counts)
+    p = points[point]
+    t = np.clip(((p - a[seg]) * ab[seg]).sum(-1) / length2[seg], 0, 1)
+    d = np.linalg.norm(p - (a[seg] + t[:, None] * ab[seg]), axis=1)
+    order = np.lexsort((seg, d, point))
+    best = order[np.r_[0, np.flatnonzero(np.diff(point[order])) + 1]] if len(order) else order
+    return s0[seg[best]] + t[best] * np.sqrt(length2[seg[best]]), d[best]
 
 
 def point_at_s(polyline: np.ndarray, s: float) -> np.ndarray:
