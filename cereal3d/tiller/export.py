@@ -85,13 +85,16 @@ def write_traits_json(path: str | Path, sample: str, landrace: str, traits: dict
 
 def traits_table(traits_files: list[str | Path]) -> pd.DataFrame:
     """One row per sample: sample, landrace, the trait columns (units in their names), then the
-    `<trait>_flags` columns (';'-joined, empty when clean)."""
+    `<trait>_flags` columns (';'-joined, empty when clean), then the `<trait>_spread` columns (in
+    the trait's unit: how far the automatic mode's slicings spread it; empty for picks)."""
     rows = []
     for path in traits_files:
         data = read_json(path)
         row = {"sample": data["sample"], "landrace": data["landrace"]}
         row.update({name: data["traits"][name]["value"] for name in TRAITS})
         row.update({f"{name}_flags": ";".join(data["traits"][name]["flags"]) for name in TRAITS})
+        row.update({f"{name}_spread": data["traits"][name].get("spread") for name in TRAITS})
         rows.append(row)
-    columns = ["sample", "landrace", *TRAITS, *(f"{name}_flags" for name in TRAITS)]
+    columns = ["sample", "landrace", *TRAITS, *(f"{name}_flags" for name in TRAITS),
+               *(f"{name}_spread" for name in TRAITS)]
     return pd.DataFrame(rows, columns=columns)

@@ -2,8 +2,10 @@
 
 Both modes end in the same place: a set of named landmarks fed to
 `cereal3d.tiller.landmarks.traits_from_landmarks`, so a trait means the same thing whichever way it was
-measured. Every trait carries its unit, its method and its QC flags; a trait that could not be
-measured is None with a flag saying why, never a silent number.
+measured; the automatic mode measures on several slicings of its skeleton and reports the value
+they agree on (cereal3d.tiller.slicings). Every trait carries its unit, its method, its QC flags
+and, automatic, its spread over the slicings; a trait that could not be measured is None with a
+flag saying why, never a silent number.
 """
 
 from __future__ import annotations
@@ -15,12 +17,11 @@ import numpy as np
 
 from cereal3d.errors import InputError
 from cereal3d.tiller.landmarks import ANGLE_TRAITS, LEAVES, LENGTH_TRAITS, TRAITS, Landmarks, traits_from_landmarks
-from cereal3d.tiller.holes import hole_bridges
-from cereal3d.tiller.isolate import Isolation, isolate_tiller, tiller_graph
-from cereal3d.tiller.organs import ORGANS, Organs, find_organs
+from cereal3d.tiller.isolate import Isolation, isolate_tiller
+from cereal3d.tiller.organs import ORGANS
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.principal_axis import principal_axis
-from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton, with_edges
+from cereal3d.tiller.slicings import consensus_by_trait, measure_slicings, most_agreeing
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
@@ -70,13 +71,18 @@ def trait_unit(name: str) -> str:
 
 @dataclass(frozen=True)
 class Trait:
+    """A measured trait; `spread` (in `unit`) is how far the automatic mode's slicings spread it
+    (cereal3d.tiller.slicings), None for picks or a single slicing."""
+
     value: float | None
     unit: str
     method: str
     flags: tuple[str, ...]
+    spread: float | None = None
 
     def to_json(self) -> dict:
-        return {"value": self.value, "unit": self.unit, "method": self.method, "flags": list(self.flags)}
+        return {"value": self.value, "unit": self.unit, "method": self.method, "flags": list(self.flags),
+                "spread": self.spread}
 
 
 @dataclass(frozen=True)
@@ -91,59 +97,11 @@ class AutoResult:
     qc: dict = field(default_factory=dict)
 
 
-def skeleton_from_base(points: np.ndarray, base_mm: np.ndarray, params: TillerParams,
-                       phase_mm: float = 0.0) -> Skeleton:
-    """Level-set skeleton rooted at the points nearest the stem base, its slices cut `phase_mm`
-    later than from the root; built again across the holes the first one shows
-    (cereal3d.tiller.holes), when it shows any."""
-    graph, _ = tiller_graph(points, params)
-    d = np.linalg.norm(points - base_mm, axis=1)
-    sources = np.flatnonzero(d <= d.min() + params.link_mm)
-    skel = level_set_skeleton(points, graph, sources, params.slice_mm, phase_mm)
-    bridges = hole_bridges(points, skel, params.bridge_mm, params.look_slices)
-    if not bridges:
-        return skel
-    return level_set_skeleton(points, with_edges(graph, bridges), sources, params.slice_mm, phase_mm)
-
-
-def values_with_slices_cut_later(iso: Isolation, params: TillerParams) -> dict[str, dict[str, float]]:
-    """The traits again, per phase of `slicing_check_phases_mm` (mm, keyed as written), from the
-    skeleton with its slices cut that much later: the same cloud, another skeleton. An organ search
-    that fails on one of them gives no values for it."""
-    checks = {}
-    for phase in params.slicing_check_phases_mm:
-        skel = skeleton_from_base(iso.points_mm, iso.base_mm, params, phase)
-        try:
-            checks[f"{phase:g}"] = traits_from_landmarks(find_organs(iso.points_mm, iso.colors, skel, params).landmarks)
-        except InputError:
-            checks[f"{phase:g}"] = {}
-    return checks
-
-
-def moves_under_slicing(values: dict[str, float], checks: dict[str, dict[str, float]]) -> dict[str, float]:
-    """Per trait, the most that a skeleton with its slices cut later (values_with_slices_cut_later)
-    moves it: relative for lengths, degrees for angles; inf where one of them gives no value."""
-    moves = {}
-    for name, value in values.items():
-        scale = 1.0 if name.endswith("_deg") else max(abs(value), 1e-9)
-        moves[name] = max((abs(check.get(name, np.inf) - value) / scale for check in checks.values()), default=0.0)
-    return moves
-
-
-def slicing_unstable(values: dict[str, float], checks: dict[str, dict[str, float]],
-                     params: TillerParams) -> list[str]:
-    """The traits that a skeleton with its slices cut later moves by more than
-    `slicing_tolerance_rel` (lengths, relative) or `slicing_tolerance_deg` (angles), or that it
-    does not give: where a third of a slice decides the value, a noisy cloud, not the tiller,
-    made it."""
-    return [name for name, move in moves_under_slicing(values, checks).items()
-            if move > (params.slicing_tolerance_deg if name.endswith("_deg") else params.slicing_tolerance_rel)]
-
-
 def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[str, list[str]],
-                      extra_flags: dict[str, list[str]] | None = None) -> dict[str, Trait]:
+                      extra_flags: dict[str, list[str]] | None = None,
+                      spreads: dict[str, float | None] | None = None) -> dict[str, Trait]:
     """Every trait (`values` from traits_from_landmarks), with the flags of the landmark groups it
-    depends on; missing ones as None."""
+    depends on and its spread; missing ones as None."""
     traits = {}
     for name in TRAITS:
         flags = sorted({f for g in TRAIT_GROUPS[name] for f in group_flags.get(g, [])}
@@ -153,7 +111,9 @@ def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[s
             value, flags = None, sorted({*flags, "not_finite"})
         if value is None and not flags:
             flags = ["landmarks_missing"]
-        traits[name] = Trait(None if value is None else float(value), trait_unit(name), method, tuple(flags))
+        spread = (spreads or {}).get(name)
+        traits[name] = Trait(None if value is None else float(value), trait_unit(name), method, tuple(flags),
+                             None if value is None else spread)
     return traits
 
 
@@ -183,15 +143,22 @@ def _broken_off(landmarks: Landmarks, leaf: str, leaf_pts: np.ndarray, dropped: 
 
 
 def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams, what: str) -> AutoResult:
-    """Isolate the tiller, skeletonise it, find its organs and measure; `what` names the sample.
+    """Isolate the tiller, skeletonise it with its slices cut at each phase, find its organs and
+    measure on each, and report per trait the value the slicings agree on with their spread
+    (cereal3d.tiller.slicings); `what` names the sample. The landmarks and organs are those of
+    the slicing that agrees with the most traits.
 
     `colors` are RGB in [0, 1] (zeros when the model has none). Raises InputError when the scene
     holds no tiller or more than one.
     """
     start = time.perf_counter()
     iso: Isolation = isolate_tiller(points_mm, colors, params, what)
-    skel = skeleton_from_base(iso.points_mm, iso.base_mm, params)
-    organs: Organs = find_organs(iso.points_mm, iso.colors, skel, params)
+    slicing_start = time.perf_counter()
+    slicings = measure_slicings(iso, params)
+    slicing_seconds = time.perf_counter() - slicing_start
+    agreed = consensus_by_trait(slicings, params)
+    chosen = most_agreeing(slicings, agreed)
+    organs = chosen.organs
     extra: dict[str, list[str]] = {name: [] for name in TRAITS}
     for flag in iso.flags:
         for name in ISOLATION_FLAG_TRAITS.get(flag, ()):
@@ -200,15 +167,13 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
         leaf_pts = iso.points_mm[organs.point_organ == ORGANS[leaf][0]]
         if _broken_off(organs.landmarks, leaf, leaf_pts, iso.dropped_mm, params):
             organs.flags[f"{leaf}_tip"].append("leaf_broken")
-    values = traits_from_landmarks(organs.landmarks)
+    values = {name: c.value for name, c in agreed.items() if c.value is not None}
     for name, flags in implausible(values, params).items():
         extra[name].extend(flags)
-    check_start = time.perf_counter()
-    checks = values_with_slices_cut_later(iso, params)
-    check_seconds = time.perf_counter() - check_start
-    for name in slicing_unstable(values, checks, params):
-        extra[name].append("slicing_unstable")
-    traits = traits_with_flags(values, "auto", organs.flags, extra)
+    for name, c in agreed.items():
+        if c.value is not None and not c.majority:
+            extra[name].append("slicing_unstable")
+    traits = traits_with_flags(values, "auto", organs.flags, extra, {name: c.spread for name, c in agreed.items()})
     qc = {
         "n_points_input": iso.n_input,
         "n_points_tiller": int(len(iso.points_mm)),
@@ -218,9 +183,10 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
         "wall_found": iso.wall is not None,
         "colour_gains": None if iso.colour_gains is None else [round(float(g), 4) for g in iso.colour_gains],
         "isolation_flags": list(iso.flags),
-        "values_with_slices_cut_later_mm": checks,
+        "values_per_slicing_phase_mm": {f"{s.phase_mm:g}": s.values for s in slicings},
+        "landmarks_slicing_phase_mm": chosen.phase_mm,
         "seconds": round(time.perf_counter() - start, 2),
-        "slicing_check_seconds": round(check_seconds, 2),
+        "slicings_seconds": round(slicing_seconds, 2),
     }
     return AutoResult(traits, organs.landmarks, iso.points_mm, organs.point_organ, organs.skeleton_edges, qc)
 

@@ -2417,25 +2417,31 @@ properties:
           slicing_check_phases_mm:
             type: array
             default:
-              - 1.0
-              - 2.0
+              - 0.6
+              - 1.2
+              - 1.8
+              - 2.4
             items: {type: number, exclusiveMinimum: 0}
             description: "the skeleton is built again with its slices cut this much later (each between
-              0 and `slice_mm`; `[]`: no check), and the organs and traits found again on each; their
-              values go to `traits.json`'s `qc.values_with_slices_cut_later_mm`. Costs one skeleton and
-              organ search per phase (the bench's default run: 2.5 s of its median 6.2 s per tiller; the
-              demo models: about 5 s of 21 s)"
+              0 and `slice_mm`; `[]`: the first slicing alone, no spread), and the organs and traits
+              found again on each: one reading per slicing, phase 0 included, all in `traits.json`'s
+              `qc.values_per_slicing_phase_mm`. Where a third of a slice decides a value, the cloud, not
+              the tiller, made it; several slicings show it and let the value be the one most of them
+              give. Costs one skeleton and organ search per phase. An even number of phases makes the
+              slicings odd in number, so that two readings cannot split them half and half"
           slicing_tolerance_rel:
             type: number
             default: 0.03
-            description: "... a length that one of them moves by more than this (relative), or does not
-              give, is flagged `slicing_unstable` (the issue's 3 % tolerance: where a third of a slice
-              moves a value by more, the cloud, not the tiller, decided it)"
+            description: "... each trait is the median of the largest group of its readings whose
+              smallest and largest differ by at most this (lengths, relative to the smallest; the
+              issue's 3 %) when that group holds more than half the slicings; otherwise the median of
+              every reading, flagged `slicing_unstable`. Its `spread` is the range of every reading"
             exclusiveMinimum: 0
           slicing_tolerance_deg:
             type: number
             default: 5.0
-            description: "... and an angle moved by more than this (degrees; the issue's 5°)"
+            description: "... and for angles, readings within this many degrees of each other (the
+              issue's 5°)"
             exclusiveMinimum: 0
 
   # ---------------------------------------------------------------- grains

@@ -74,25 +74,23 @@ def test_auto_leaf_angle_mae_within_5_degrees(simulated_clouds, simulated_result
 
 
 def test_the_traits_do_not_hang_on_where_the_level_sets_are_cut(simulated_results):
-    """measure_auto builds the skeleton again with its 3 mm slices cut 1 and 2 mm later
-    (slicing_check_phases_mm) and keeps what those skeletons give in traits.json's qc. On the
-    simulated clouds every length stays within 1 % of the first skeleton's and every angle within
-    1.5 degrees (0.8 at most; the third leaf of one draw moved by 4.0 before the stem's direction
-    at the collar was fitted across it), so no trait is flagged slicing_unstable (past 3 % or
-    5 degrees, the issue's tolerances); and they are other skeletons: some values move. The demo's
-    CPU stereo clouds do not hold to this at their hard places (D01's first internode is 38.1 cm
-    from the first skeleton, 25.9 and 26.1 cm from the others), and the check flags them."""
+    """measure_auto builds the skeleton with its 3 mm slices cut at 0 and at each of
+    slicing_check_phases_mm, keeps every slicing's values in traits.json's qc and reports their
+    consensus with its spread. On the simulated clouds every slicing's length stays within 1 % of
+    the reported value and every angle within 1.5 degrees, so no trait is flagged
+    slicing_unstable; and they are other skeletons: some values move, and the spread says by how
+    much."""
     for result in simulated_results:
-        checks = result.qc["values_with_slices_cut_later_mm"]
-        assert set(checks) == {"1", "2"}
-        moved = 0
-        for check in checks.values():
-            for name in LENGTHS + ("tiller_length_cm",):
-                assert check[name] == pytest.approx(result.traits[name].value, rel=0.01), name
-                moved += check[name] != result.traits[name].value
-            for name in ANGLES:
-                assert check[name] == pytest.approx(result.traits[name].value, abs=1.5), name
-        assert moved
+        readings = result.qc["values_per_slicing_phase_mm"]
+        assert set(readings) == {"0", *(f"{p:g}" for p in CONFIG_AUTO["slicing_check_phases_mm"])}
+        for name in LENGTHS + ("tiller_length_cm",):
+            values = [reading[name] for reading in readings.values()]
+            assert values == pytest.approx([result.traits[name].value] * len(values), rel=0.01), name
+            assert result.traits[name].spread == pytest.approx(max(values) - min(values))
+        for name in ANGLES:
+            values = [reading[name] for reading in readings.values()]
+            assert values == pytest.approx([result.traits[name].value] * len(values), abs=1.5), name
+        assert any(trait.spread > 0 for trait in result.traits.values())
         assert not [name for name, trait in result.traits.items() if "slicing_unstable" in trait.flags]
 
 
@@ -230,8 +228,10 @@ def test_traits_table_has_one_row_per_sample_units_in_names_and_flag_columns(tmp
         write_traits_json(path, sample, "L001", simulated_result.traits, simulated_result.landmarks, {})
         files.append(path)
     table = traits_table(files)
-    assert list(table.columns) == ["sample", "landrace", *TRAITS, *(f"{t}_flags" for t in TRAITS)]
-    assert all(c.endswith(("_cm", "_deg", "_flags")) for c in table.columns[2:])
+    assert list(table.columns) == ["sample", "landrace", *TRAITS, *(f"{t}_flags" for t in TRAITS),
+                                   *(f"{t}_spread" for t in TRAITS)]
+    assert all(c.endswith(("_cm", "_deg", "_flags", "_spread")) for c in table.columns[2:])
+    assert table["stem_length_cm_spread"].iloc[0] == simulated_result.traits["stem_length_cm"].spread >= 0
     assert table["sample"].tolist() == ["S1", "S2"]
     write_tsv(tmp_path / "table.tsv", table)
     round_trip = pd.read_csv(tmp_path / "table.tsv", sep="\t")

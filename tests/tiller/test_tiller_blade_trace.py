@@ -13,7 +13,7 @@ from fixtures.tiller_clouds import simulated_scene_cloud
 from cereal3d.tiller import measure_auto
 from cereal3d.tiller.blade_trace import trace_course, traced_blade
 from cereal3d.tiller.isolate import isolate_tiller
-from cereal3d.tiller.measure import skeleton_from_base
+from cereal3d.tiller.slicings import skeleton_from_base
 from cereal3d.tiller.organs import find_organs
 from cereal3d.tiller.polyline import project_on_polyline
 from cereal3d.tiller.skeleton import Skeleton

@@ -13,7 +13,8 @@ from cereal3d.tiller import TillerParams, measure_auto
 from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.leaves import Leaf, clear_of_junction, join_split_blades
 from cereal3d.tiller.main_axis import blade_like_run_mm, main_axis, stem_start
-from cereal3d.tiller.measure import implausible, skeleton_from_base
+from cereal3d.tiller.measure import implausible
+from cereal3d.tiller.slicings import skeleton_from_base
 from cereal3d.tiller.organs import ORGANS, organs_along_axis, stem_nodes_s
 from cereal3d.tiller.panicle import panicle_start_s, panicle_tip, tip_under_leaf, touches
 from cereal3d.tiller.polyline import points_near_axis, project_on_polyline
@@ -31,9 +32,9 @@ CONFIG_AUTO = default_config()["tiller"]["auto"]
 
 def tiller_params(**overrides) -> TillerParams:
     """The config defaults (config/config.yaml tiller.auto), but the hand-built scenes have no
-    clamp grip, and the check against the slicing is off: it only adds flags, and would double
-    the time of each measure. Its own tests (test_tiller_slicing, the simulated clouds of
-    test_tiller_auto) and the workflow's run it."""
+    clamp grip, and the skeleton is sliced once (no slicing_check_phases_mm): several slicings
+    would multiply the time of each measure. Their own tests (test_tiller_slicing, the simulated
+    clouds of test_tiller_auto, test_tiller_perturbed) and the workflow's run them."""
     return replace(TillerParams.from_config(CONFIG_AUTO),
                    **{"clamp_grip_mm": 0.0, "slicing_check_phases_mm": (), **overrides})
 

@@ -1,4 +1,4 @@
-"""The skeleton's slicing phase, and the check that flags a trait where a third of a slice decides it."""
+"""The skeleton's slicing phase, and the value that most slicings agree on (flagged where none do)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cereal3d.errors import InputError
-from cereal3d.tiller.measure import slicing_unstable
+from cereal3d.tiller.slicings import consensus
 from cereal3d.tiller.skeleton import knn_graph, level_set_skeleton
 from test_tiller_geometry import tiller_params
 
@@ -27,19 +27,46 @@ def test_the_slices_are_cut_at_the_phase_and_every_slice_after(phase_mm):
     assert first == pytest.approx((phase_mm if phase_mm else 3.0) + 1.45, abs=0.06)
 
 
-def test_a_trait_that_a_later_cut_moves_past_its_tolerance_is_flagged():
-    """Tolerances of 2 % and 3 degrees: 1.9 % and 2.9 degrees stay; 2.5 % and 3.2 degrees move;
-    a trait one check lacks moves."""
-    params = tiller_params(slicing_tolerance_rel=0.02, slicing_tolerance_deg=3.0)
-    values = {"stem_length_cm": 100.0, "panicle_length_cm": 20.0, "first_internode_length_cm": 30.0,
-              "flag_leaf_angle_deg": 20.0, "second_leaf_angle_deg": 40.0}
-    checks = {"1": {"stem_length_cm": 101.9, "panicle_length_cm": 20.5, "first_internode_length_cm": 30.0,
-                    "flag_leaf_angle_deg": 22.9, "second_leaf_angle_deg": 43.2},
-              "2": {"stem_length_cm": 98.1, "panicle_length_cm": 20.0, "flag_leaf_angle_deg": 17.1,
-                    "second_leaf_angle_deg": 40.0}}
-    assert sorted(slicing_unstable(values, checks, params)) == ["first_internode_length_cm", "panicle_length_cm",
-                                                                 "second_leaf_angle_deg"]
-    assert slicing_unstable(values, {}, params) == []
+def test_a_trait_is_the_median_of_the_readings_most_slicings_agree_on():
+    """Five slicings: four first internodes within 3 % of each other and one 10 % longer (a node
+    found a slice away) give the median of the four, whatever the order of the readings; the
+    spread is the range of all five."""
+    params = tiller_params(slicing_tolerance_rel=0.03)
+    readings = [38.07, 34.4, 34.5, 34.45, 34.3]
+    for order in ([0, 1, 2, 3, 4], [4, 2, 0, 3, 1], [1, 0, 3, 4, 2]):
+        agreed = consensus([readings[i] for i in order], "first_internode_length_cm", params)
+        assert agreed.majority
+        assert agreed.value == pytest.approx(34.425)
+        assert agreed.spread == pytest.approx(38.07 - 34.3)
+        assert len(agreed.agreeing) == 4 and order.index(0) not in agreed.agreeing
+
+
+def test_without_a_majority_the_median_of_all_readings_is_flagged():
+    """Two readings each found by two of five slicings, and one slicing without the trait: no
+    group holds more than half the slicings, so the trait has no consensus (measure_auto flags
+    it slicing_unstable) and its value is the median of the four readings, not either group's."""
+    params = tiller_params(slicing_tolerance_rel=0.03)
+    agreed = consensus([38.1, 34.4, None, 38.2, 34.5], "first_internode_length_cm", params)
+    assert not agreed.majority
+    assert agreed.value == pytest.approx(np.median([38.1, 34.4, 38.2, 34.5]))
+    assert agreed.spread == pytest.approx(38.2 - 34.4)
+
+
+def test_angles_agree_within_the_tolerance_in_degrees():
+    """Angles agree within slicing_tolerance_deg (5 degrees here): 20, 22.9 and 24.5 are one group,
+    40 and 41 another; the larger is a majority of five."""
+    params = tiller_params(slicing_tolerance_deg=5.0)
+    agreed = consensus([40.0, 20.0, 22.9, 41.0, 24.5], "flag_leaf_angle_deg", params)
+    assert agreed.majority and agreed.agreeing == (1, 2, 4)
+    assert agreed.value == pytest.approx(22.9)
+    assert consensus([40.0, 20.0, 26.0, 41.0, 32.0], "flag_leaf_angle_deg", params).majority is False
+
+
+def test_one_reading_has_no_spread_and_none_has_no_value():
+    params = tiller_params()
+    one = consensus([12.0], "panicle_length_cm", params)
+    assert (one.value, one.spread, one.majority) == (12.0, None, True)
+    assert consensus([None, None, None], "panicle_length_cm", params).value is None
 
 
 @pytest.mark.parametrize("phases", [(3.0,), (1.0, 4.5), (-1.0,)])
