@@ -27,7 +27,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from cereal3d.io import read_json  # noqa: E402
 from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks  # noqa: E402
 from cereal3d.tiller import TillerParams, measure_auto  # noqa: E402
-from cereal3d.tiller.measure import moves_under_slicing  # noqa: E402
 from fixtures.tiller_clouds import simulated_scene_cloud  # noqa: E402
 from cereal3d.evaluation.tiller import agreement_table  # noqa: E402
 from fixtures.defaults import default_config  # noqa: E402
@@ -69,15 +68,15 @@ def main() -> None:
     cfg = default_config()
     params = TillerParams.from_config(cfg["tiller"]["auto"])
     truth_root = ROOT / cfg["validation"]["truth_root"]
-    rows, seconds, check_seconds, moves = [], [], [], {trait: [] for trait in TRAITS}
+    rows, seconds, slicing_seconds, spreads = [], [], [], {trait: [] for trait in TRAITS}
     for name, points, colors, truth in clouds(args.tillers, args.seed, args.models, truth_root):
         start = time.perf_counter()
         result = measure_auto(points, colors, params, name)
         seconds.append(time.perf_counter() - start)
-        check_seconds.append(result.qc["slicing_check_seconds"])
-        values = {trait: t.value for trait, t in result.traits.items() if t.value is not None}
-        for trait, move in moves_under_slicing(values, result.qc["values_with_slices_cut_later_mm"]).items():
-            moves[trait].append(move if trait.endswith("_deg") else 100 * move)
+        slicing_seconds.append(result.qc["slicings_seconds"])
+        for trait, t in result.traits.items():
+            if t.spread is not None:
+                spreads[trait].append(t.spread if trait.endswith("_deg") else 100 * t.spread / t.value)
         flagged = sum(bool(t.flags) for t in result.traits.values())
         print(f"{name}: {len(points)} points, {seconds[-1]:.1f} s, {flagged} flagged traits", flush=True)
         for trait in TRAITS:
@@ -87,12 +86,13 @@ def main() -> None:
     metrics = agreement_table(pd.DataFrame(rows))
     median = statistics.median(seconds)
     print(f"\nmedian {median:.1f} s per tiller (max {max(seconds):.1f} s) = {median / TARGET_S:.2f} x the "
-          f"{TARGET_S:.0f} s target; {len(seconds)} tillers; of it the check against the slicing "
-          f"(slicing_check_phases_mm) median {statistics.median(check_seconds):.1f} s")
+          f"{TARGET_S:.0f} s target; {len(seconds)} tillers; of it the skeletons and organs of the "
+          f"{1 + len(params.slicing_check_phases_mm)} slicings median {statistics.median(slicing_seconds):.1f} s")
     print(metrics[["trait", "subset", "n", "rrmse_pct", "mape_pct", "mae", "r2"]].round(3).to_string(index=False))
-    print("largest move under the check against the slicing (% for lengths, degrees for angles; flagged past "
-          f"{100 * params.slicing_tolerance_rel:g} % / {params.slicing_tolerance_deg:g} deg):")
-    print("  " + ", ".join(f"{trait} {max(v):.2f}" for trait, v in moves.items() if v))
+    print("spread of the readings over the slicings, median and largest (% of the value for lengths, degrees "
+          f"for angles; flagged where most lie past {100 * params.slicing_tolerance_rel:g} % / "
+          f"{params.slicing_tolerance_deg:g} deg of their median):")
+    print("  " + ", ".join(f"{trait} {statistics.median(v):.2f} / {max(v):.2f}" for trait, v in spreads.items() if v))
 
 
 if __name__ == "__main__":

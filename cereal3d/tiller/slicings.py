@@ -4,11 +4,11 @@ A level-set skeleton depends on where its slices are cut: at a hard place of a n
 faint node, a blade touching the stem) a third of a slice can move a landmark by centimetres, and
 so can differences in the last bits of a float between two machines. The skeleton is therefore
 built with its slices cut at phase 0 and at each of `slicing_check_phases_mm`, the organs and
-traits found on each (one reading per slicing), and each trait reported as the median of the
-largest group of readings that agree within `slicing_tolerance_rel` (lengths) or
-`slicing_tolerance_deg` (angles), when that group holds more than half the slicings. Without such
-a majority the trait is the median of all its readings, flagged slicing_unstable: no slicing's
-value is picked silently.
+traits found on each (one reading per slicing), and each trait reported as the median of its
+readings, with their range as its spread. Where no more than half the slicings give a reading
+within `slicing_tolerance_rel` (lengths) or `slicing_tolerance_deg` (angles) of that median, the
+slicings do not agree and the trait is flagged slicing_unstable: no slicing's value is taken
+silently.
 """
 
 from __future__ import annotations
@@ -74,10 +74,10 @@ def measure_slicings(iso: Isolation, params: TillerParams) -> list[Slicing]:
 
 @dataclass(frozen=True)
 class Consensus:
-    """One trait over the slicings: `value` the median of the largest agreeing group of readings
-    (`agreeing`, indices into the slicings) when it holds more than half the slicings
-    (`majority`), else the median of every reading; `spread` the range of every reading (the
-    trait's unit; None with fewer than two readings); `value` None where no slicing gave one."""
+    """One trait over the slicings: `value` the median of their readings, `agreeing` the
+    slicings (indices) whose reading agrees with it (`agree`), `majority` whether those are more
+    than half of all the slicings; `spread` the range of the readings (in the trait's unit; None
+    with fewer than two); `value` None where no slicing gave one."""
 
     value: float | None
     spread: float | None
@@ -85,39 +85,28 @@ class Consensus:
     majority: bool
 
 
-def agree(low: float, high: float, name: str, params: TillerParams) -> bool:
-    """Whether two readings of a trait (low <= high) agree: within `slicing_tolerance_deg` for an
-    angle, within `slicing_tolerance_rel` of the smaller for a length."""
+def agree(reading: float, value: float, name: str, params: TillerParams) -> bool:
+    """Whether a reading agrees with a trait's value: within `slicing_tolerance_deg` for an angle,
+    within `slicing_tolerance_rel` of the value for a length."""
     if name.endswith("_deg"):
-        return high - low <= params.slicing_tolerance_deg
-    return high - low <= params.slicing_tolerance_rel * abs(low)
+        return abs(reading - value) <= params.slicing_tolerance_deg
+    return abs(reading - value) <= params.slicing_tolerance_rel * abs(value)
 
 
 def consensus(readings: list[float | None], name: str, params: TillerParams) -> Consensus:
     """The consensus of one trait's readings, one per slicing (None: that slicing gave none).
 
-    The agreeing group is the largest run of sorted readings whose ends agree (`agree`); of
-    groups as large, the narrowest, then the one holding the earliest slicing: so the same
-    readings give the same value whatever their order of arrival in the last bit."""
-    given = [(float(v), i) for i, v in enumerate(readings) if v is not None and np.isfinite(v)]
+    The median, not a group of agreeing readings: where the readings spread over more than the
+    tolerance, which group is largest turns on the last reading in or out, while the median of
+    five moves only as far as its middle readings do."""
+    given = {i: float(v) for i, v in enumerate(readings) if v is not None and np.isfinite(v)}
     if not given:
         return Consensus(None, None, (), False)
-    values = np.array([v for v, _ in given])
-    order = np.argsort(values, kind="stable")
-    best: tuple | None = None
-    for lo in range(len(order)):
-        hi = lo
-        while hi + 1 < len(order) and agree(values[order[lo]], values[order[hi + 1]], name, params):
-            hi += 1
-        members = tuple(sorted(given[j][1] for j in order[lo:hi + 1]))
-        key = (-len(members), values[order[hi]] - values[order[lo]], members[0])
-        if best is None or key < best[0]:
-            best = (key, members)
-    members = best[1]
-    majority = 2 * len(members) > len(readings)
-    chosen = [v for v, i in given if i in members] if majority else list(values)
+    values = np.array(list(given.values()))
+    value = float(np.median(values))
+    agreeing = tuple(i for i, v in given.items() if agree(v, value, name, params))
     spread = float(values.max() - values.min()) if len(values) > 1 else None
-    return Consensus(float(np.median(chosen)), spread, members, majority)
+    return Consensus(value, spread, agreeing, 2 * len(agreeing) > len(readings))
 
 
 def consensus_by_trait(slicings: list[Slicing], params: TillerParams) -> dict[str, Consensus]:
@@ -125,7 +114,7 @@ def consensus_by_trait(slicings: list[Slicing], params: TillerParams) -> dict[st
 
 
 def most_agreeing(slicings: list[Slicing], agreed: dict[str, Consensus]) -> Slicing:
-    """The slicing (with organs) in the agreeing group of the most traits, the earliest of those
+    """The slicing (with organs) that agrees with the most traits' values, the earliest of those
     tied: its landmarks and organs are the ones written, so that they match the reported values
     wherever it agrees."""
     usable = [i for i, s in enumerate(slicings) if s.organs is not None]

@@ -2426,22 +2426,20 @@ properties:
               0 and `slice_mm`; `[]`: the first slicing alone, no spread), and the organs and traits
               found again on each: one reading per slicing, phase 0 included, all in `traits.json`'s
               `qc.values_per_slicing_phase_mm`. Where a third of a slice decides a value, the cloud, not
-              the tiller, made it; several slicings show it and let the value be the one most of them
-              give. Costs one skeleton and organ search per phase. An even number of phases makes the
-              slicings odd in number, so that two readings cannot split them half and half"
+              the tiller, made it; several slicings show it, and their median does not hang on any one
+              of them. Costs one skeleton and organ search per phase. With an even number of phases the
+              slicings are odd in number, and the median is one of their readings"
           slicing_tolerance_rel:
             type: number
             default: 0.03
-            description: "... each trait is the median of the largest group of its readings whose
-              smallest and largest differ by at most this (lengths, relative to the smallest; the
-              issue's 3 %) when that group holds more than half the slicings; otherwise the median of
-              every reading, flagged `slicing_unstable`. Its `spread` is the range of every reading"
+            description: "... each trait is the median of its readings, its `spread` their range; where
+              no more than half the slicings give a reading within this of the median (lengths,
+              relative; the issue's 3 %), it is flagged `slicing_unstable`"
             exclusiveMinimum: 0
           slicing_tolerance_deg:
             type: number
             default: 5.0
-            description: "... and for angles, readings within this many degrees of each other (the
-              issue's 5°)"
+            description: "... and for angles, within this many degrees of the median (the issue's 5°)"
             exclusiveMinimum: 0
 
   # ---------------------------------------------------------------- grains

@@ -1,4 +1,4 @@
-"""The skeleton's slicing phase, and the value that most slicings agree on (flagged where none do)."""
+"""The skeleton's slicing phase, and the median of the slicings' readings (flagged where most of them do not agree with it)."""
 
 from __future__ import annotations
 
@@ -27,38 +27,41 @@ def test_the_slices_are_cut_at_the_phase_and_every_slice_after(phase_mm):
     assert first == pytest.approx((phase_mm if phase_mm else 3.0) + 1.45, abs=0.06)
 
 
-def test_a_trait_is_the_median_of_the_readings_most_slicings_agree_on():
+def test_a_trait_is_the_median_of_the_slicings_readings():
     """Five slicings: four first internodes within 3 % of each other and one 10 % longer (a node
-    found a slice away) give the median of the four, whatever the order of the readings; the
-    spread is the range of all five."""
+    found a slice away) give their median, whatever the order of the readings; the four agree
+    with it, a majority; the spread is the range of all five."""
     params = tiller_params(slicing_tolerance_rel=0.03)
     readings = [38.07, 34.4, 34.5, 34.45, 34.3]
     for order in ([0, 1, 2, 3, 4], [4, 2, 0, 3, 1], [1, 0, 3, 4, 2]):
         agreed = consensus([readings[i] for i in order], "first_internode_length_cm", params)
         assert agreed.majority
-        assert agreed.value == pytest.approx(34.425)
+        assert agreed.value == 34.45
         assert agreed.spread == pytest.approx(38.07 - 34.3)
         assert len(agreed.agreeing) == 4 and order.index(0) not in agreed.agreeing
 
 
-def test_without_a_majority_the_median_of_all_readings_is_flagged():
-    """Two readings each found by two of five slicings, and one slicing without the trait: no
-    group holds more than half the slicings, so the trait has no consensus (measure_auto flags
-    it slicing_unstable) and its value is the median of the four readings, not either group's."""
+def test_where_no_majority_agrees_with_the_median_the_trait_has_no_consensus():
+    """Two readings each found by two of five slicings, and one slicing without the trait: the
+    median lies between them and no reading within 3 % of it, so the trait has no consensus
+    (measure_auto flags it slicing_unstable)."""
     params = tiller_params(slicing_tolerance_rel=0.03)
     agreed = consensus([38.1, 34.4, None, 38.2, 34.5], "first_internode_length_cm", params)
-    assert not agreed.majority
+    assert not agreed.majority and agreed.agreeing == ()
     assert agreed.value == pytest.approx(np.median([38.1, 34.4, 38.2, 34.5]))
     assert agreed.spread == pytest.approx(38.2 - 34.4)
+    three_of_five = consensus([38.1, 34.4, None, 34.6, 34.5], "first_internode_length_cm", params)
+    assert three_of_five.majority and three_of_five.agreeing == (1, 3, 4)
 
 
 def test_angles_agree_within_the_tolerance_in_degrees():
-    """Angles agree within slicing_tolerance_deg (5 degrees here): 20, 22.9 and 24.5 are one group,
-    40 and 41 another; the larger is a majority of five."""
+    """Angles agree within slicing_tolerance_deg (5 degrees here): 20, 22.9 and 24.5 with their
+    median 24.5, a majority of five; 20, 26, 32, 40 and 41 have only 32 itself within 5 degrees
+    of theirs."""
     params = tiller_params(slicing_tolerance_deg=5.0)
     agreed = consensus([40.0, 20.0, 22.9, 41.0, 24.5], "flag_leaf_angle_deg", params)
     assert agreed.majority and agreed.agreeing == (1, 2, 4)
-    assert agreed.value == pytest.approx(22.9)
+    assert agreed.value == 24.5
     assert consensus([40.0, 20.0, 26.0, 41.0, 32.0], "flag_leaf_angle_deg", params).majority is False
 
 
