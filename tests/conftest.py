@@ -90,3 +90,14 @@ def small_sfm(small_capture: Path, tmp_path_factory: pytest.TempPathFactory) -> 
     return ingest_and_map(small_capture, tmp_path_factory.mktemp("sfm"),
                           IngestParams.from_config(config["ingest"]),
                           SfmParams.from_config(config["sfm"]))
+
+
+@pytest.fixture(scope="module")
+def upright_scene():
+    """The default hand-built tiller scene (tests/fixtures/tiller_clouds.py), not moved to a random
+    frame (y is up), for tests that cut or edit it."""
+    import numpy as np
+
+    from fixtures.tiller_clouds import SceneSpec, make_scene
+
+    return make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))

@@ -15,7 +15,7 @@ from cereal3d.tiller import measure_auto, measure_landmarks, measure_sample
 from cereal3d.tiller.export import traits_table, write_traits_json
 from fixtures.tiller_clouds import CloudNoise, simulated_scene_cloud
 from conftest import small_capture_config
-from test_tiller_geometry import CONFIG_AUTO, first_look_flags, tiller_params
+from fixtures.tiller_hand_built import CONFIG_AUTO, first_look_flags, tiller_params
 
 LENGTHS = ("flag_leaf_length_cm", "panicle_length_cm", "first_internode_length_cm", "stem_length_cm")
 ANGLES = ("flag_leaf_angle_deg", "second_leaf_angle_deg", "third_leaf_angle_deg")

@@ -19,7 +19,7 @@ from cereal3d.tiller.polyline import project_on_polyline
 from cereal3d.tiller.skeleton import Skeleton
 from conftest import small_capture_config
 from test_tiller_auto import ERECT_FLAG_LEAF
-from test_tiller_geometry import tiller_params
+from fixtures.tiller_hand_built import tiller_params
 
 #: Drawn around the small capture's traits (a bench draw): a 27 cm flag leaf at 20 degrees whose
 #: blade the skeleton loses in the panicle in the draws below.

@@ -15,7 +15,7 @@ from cereal3d.tiller.isolate import isolate_tiller
 from cereal3d.tiller.skeleton import Skeleton
 from cereal3d.tiller.support import bridges_tiller
 from fixtures.tiller_clouds import SceneSpec, make_scene
-from test_tiller_geometry import tiller_params
+from fixtures.tiller_hand_built import tiller_params
 
 
 @pytest.fixture(scope="module")

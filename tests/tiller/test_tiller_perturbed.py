@@ -14,7 +14,7 @@ from cereal3d.tiller.landmarks import traits_from_landmarks
 from conftest import small_capture_config
 from fixtures.tiller_clouds import CloudNoise, simulated_scene_cloud
 from test_tiller_auto import ERECT_FLAG_LEAF
-from test_tiller_geometry import CONFIG_AUTO, tiller_params
+from fixtures.tiller_hand_built import CONFIG_AUTO, tiller_params
 
 
 def perturbed(points: np.ndarray, colors: np.ndarray, rng: np.random.Generator, jitter_mm: float,

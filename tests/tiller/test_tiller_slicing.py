@@ -8,7 +8,7 @@ import pytest
 from cereal3d.errors import InputError
 from cereal3d.tiller.slicings import consensus
 from cereal3d.tiller.skeleton import knn_graph, level_set_skeleton
-from test_tiller_geometry import tiller_params
+from fixtures.tiller_hand_built import tiller_params
 
 
 @pytest.mark.parametrize("phase_mm", [0.0, 1.0, 2.0])
