@@ -23,7 +23,7 @@ from typing import Any
 import pandas as pd
 
 from cereal3d.errors import InputError, OutputWriteError
-from cereal3d.verify import Verify, check_json, check_tsv
+from cereal3d.verify import Verify, check_json, check_text, check_tsv
 
 
 #: The errors of a write that the disk, quota or file-size limit refused.
@@ -99,6 +99,12 @@ def write_json(path: str | os.PathLike, data: Any) -> None:
 
 def read_json(path: str | os.PathLike) -> Any:
     return json.loads(Path(path).read_text())
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write `text` (UTF-8), atomically."""
+    with atomic_path(path, check_text(text)) as tmp:
+        tmp.write_text(text, encoding="utf-8")
 
 
 def write_tsv(path: str | os.PathLike, table: pd.DataFrame, index: bool = False) -> None:

@@ -4,11 +4,12 @@ The table is assembled from whatever each stage wrote for a sample, so that a ba
 `--keep-going` still records, for a sample that failed, how far it got and where its log is.
 A stage that has a log but no output was started and did not finish (failed, or killed); a stage
 with neither was simply not run (not targeted, or waiting on another sample), and says so rather
-than being reported as a failure.
+than being reported as a failure. `qc_html` renders the table for the Snakemake report.
 """
 
 from __future__ import annotations
 
+import html
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -106,6 +107,40 @@ def qc_table(
         for sample, landrace in samples
     ]
     return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def stage_files(sample: str, results: str | Path, stages: Sequence[str] = tuple(STAGE_FILES)) -> list[Path]:
+    """The summary files `sample_qc` reads for a sample that goes through `stages`, in stage order."""
+    paths = _stage_paths(sample, Path(results))
+    return [paths[stage] for stage in STAGE_FILES if stage in stages]
+
+
+def qc_html(table: pd.DataFrame) -> str:
+    """The QC table as a standalone HTML page: a line counting the samples by status, then one row
+    per sample (failed rows in red, not-run rows in grey) with every column, cells escaped."""
+    counts = table["status"].value_counts()
+    summary = ", ".join(f"{counts[status]} {status}" for status in ("complete", "failed", "not run")
+                        if status in counts)
+    header = "".join(f"<th>{html.escape(str(column))}</th>" for column in table.columns)
+    rows = []
+    for record in table.itertuples(index=False):
+        cells = "".join(f"<td>{_cell(value)}</td>" for value in record)
+        status = html.escape(str(record.status)).replace(" ", "-")
+        rows.append(f'<tr class="{status}">{cells}</tr>')
+    return (
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>cereal3d QC</title><style>"
+        "body{font-family:sans-serif;font-size:13px}table{border-collapse:collapse}"
+        "th,td{border:1px solid #ccc;padding:2px 6px;text-align:left;vertical-align:top}"
+        "th{background:#eee}tr.failed{background:#fdd}tr.not-run{color:#777}</style></head><body>\n"
+        f"<p>{len(table)} sample{'' if len(table) == 1 else 's'}: {html.escape(summary or 'none')}</p>\n"
+        f"<table>\n<thead><tr>{header}</tr></thead>\n<tbody>\n" + "\n".join(rows)
+        + "\n</tbody>\n</table>\n</body></html>\n"
+    )
+
+
+def _cell(value: Any) -> str:
+    """A table cell as escaped text; missing values are empty."""
+    return "" if value is None or (isinstance(value, float) and pd.isna(value)) else html.escape(str(value))
 
 
 def _read_output(path: Path) -> dict[str, Any] | None:

@@ -37,6 +37,18 @@ def check_json(path: Path) -> None:
         raise OutputWriteError(path, f"does not read back as JSON ({error})") from None
 
 
+def check_text(expected: str) -> Verify:
+    """The file reads back as the text written (a page or a note, all of it)."""
+    def check(path: Path) -> None:
+        try:
+            written = path.read_text(encoding="utf-8")
+        except (OSError, ValueError) as error:
+            raise OutputWriteError(path, f"does not read back as text ({error})") from None
+        if written != expected:
+            raise OutputWriteError(path, f"reads back {len(written)} of {len(expected)} characters")
+    return check
+
+
 def check_tsv(n_rows: int) -> Verify:
     """The TSV reads back with `n_rows` data rows."""
     def check(path: Path) -> None:

@@ -51,6 +51,25 @@ def snakemake(
     )
 
 
+def build_report(
+    workdir: Path, *args: str, project: Path | None = None, env: dict[str, str] | None = None
+) -> Path:
+    """Run `snakemake --report` with `args` (those of the run it reports on) in `workdir`; the page
+    is written into `project` (the run's working directory, `workdir` unless --directory moves it)
+    as report.html, whose path is returned. Fail the test if Snakemake cannot build it."""
+    html = (project or workdir) / "report.html"
+    built = snakemake(workdir, *args, "--report", str(html), env=env)
+    assert built.returncode == 0, built.stdout[-3000:] + built.stderr[-3000:]
+    return html
+
+
+def run_figures(project: Path) -> list[str]:
+    """Every figure (PNG) and page (HTML) a run wrote under `project`/results, as paths relative
+    to `project`: the report must hold each of them."""
+    return sorted(str(path.relative_to(project)) for suffix in ("png", "html")
+                  for path in (project / "results").rglob(f"*.{suffix}"))
+
+
 def write_yaml(path: Path, content: dict[str, Any]) -> Path:
     """Write `content` as YAML (for --configfile overrides) and return the path."""
     path.parent.mkdir(parents=True, exist_ok=True)

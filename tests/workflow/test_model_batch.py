@@ -1,6 +1,7 @@
 """A trait-only batch: a sample sheet whose `model` column names an existing cloud in mm, run from
 a lab's own project folder (`snakemake -s <workflow>/Snakefile --configfile my_batch.yaml`), with
-every relative path resolved against that folder (the working directory)."""
+every relative path resolved against that folder (the working directory); then its report, which
+holds the QC table beside the tiller figures."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ import pytest
 
 from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks
 from fixtures.tiller_clouds import SceneSpec, make_scene
-from helpers_workflow import copy_workflow, dry_run, snakemake, write_yaml
+from helpers_browser import check_report
+from helpers_workflow import build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
 
@@ -40,18 +42,18 @@ def model_batch(tmp_path_factory):
     args = ("-s", str(workflow / "Snakefile"), "--configfile", "my_batch.yaml")
     plan = dry_run(project, *args)
     result = snakemake(project, *args, "--cores", "2", timeout_s=600)
-    return project, plan, result, traits_from_landmarks(scene.landmarks)
+    return project, plan, result, traits_from_landmarks(scene.landmarks), args
 
 
 def test_a_model_column_sends_the_sample_to_the_tiller_stage_alone(model_batch):
-    _, plan, _, _ = model_batch
+    _, plan, _, _, _ = model_batch
     assert plan.counts()["tiller"] == 1 and plan.counts()["tiller_table"] == 1
     assert not plan.rules() & RECONSTRUCTION_RULES
     assert not any(rule.startswith("gwas") for rule in plan.rules())
 
 
 def test_traits_measured_on_the_given_model_match_its_truth(model_batch):
-    project, _, result, truth = model_batch
+    project, _, result, truth, _ = model_batch
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     traits = json.loads((project / "results" / "tiller" / "T1" / "traits.json").read_text())
     assert traits["model"] == "clouds/T1.ply"  # the sheet's path, read from the project folder
@@ -61,6 +63,17 @@ def test_traits_measured_on_the_given_model_match_its_truth(model_batch):
 
 
 def test_qc_counts_the_tiller_stage_alone_for_a_given_model(model_batch):
-    project, _, _, _ = model_batch
+    project, _, _, _, _ = model_batch
     row = pd.read_csv(project / "results" / "tables" / "qc.tsv", sep="\t", keep_default_na=False).iloc[0]
     assert (row["last_stage"], row["failed_stage"]) == ("tiller", "")
+
+
+def test_the_report_holds_the_qc_table_beside_the_tiller_figures(model_batch):
+    project, _, result, _, args = model_batch
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    figures = run_figures(project)
+    assert {"results/tables/qc.html", "results/tiller/T1/snapshot.png",
+            "results/tiller/trait_distributions.png"} <= set(figures)
+    shown = check_report(build_report(project, *args), figures)
+    assert shown.table_rows == {"results/tables/qc.html": 1}  # one row: the batch's one sample
+    assert "QC" in shown.page_text

@@ -1,7 +1,8 @@
 """The tiller, tiller_table, tiller figure and validate_tiller rules end to end on given models (one
 automatic, one with CloudCompare picks), through Snakemake in a throw-away copy of the workflow;
 then `snakemake --report` on that run: every figure it wrote is in the report with its caption, and
-the report renders in a real headless browser with no console errors and every image decoding."""
+the report renders in a real headless browser with no console errors and every image decoding
+(tests/helpers_browser.py)."""
 
 from __future__ import annotations
 
@@ -14,8 +15,8 @@ import pytest
 
 from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks, write_picked_points
 from fixtures.tiller_clouds import SceneSpec, make_scene
-from helpers_browser import IMAGE_WIDTHS_JS, headless_chromium
-from helpers_workflow import copy_workflow, snakemake, write_yaml
+from helpers_browser import check_report
+from helpers_workflow import build_report, copy_workflow, run_figures, snakemake, write_yaml
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
 
@@ -103,40 +104,12 @@ def test_validation_compares_with_manual_and_truth(tiller_run):
     assert set(truth.index) == set(TRAITS) and (truth["n"] == 2).all()
 
 
-@pytest.fixture(scope="module")
-def report(tiller_run):
+def test_every_figure_of_the_run_is_in_the_report_renders_and_loads(tiller_run):
     work, _, result = tiller_run
     assert result.returncode == 0, result.stderr[-3000:]
-    built = snakemake(work, "--cores", "1", "--configfile", "config/config.yaml", "override.yaml",
-                      "--report", "report.html", timeout_s=600)
-    assert built.returncode == 0, built.stderr[-3000:]
-    figures = sorted(str(p.relative_to(work)) for p in (work / "results").rglob("*.png"))
-    return work / "report.html", figures
-
-
-def test_every_figure_of_the_run_is_in_the_report_with_a_caption(report):
-    html, figures = report
-    text = html.read_text()
+    html = build_report(work, "--cores", "1", "--configfile", "config/config.yaml", "override.yaml")
+    figures = run_figures(work)
     assert {"results/tiller/trait_distributions.png", "results/tiller/trait_correlations.png",
             "results/tiller/A1/snapshot.png", "results/validation/tiller_scatter.png"} <= set(figures)
-    with headless_chromium() as browser:
-        browser.get(html.as_uri())
-        entries = browser.execute_script("return results;")
-    missing = [f for f in figures if f not in entries]
-    assert not missing, f"figures not in the report: {missing}"
-    assert all(entries[f]["caption"].strip() for f in figures)
-    assert "data:image/png" in text
-
-
-def test_the_report_renders_without_console_errors_and_every_image_loads(report):
-    html, figures = report
-    with headless_chromium() as browser:
-        browser.set_script_timeout(60)
-        browser.get(html.as_uri())
-        entries = browser.execute_script("return results;")
-        widths = browser.execute_async_script(IMAGE_WIDTHS_JS, [entries[f]["data_uri"] for f in figures])
-        page_text = browser.find_element("tag name", "body").text
-        errors = [entry for entry in browser.get_log("browser") if entry["level"] == "SEVERE"]
-    assert not errors, errors
-    assert all(width > 0 for width in widths), dict(zip(figures, widths))
-    assert "Tiller" in page_text  # the report's menu lists the figures' category
+    shown = check_report(html, figures)
+    assert "Tiller" in shown.page_text  # the report's menu lists the figures' category
