@@ -13,10 +13,15 @@ from cereal3d.errors import InputError
 from snakemake.exceptions import WorkflowError
 
 DEFAULT_CONFIG = os.path.join(workflow.basedir, "config", "config.yaml")
+# The default config, and every --configfile file (Snakemake has read those already; one it
+# cannot parse stopped it with its own message, and `python -m cereal3d.config_file FILE` names
+# the line): a tab or a tag is refused with the file and line, as Snakemake's message is not.
+CONFIG_FILES = [DEFAULT_CONFIG, *map(str, workflow.overwrite_configfiles)]
 
-try:  # Snakemake's own message for a YAML slip names no line
-    if os.path.exists(DEFAULT_CONFIG):
-        check_config_yaml(DEFAULT_CONFIG)
+try:
+    for path in CONFIG_FILES:
+        if os.path.exists(path):
+            check_config_yaml(path)
 except InputError as error:
     raise WorkflowError(str(error)) from None
 

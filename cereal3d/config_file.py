@@ -1,12 +1,18 @@
-"""Checks of a YAML config file before Snakemake loads it, so that a slip names its line.
+"""Checks of a config file's YAML, so that a slip names its file and line.
 
-Snakemake's own message for a tab or a bad tag is "not valid JSON or YAML" without a line. Here
-the file is parsed with the safe loader, which also refuses the Python tags (`!!python/...`) that
-could run code when the file is loaded.
+Snakemake's own message for a tab or a bad tag is "not valid JSON or YAML" without a file or a
+line. Here the file is parsed with the safe loader, which also refuses the Python tags
+(`!!python/...`) that could run code when the file is loaded; a JSON file (which Snakemake reads
+as JSON first) passes as it is. The Snakefile checks the default config before Snakemake loads it
+and every `--configfile` file once Snakemake has read it (Snakemake reads those before the
+Snakefile runs, so a file it cannot parse at all stops it first): `python -m cereal3d.config_file
+FILE...` checks files from the shell, naming the line.
 """
 
 from __future__ import annotations
 
+import json
+import sys
 from pathlib import Path
 
 import yaml
@@ -18,6 +24,11 @@ def check_config_yaml(path: str | Path) -> None:
     """Raise InputError naming the line and the fix when `path` is not plain, safe YAML."""
     path = Path(path)
     text = path.read_text()
+    try:
+        json.loads(text)
+        return
+    except ValueError:
+        pass
     try:
         yaml.safe_load(text)
     except yaml.MarkedYAMLError as error:
@@ -33,3 +44,21 @@ def check_config_yaml(path: str | Path) -> None:
                              "remove the tag and write the value itself") from None
         raise InputError(where, f"is not valid YAML ({error.problem})",
                          "fix the YAML at that line (indentation, a ':' after each key, quotes)") from None
+
+
+def main(paths: list[str]) -> int:
+    """Check each config file; print what is wrong with each that fails. Exit status 1 if any does."""
+    failed = 0
+    for path in paths:
+        try:
+            check_config_yaml(path)
+        except (InputError, OSError) as error:
+            print(error, file=sys.stderr)
+            failed += 1
+        else:
+            print(f"{path}: plain YAML, no tabs or tags")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -31,3 +31,9 @@ def test_plain_yaml_passes(tmp_path: Path) -> None:
     path = tmp_path / "config.yaml"
     path.write_text("demo:\n  seed: 3\n  names: [a, b]\n")
     check_config_yaml(path)
+
+
+def test_a_json_config_with_tabs_passes_as_snakemake_reads_it_as_json(tmp_path: Path) -> None:
+    path = tmp_path / "config.json"
+    path.write_text('{\n\t"demo": {"seed": 3}\n}\n')
+    check_config_yaml(path)

@@ -1,5 +1,6 @@
 """The workflow's classification rules on a small grain table: grain_classify writes the metrics,
-importances, figures and models; grain_predict labels the chosen scans with a saved model."""
+importances, figures and models; grain_predict labels the chosen scans with a saved model; the
+report of that run holds every classification figure."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from helpers_workflow import REPO, copy_workflow, snakemake, write_yaml
+from helpers_browser import check_report
+from helpers_workflow import (
+    REPO, build_report, copy_workflow, run_figures, snakemake, write_yaml,
+)
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from fixtures.grain_table import GrainTableDesign, make_grain_table  # noqa: E402
@@ -18,8 +22,11 @@ pytestmark = pytest.mark.workflow
 OUT = Path("results/grains/classify")
 
 
-def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None:
-    workflow = copy_workflow(tmp_path / "workflow")
+@pytest.fixture(scope="module")
+def classify_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, tuple[str, ...]]:
+    """The workflow copy after grain_classify, grain_trait_figures and grain_predict ran, and the
+    arguments (targets, config) they ran with."""
+    workflow = copy_workflow(tmp_path_factory.mktemp("classify") / "workflow")
     table = workflow / "grain_input" / "grain_traits.tsv"
     table.parent.mkdir()
     make_grain_table(GrainTableDesign(n_scans=12, seed=4)).table.to_csv(table, sep="\t",
@@ -29,11 +36,16 @@ def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None
         "models": ["nb", "xgboost"], "permutation_repeats": 1,
         "predict": {"enabled": True, "table": str(table), "scans": ["S002", "S005"],
                     "tasks": ["filled"], "model": "xgboost", "preset": "paper"}}})
-    targets = [str(OUT / "filled" / "predictions.tsv"), str(OUT / "trait_correlation.png")]
-    result = snakemake(workflow, *targets, "--cores", "2", "--configfile", str(overrides),
+    targets = (str(OUT / "filled" / "predictions.tsv"), str(OUT / "trait_correlation.png"))
+    args = (*targets, "--configfile", str(overrides))
+    result = snakemake(workflow, *args, "--cores", "2",
                        env={"PYTHONPATH": str(REPO)})  # this checkout's library
     assert result.returncode == 0, result.stdout + result.stderr
+    return workflow, args
 
+
+def test_grain_classify_and_predict_run_on_a_small_table(classify_run) -> None:
+    workflow, _ = classify_run
     metrics = pd.read_csv(workflow / OUT / "filled" / "cv_metrics.tsv", sep="\t")
     assert sorted(zip(metrics["model"], metrics["preset"], metrics["folds"])) == sorted(
         [(m, p, "grouped") for m in ("nb", "xgboost") for p in ("paper", "tuned")]
@@ -53,3 +65,13 @@ def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None
     assert set(predictions["predicted_filled"]) <= {"filled", "unfilled"}
     total = predictions[["p_filled", "p_unfilled"]].astype(float).sum(axis=1)
     assert (total - 1).abs().max() < 1e-6
+
+
+def test_the_report_holds_every_classification_figure(classify_run) -> None:
+    workflow, args = classify_run
+    figures = run_figures(workflow)
+    assert {str(OUT / "filled" / f"{plot}_{preset}.png") for plot in ("confusion", "roc")
+            for preset in ("paper", "tuned")} | {str(OUT / "trait_correlation.png"),
+                                                 str(OUT / "filled_by_variety.png")} <= set(figures)
+    html = build_report(workflow, *args, env={"PYTHONPATH": str(REPO)})
+    assert "Grain classification" in check_report(html, figures).page_text

@@ -1,5 +1,6 @@
 """The simulate_grain_scan, grains, grain_table and validate_grains rules end to end on a tiny demo
-batch (the reference sphere and one rice plate), through Snakemake in a throw-away copy."""
+batch (the reference sphere and one rice plate), through Snakemake in a throw-away copy; then the
+batch's report, which holds each scan's layout and the validation scatter."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ import pandas as pd
 import pytest
 
 from cereal3d.grains.outputs import read_labelled_ply
-from helpers_workflow import REPO, copy_workflow, snakemake, write_yaml
+from helpers_browser import check_report
+from helpers_workflow import (
+    REPO, build_report, copy_workflow, run_figures, snakemake, write_yaml,
+)
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
 
@@ -56,3 +60,11 @@ def test_validation_reports_the_sphere_and_per_species_metrics(grains_run):
 def test_labelled_ply_holds_every_position(grains_run):
     points, labels = read_labelled_ply(grains_run / "results" / "grains" / "R01_1" / "labelled.ply")
     assert len(points) == len(labels) and set(labels) == set(range(26))
+
+
+def test_the_report_holds_each_scans_layout_and_the_validation_scatter(grains_run):
+    figures = run_figures(grains_run)
+    assert {*(f"results/grains/{scan}/layout.png" for scan in SCANS),
+            "results/validation/grain_scatter.png"} <= set(figures)
+    html = build_report(grains_run, "--configfile", "override.yaml", env={"PYTHONPATH": str(REPO)})
+    assert "Grains" in check_report(html, figures).page_text

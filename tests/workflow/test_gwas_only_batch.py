@@ -2,6 +2,7 @@
 project folder that `snakemake --directory` points at (relative paths resolve against it).
 
 The PLINK set is a small panel (80 landraces x 1,500 SNPs) from the demo's population simulator.
+The batch's report holds each trait's Manhattan and QQ plot.
 """
 
 from __future__ import annotations
@@ -15,7 +16,10 @@ from cereal3d.gwas.plink import write_plink
 from cereal3d.io import write_tsv
 from cereal3d.simulate.genome import write_gff3
 from cereal3d.simulate.population import PopulationConfig, simulate_population
-from helpers_workflow import REPO, copy_workflow, dry_run, snakemake, write_yaml
+from helpers_browser import check_report
+from helpers_workflow import (
+    REPO, build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml,
+)
 from fixtures.defaults import default_config
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
@@ -42,18 +46,18 @@ def gwas_batch(tmp_path_factory):
     args = ("--directory", str(project), "--configfile", str(config))
     plan = dry_run(workflow, *args)
     result = snakemake(workflow, *args, "--cores", "2", timeout_s=600)
-    return project, plan, result, population
+    return project, plan, result, population, (workflow, args)
 
 
 def test_without_a_sample_sheet_only_the_gwas_rules_are_planned(gwas_batch):
-    _, plan, _, _ = gwas_batch
+    _, plan, _, _, _ = gwas_batch
     assert plan.rules() - {"all"} and all(rule.startswith("gwas_") for rule in plan.rules() - {"all"})
     # the per-trait GEMMA jobs are planned once the phenotype checkpoint has screened the traits
     assert plan.counts()["gwas_phenotypes"] == 1
 
 
 def test_the_gwas_runs_on_the_external_phenotypes_from_the_project_folder(gwas_batch):
-    project, _, result, population = gwas_batch
+    project, _, result, population, _ = gwas_batch
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     phenotypes = pd.read_csv(project / "results" / "tables" / "phenotypes.tsv", sep="\t")
     assert len(phenotypes) == population.genotypes.n_individuals
@@ -62,3 +66,13 @@ def test_the_gwas_runs_on_the_external_phenotypes_from_the_project_folder(gwas_b
     assoc = pd.read_csv(project / "results" / "gwas" / "stem_length_cm" / "assoc.tsv", sep="\t")
     assert 1000 <= len(assoc) <= population.genotypes.n_snps  # after MAF / missingness QC
     assert not (project / "results" / "ingest").exists()
+
+
+def test_the_report_holds_each_traits_manhattan_and_qq_plot(gwas_batch):
+    project, _, result, _, (workflow, args) = gwas_batch
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    figures = run_figures(project)
+    plots = {f"results/gwas/{trait}/{plot}.png" for trait in TRAITS for plot in ("manhattan", "qq")}
+    assert plots <= set(figures)
+    shown = check_report(build_report(workflow, *args, project=project), figures)
+    assert "GWAS" in shown.page_text

@@ -15,7 +15,9 @@ import pytest
 from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks
 from fixtures.tiller_clouds import SceneSpec, make_scene
 from helpers_browser import check_report
-from helpers_workflow import build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml
+from helpers_workflow import (
+    build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml,
+)
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
 

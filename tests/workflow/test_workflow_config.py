@@ -3,6 +3,8 @@ exactly the rules whose parameters changed (issue 2: config, rules, tests)."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -115,6 +117,31 @@ def test_missing_user_input_path_fails_naming_sample_and_column(workflow: Path) 
     sheet.loc[1, "images"] = "/nonexistent/phone_photos"
     message = sheet_error(workflow, "missing_path", sheet)
     assert f"sample {sample}: images path '/nonexistent/phone_photos' does not exist" in message
+
+
+def test_a_tag_in_a_users_config_file_fails_naming_the_file_and_line(workflow: Path) -> None:
+    configfile = workflow / "overrides" / "tagged.yaml"
+    configfile.parent.mkdir(exist_ok=True)
+    configfile.write_text("demo:\n  seed: !!python/name:os.getcwd\n")  # Snakemake's loader takes it
+    result = snakemake(workflow, "-n", "--configfile", str(configfile))
+    assert result.returncode != 0
+    assert f"{configfile} line 2, column 9" in result.stdout + result.stderr
+    assert "config files hold plain values only" in result.stdout + result.stderr
+
+
+def test_a_tab_in_a_users_config_file_stops_the_run_and_the_checker_names_its_line(
+    workflow: Path,
+) -> None:
+    configfile = workflow / "overrides" / "tabbed.yaml"
+    configfile.parent.mkdir(exist_ok=True)
+    configfile.write_text("demo:\n  enabled: true\n\tseed: 3\n")
+    result = snakemake(workflow, "-n", "--configfile", str(configfile))
+    # Snakemake reads --configfile files before the Snakefile runs and names neither file nor line
+    assert result.returncode != 0 and "not valid JSON or YAML" in result.stdout + result.stderr
+    checked = subprocess.run([sys.executable, "-m", "cereal3d.config_file", str(configfile)],
+                             capture_output=True, text=True)
+    assert checked.returncode == 1
+    assert f"{configfile} line 3, column 1: indented with a tab" in checked.stderr
 
 
 # ----------------------------------------------------------------------------- demo planning
