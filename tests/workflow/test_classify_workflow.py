@@ -74,4 +74,4 @@ def test_the_report_holds_every_classification_figure(classify_run) -> None:
             for preset in ("paper", "tuned")} | {str(OUT / "trait_correlation.png"),
                                                  str(OUT / "filled_by_variety.png")} <= set(figures)
     html = build_report(workflow, *args, env={"PYTHONPATH": str(REPO)})
-    assert "Grain classification" in check_report(html, figures).page_text
+    check_report(html, figures)

@@ -3,6 +3,7 @@ house style asks of it (issue 2, items 5 and 7)."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -44,3 +45,13 @@ def test_every_rule_declares_log_benchmark_memory_and_runtime(tmp_path: Path) ->
         if missing:
             lacking[job.rule] = missing
     assert not lacking, f"rules lacking house-style directives: {lacking}"
+
+
+def test_every_report_figure_names_a_caption_file_that_exists_and_every_caption_is_used() -> None:
+    rules = "\n".join(p.read_text() for p in sorted((REPO / "rules").glob("*.smk")))
+    figures = len(re.findall(r"\breport\(", rules))
+    captions = re.findall(r'caption="\.\./(report/[\w.]+\.rst)"', rules)
+    assert figures >= 10 and len(captions) == figures, "a report() without a caption file"
+    assert not [c for c in captions if not (REPO / c).read_text().strip()], "an empty caption"
+    unused = {str(p.relative_to(REPO)) for p in (REPO / "report").glob("*.rst")} - set(captions)
+    assert not unused, f"caption files no rule uses: {unused}"

@@ -3,7 +3,8 @@ with no depth frame, and the phone's intrinsics given in a calibration.json held
 
 The photos are read from the shared data folder beside the checkout (../shared); they are not
 copied into the repository. Dense stereo is planned for the sample but not run here (minutes on
-two cores); ingest, SfM and the skipped scale are run through Snakemake.
+two cores); ingest, SfM and the skipped scale are run through Snakemake, and their report holds
+the scale figure.
 """
 
 from __future__ import annotations
@@ -15,7 +16,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from helpers_workflow import REPO, copy_workflow, dry_run, snakemake, write_yaml
+from helpers_browser import check_report
+from helpers_workflow import (
+    REPO, build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml,
+)
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slow]
 
@@ -44,18 +48,18 @@ def sfm_batch(tmp_path_factory):
     plan = dry_run(work, "--configfile", str(config))
     targets = ["results/sfm/monstree/sfm.json", "results/scale/monstree/scale.json"]
     result = snakemake(work, *targets, "--cores", "2", "--configfile", str(config), timeout_s=900)
-    return work, plan, result
+    return work, plan, result, (*targets, "--configfile", str(config))
 
 
 def test_an_sfm_only_sample_is_reconstructed_but_never_scaled_or_measured(sfm_batch):
-    _, plan, _ = sfm_batch
+    _, plan, _, _ = sfm_batch
     assert {rule: plan.counts()[rule] for rule in ("ingest", "sfm", "dense", "scale")} == dict.fromkeys(
         ("ingest", "sfm", "dense", "scale"), 1)
     assert not plan.rules() & {"model", "tiller", "tiller_table", "validate_scale"}
 
 
 def test_sfm_registers_most_real_phone_photos_without_a_depth_frame(sfm_batch):
-    work, _, result = sfm_batch
+    work, _, result, _ = sfm_batch
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     manifest = json.loads((work / "results" / "ingest" / "monstree" / "manifest.json").read_text())
     assert manifest["groups"]["phone"]["accepted"] == 23 and manifest["depth_frames"] == []
@@ -65,7 +69,7 @@ def test_sfm_registers_most_real_phone_photos_without_a_depth_frame(sfm_batch):
 
 
 def test_calibrated_intrinsics_are_held_fixed_for_portrait_and_landscape_photos(sfm_batch):
-    work, _, _ = sfm_batch
+    work, _, _, _ = sfm_batch
     sfm = json.loads((work / "results" / "sfm" / "monstree" / "sfm.json").read_text())
     cameras = {(c["width"], c["height"]): c for c in sfm["cameras"].values()}
     assert set(cameras) == {(1600, 1200), (1200, 1600)}  # both orientations registered
@@ -76,9 +80,18 @@ def test_calibrated_intrinsics_are_held_fixed_for_portrait_and_landscape_photos(
 
 
 def test_the_scale_is_skipped_with_a_note_and_the_model_stays_in_sfm_units(sfm_batch):
-    work, _, _ = sfm_batch
+    work, _, _, _ = sfm_batch
     scale = json.loads((work / "results" / "scale" / "monstree" / "scale.json").read_text())
     assert scale["mm_per_sfm_unit"] is None and scale["model_units"] == "sfm"
     assert scale["note"] == "no depth frame: model left in SfM units"
     assert "no depth frame: model left in SfM units" in (work / "logs" / "scale" / "monstree.log").read_text()
     assert not (work / "results" / "models").exists()
+
+
+def test_the_report_holds_the_scale_figure_that_says_the_sample_was_not_scaled(sfm_batch):
+    work, _, result, args = sfm_batch
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    figures = run_figures(work)
+    assert "results/scale/monstree/kde.png" in figures
+    shown = check_report(build_report(work, *args), figures)
+    assert "Scale" in shown.page_text
