@@ -47,7 +47,7 @@ def check_config_yaml(path: str | Path) -> None:
 
 
 def main(paths: list[str]) -> int:
-    """Check each config file; print what is wrong with each that fails. Exit status 1 if any does."""
+    """Check each config file and print what is wrong with each that fails; 1 if any does."""
     failed = 0
     for path in paths:
         try:

@@ -109,8 +109,10 @@ def qc_table(
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
-def stage_files(sample: str, results: str | Path, stages: Sequence[str] = tuple(STAGE_FILES)) -> list[Path]:
-    """The summary files `sample_qc` reads for a sample that goes through `stages`, in stage order."""
+def stage_files(
+    sample: str, results: str | Path, stages: Sequence[str] = tuple(STAGE_FILES)
+) -> list[Path]:
+    """The summary files `sample_qc` reads for a sample going through `stages`, in stage order."""
     paths = _stage_paths(sample, Path(results))
     return [paths[stage] for stage in STAGE_FILES if stage in stages]
 
@@ -132,7 +134,8 @@ def qc_html(table: pd.DataFrame) -> str:
         "body{font-family:sans-serif;font-size:13px}table{border-collapse:collapse}"
         "th,td{border:1px solid #ccc;padding:2px 6px;text-align:left;vertical-align:top}"
         "th{background:#eee}tr.failed{background:#fdd}tr.not-run{color:#777}</style></head><body>\n"
-        f"<p>{len(table)} sample{'' if len(table) == 1 else 's'}: {html.escape(summary or 'none')}</p>\n"
+        f"<p>{len(table)} sample{'' if len(table) == 1 else 's'}: "
+        f"{html.escape(summary or 'none')}</p>\n"
         f"<table>\n<thead><tr>{header}</tr></thead>\n<tbody>\n" + "\n".join(rows)
         + "\n</tbody>\n</table>\n</body></html>\n"
     )
@@ -140,7 +143,8 @@ def qc_html(table: pd.DataFrame) -> str:
 
 def _cell(value: Any) -> str:
     """A table cell as escaped text; missing values are empty."""
-    return "" if value is None or (isinstance(value, float) and pd.isna(value)) else html.escape(str(value))
+    missing = value is None or (isinstance(value, float) and pd.isna(value))
+    return "" if missing else html.escape(str(value))
 
 
 def _read_output(path: Path) -> dict[str, Any] | None:

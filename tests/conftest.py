@@ -90,3 +90,12 @@ def small_sfm(small_capture: Path, tmp_path_factory: pytest.TempPathFactory) -> 
     return ingest_and_map(small_capture, tmp_path_factory.mktemp("sfm"),
                           IngestParams.from_config(config["ingest"]),
                           SfmParams.from_config(config["sfm"]))
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """One headless Chromium for the session's report checks (tests/helpers_browser.py)."""
+    from helpers_browser import headless_chromium
+
+    with headless_chromium() as browser:
+        yield browser

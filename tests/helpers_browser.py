@@ -1,6 +1,7 @@
 """Open an HTML page in headless Chromium (Debian's chromium and chromium-driver, which
 `make setup` installs) through Selenium, and read what a person would see; `snakemake --report`
-pages get one check shared by every workflow test that builds one."""
+pages get one check shared by every workflow test that builds one, in one browser per test
+session (the `chromium` fixture of tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -67,28 +68,30 @@ class RenderedReport:
     console_errors: list[dict[str, Any]]
 
 
-def open_report(html: Path) -> RenderedReport:
-    """Load a `snakemake --report` page in headless Chromium and decode every result it holds."""
-    with headless_chromium() as browser:
-        browser.set_script_timeout(60)
-        browser.get(html.as_uri())
-        entries = browser.execute_script("return results;")
-        images = [path for path, entry in entries.items() if entry["mime_type"].startswith("image/")]
-        pages = [path for path, entry in entries.items() if entry["mime_type"] == "text/html"]
-        widths = browser.execute_async_script(IMAGE_WIDTHS_JS, [entries[p]["data_uri"] for p in images])
-        rows = browser.execute_async_script(TABLE_ROWS_JS, [entries[p]["data_uri"] for p in pages])
-        page_text = browser.find_element("tag name", "body").text
-        errors = [entry for entry in browser.get_log("browser") if entry["level"] == "SEVERE"]
-    return RenderedReport(entries, dict(zip(images, widths)), dict(zip(pages, rows)), page_text, errors)
+def open_report(browser: webdriver.Chrome, html: Path) -> RenderedReport:
+    """Load a `snakemake --report` page in `browser` and decode every result it holds."""
+    browser.get_log("browser")  # drop what earlier pages logged
+    browser.set_script_timeout(60)
+    browser.get(html.as_uri())
+    entries = browser.execute_script("return results;")
+    images = [path for path, entry in entries.items() if entry["mime_type"].startswith("image/")]
+    pages = [path for path, entry in entries.items() if entry["mime_type"] == "text/html"]
+    widths = browser.execute_async_script(IMAGE_WIDTHS_JS, [entries[p]["data_uri"] for p in images])
+    rows = browser.execute_async_script(TABLE_ROWS_JS, [entries[p]["data_uri"] for p in pages])
+    page_text = browser.find_element("tag name", "body").text
+    errors = [entry for entry in browser.get_log("browser") if entry["level"] == "SEVERE"]
+    return RenderedReport(entries, dict(zip(images, widths)), dict(zip(pages, rows)), page_text,
+                          errors)
 
 
-def check_report(html: Path, figures: Iterable[str]) -> RenderedReport:
+def check_report(browser: webdriver.Chrome, html: Path, figures: Iterable[str]) -> RenderedReport:
     """Assert that the report holds every one of `figures` (paths relative to the working
-    directory) with a caption, renders with no console error, and that each image decodes and
-    each HTML table has rows; return what it shows for further checks."""
+    directory) with a caption, renders in `browser` (the session's `chromium` fixture) with no
+    console error, and that each image decodes and each HTML table has rows; return what it
+    shows for further checks."""
     figures = sorted(figures)
     assert figures, "the run wrote no figure to look for"
-    report = open_report(html)
+    report = open_report(browser, html)
     missing = [f for f in figures if f not in report.entries]
     assert not missing, f"figures not in the report: {missing}"
     uncaptioned = [f for f in figures if not report.entries[f]["caption"].strip()]

@@ -100,7 +100,7 @@ def test_a_model_cut_short_counts_as_not_done(tmp_path: Path) -> None:
     assert row["last_stage"] == "scale" and row["failed_stage"] == "model"
 
 
-def test_qc_page_shows_failed_and_not_run_samples_as_such_with_their_cells_escaped(tmp_path: Path) -> None:
+def test_qc_page_shows_failed_and_not_run_samples_with_their_cells_escaped(tmp_path: Path) -> None:
     results, logs = tmp_path / "results", tmp_path / "logs"
     _write_stages(results, "A", {"ingest", "sfm"})
     _write_stages(results, "B<1>", {"ingest"})
@@ -108,5 +108,6 @@ def test_qc_page_shows_failed_and_not_run_samples_as_such_with_their_cells_escap
     page = qc_html(qc_table([("A", "L001"), ("B<1>", "L&2")], results, logs))
     assert page.count("<tr class=") == 2 and "<p>2 samples: 1 failed, 1 not run</p>" in page
     assert '<tr class="not-run"><td>A</td><td>L001</td><td>not run</td><td>sfm</td>' in page
-    assert '<tr class="failed"><td>B&lt;1&gt;</td><td>L&amp;2</td><td>failed</td><td>ingest</td>' in page
+    assert ('<tr class="failed"><td>B&lt;1&gt;</td><td>L&amp;2</td><td>failed</td><td>ingest</td>'
+            in page)
     assert "<td>nan</td>" not in page and "<td>None</td>" not in page

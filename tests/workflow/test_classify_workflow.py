@@ -67,11 +67,11 @@ def test_grain_classify_and_predict_run_on_a_small_table(classify_run) -> None:
     assert (total - 1).abs().max() < 1e-6
 
 
-def test_the_report_holds_every_classification_figure(classify_run) -> None:
+def test_the_report_holds_every_classification_figure(classify_run, chromium) -> None:
     workflow, args = classify_run
     figures = run_figures(workflow)
     assert {str(OUT / "filled" / f"{plot}_{preset}.png") for plot in ("confusion", "roc")
             for preset in ("paper", "tuned")} | {str(OUT / "trait_correlation.png"),
                                                  str(OUT / "filled_by_variety.png")} <= set(figures)
     html = build_report(workflow, *args, env={"PYTHONPATH": str(REPO)})
-    check_report(html, figures)
+    check_report(chromium, html, figures)

@@ -62,9 +62,9 @@ def test_labelled_ply_holds_every_position(grains_run):
     assert len(points) == len(labels) and set(labels) == set(range(26))
 
 
-def test_the_report_holds_each_scans_layout_and_the_validation_scatter(grains_run):
+def test_the_report_holds_each_scans_layout_and_the_validation_scatter(grains_run, chromium):
     figures = run_figures(grains_run)
     assert {*(f"results/grains/{scan}/layout.png" for scan in SCANS),
             "results/validation/grain_scatter.png"} <= set(figures)
     html = build_report(grains_run, "--configfile", "override.yaml", env={"PYTHONPATH": str(REPO)})
-    assert "Grains" in check_report(html, figures).page_text
+    assert "Grains" in check_report(chromium, html, figures).page_text

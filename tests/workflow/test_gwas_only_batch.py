@@ -68,10 +68,10 @@ def test_the_gwas_runs_on_the_external_phenotypes_from_the_project_folder(gwas_b
     assert not (project / "results" / "ingest").exists()
 
 
-def test_the_report_holds_each_traits_manhattan_and_qq_plot(gwas_batch):
+def test_the_report_holds_each_traits_manhattan_and_qq_plot(gwas_batch, chromium):
     project, _, result, _, (workflow, args) = gwas_batch
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     figures = run_figures(project)
     plots = {f"results/gwas/{trait}/{plot}.png" for trait in TRAITS for plot in ("manhattan", "qq")}
     assert plots <= set(figures)
-    check_report(build_report(workflow, *args, project=project), figures)
+    check_report(chromium, build_report(workflow, *args, project=project), figures)

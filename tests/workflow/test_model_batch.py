@@ -70,12 +70,12 @@ def test_qc_counts_the_tiller_stage_alone_for_a_given_model(model_batch):
     assert (row["last_stage"], row["failed_stage"]) == ("tiller", "")
 
 
-def test_the_report_holds_the_qc_table_beside_the_tiller_figures(model_batch):
+def test_the_report_holds_the_qc_table_beside_the_tiller_figures(model_batch, chromium):
     project, _, result, _, args = model_batch
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     figures = run_figures(project)
     assert {"results/tables/qc.html", "results/tiller/T1/snapshot.png",
             "results/tiller/trait_distributions.png"} <= set(figures)
-    shown = check_report(build_report(project, *args), figures)
+    shown = check_report(chromium, build_report(project, *args), figures)
     assert shown.table_rows == {"results/tables/qc.html": 1}  # one row: the batch's one sample
     assert "QC" in shown.page_text

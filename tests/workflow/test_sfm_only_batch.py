@@ -88,9 +88,9 @@ def test_the_scale_is_skipped_with_a_note_and_the_model_stays_in_sfm_units(sfm_b
     assert not (work / "results" / "models").exists()
 
 
-def test_the_report_holds_the_scale_figure_that_says_the_sample_was_not_scaled(sfm_batch):
+def test_the_report_holds_the_scale_figure_of_the_unscaled_sample(sfm_batch, chromium):
     work, _, result, args = sfm_batch
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     figures = run_figures(work)
     assert "results/scale/monstree/kde.png" in figures
-    check_report(build_report(work, *args), figures)
+    check_report(chromium, build_report(work, *args), figures)

@@ -106,12 +106,12 @@ def test_validation_compares_with_manual_and_truth(tiller_run):
     assert set(truth.index) == set(TRAITS) and (truth["n"] == 2).all()
 
 
-def test_every_figure_of_the_run_is_in_the_report_renders_and_loads(tiller_run):
+def test_every_figure_of_the_run_is_in_the_report_renders_and_loads(tiller_run, chromium):
     work, _, result = tiller_run
     assert result.returncode == 0, result.stderr[-3000:]
     html = build_report(work, "--cores", "1", "--configfile", "config/config.yaml", "override.yaml")
     figures = run_figures(work)
     assert {"results/tiller/trait_distributions.png", "results/tiller/trait_correlations.png",
             "results/tiller/A1/snapshot.png", "results/validation/tiller_scatter.png"} <= set(figures)
-    shown = check_report(html, figures)
+    shown = check_report(chromium, html, figures)
     assert "Tiller" in shown.page_text  # the report's menu lists the figures' category
