@@ -290,3 +290,33 @@ def get_gwas_trait_outputs(name: str):
     return lambda wildcards: expand(
         "results/gwas/{trait}/{name}", trait=get_gwas_analysed_traits(wildcards), name=name
     )
+
+
+# The per-sample QC table (rules/report.smk): qc.tsv after every run, qc.html for the report.
+from cereal3d.io import write_tsv
+from cereal3d.qc import qc_table, stage_files
+
+QC_SAMPLES = list(zip(SAMPLES["sample"], SAMPLES["landrace"]))
+QC_STAGES = {sample: STAGES_BY_KIND[kind] for sample, kind in SAMPLE_KINDS.items()}
+
+
+def get_qc_stage_files(wildcards) -> list[str]:
+    """Every per-sample stage summary the QC table reads."""
+    return [
+        str(path)
+        for sample, stages in QC_STAGES.items()
+        for path in stage_files(sample, "results", stages)
+    ]
+
+
+def write_qc_table() -> None:
+    """Write results/tables/qc.tsv from what each stage wrote, and print each sample that stopped."""
+    table = qc_table(QC_SAMPLES, "results", "logs", QC_STAGES)
+    write_tsv("results/tables/qc.tsv", table)
+    for row in table[table["status"] == "failed"].itertuples():
+        print(f"cereal3d QC: sample {row.sample} failed in {row.failed_stage}; see {row.log}")
+    for row in table[table["status"] == "not run"].itertuples():
+        print(
+            f"cereal3d QC: sample {row.sample} not run past {row.last_stage or 'its inputs'} "
+            f"({row.not_run_stage} not targeted or not reached)"
+        )
