@@ -101,3 +101,12 @@ def upright_scene():
     from fixtures.tiller_clouds import SceneSpec, make_scene
 
     return make_scene(np.random.default_rng(1), SceneSpec(rigid_transform=False))
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """One headless Chromium for the session's report checks (tests/helpers_browser.py)."""
+    from helpers_browser import headless_chromium
+
+    with headless_chromium() as browser:
+        yield browser
