@@ -37,6 +37,9 @@ from cereal3d.grains.params import GrainParams
 
 #: Neighbours farther than this (radians, in the normalised frame) do not inform a vertex.
 _MAX_ANGLE = 0.35
+#: A vertex is seen when its neighbours surround it: their mean offset from it (in the tangent
+#: plane) is below this share of their RMS offset; else its fit would be an extrapolation.
+_SURROUNDED = 0.5
 #: A vertex whose direction lies this close (normalised height) above the cut counts as hidden.
 _CUT_MARGIN = 0.02
 #: Vertices whose direction is this close to the axis (cosine) lie on a tip: a blunt tip is flat,
@@ -213,13 +216,15 @@ def _radial_fit(points: np.ndarray, half: np.ndarray, directions: np.ndarray,
     unit = q / rho[:, None]
     k = min(k, len(points))
     angle_chord, index = cKDTree(unit).query(directions, k=k)
-    seen = angle_chord[:, min(k - 1, k // 2)] < 2 * np.sin(_MAX_ANGLE / 2)
     # Tangent coordinates of each neighbour's direction about the vertex's direction.
     e1 = np.cross(directions, np.where(np.abs(directions[:, 2:3]) < 0.9, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]))
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
     e2 = np.cross(directions, e1)
     offsets = unit[index] - directions[:, None, :]
     a, b = np.einsum("vkd,vd->vk", offsets, e1), np.einsum("vkd,vd->vk", offsets, e2)
+    spread = np.sqrt(np.mean(a * a + b * b, axis=1))
+    lopsided = np.hypot(a.mean(axis=1), b.mean(axis=1)) > _SURROUNDED * spread
+    seen = (angle_chord[:, 0] < 2 * np.sin(_MAX_ANGLE / 2)) & ~lopsided
     design = np.stack([np.ones(index.shape), a, b, a * a, a * b, b * b], axis=-1)
     design[np.abs(directions[:, 2]) < _TIP_CAP, :, 3:] = 0.0  # linear away from the tips
     values = rho[index]

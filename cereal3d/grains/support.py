@@ -13,6 +13,7 @@ begins). The higher of the two is the support.
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 _BIN_MM = 0.05
 _CROWDED = 3.0
@@ -32,7 +33,7 @@ def support_height(points: np.ndarray, above_plane_mm: float) -> float:
     candidates = [0.0]
     crowded = lower[counts[lower] > _CROWDED * max(density, 1.0)]
     if len(crowded):
-        candidates.append(_flat_top(z, mid[crowded[np.argmax(counts[crowded])]]))
+        candidates.append(_flat_top(points, mid[crowded[np.argmax(counts[crowded])]]))
     empty = counts[lower] == 0
     for k in range(len(lower) - _GAP_BINS + 1):
         if empty[k:k + _GAP_BINS].all() and (k == 0 or not empty[k - 1]):
@@ -40,9 +41,21 @@ def support_height(points: np.ndarray, above_plane_mm: float) -> float:
     return max(candidates)
 
 
-def _flat_top(z: np.ndarray, peak_mm: float) -> float:
+def _flat_top(points: np.ndarray, peak_mm: float) -> float:
     """Height of a holder's flat top: the median height of the points within two bins of the most
-    crowded bin (the flat top is horizontal, so its points crowd one height; the scanner's noise
-    spreads them evenly about it, and the median does not follow the mound's sloping sides)."""
-    near = z[np.abs(z - peak_mm) <= 2 * _BIN_MM]
-    return float(np.median(near))
+    crowded bin that lie nearer (seen from above) to the grain standing in it than the others do.
+
+    The flat top is horizontal, so its points crowd one height, and the scanner's noise spreads
+    them evenly about it; but the mound's sloping sides begin just outside it, and the first tenth
+    of a millimetre of their fall holds as many points as the flat top does, all below it: their
+    share of the window would draw the median down by about half the noise. They lie farther from
+    the grain than the flat top, so the nearer half of the window is the flat top (and the grain's
+    own wall, which spreads evenly over the window's heights).
+    """
+    z = points[:, 2]
+    near = np.flatnonzero(np.abs(z - peak_mm) <= 2 * _BIN_MM)
+    grain = points[z > peak_mm + 4 * _BIN_MM, :2]
+    if len(grain) == 0:
+        return float(np.median(z[near]))
+    distance, _ = cKDTree(grain).query(points[near, :2])
+    return float(np.median(z[near[distance <= np.median(distance)]]))
