@@ -422,7 +422,7 @@ grains:
     match_tolerance_mm: 9.0     # an object farther than this from every fitted layout position matches none (extra object)
     merged_area_ratio: 1.45     # an island this many times the typical footprint holds round(ratio) touching grains, split apart
     edge_margin_mm: 0.5         # a grain this close to the scan's edge is cut by it (flag cut_by_edge, traits empty)
-    fit_neighbours: 20          # points in each surface vertex's robust local fit (fewer: sharper creases, more noise)
+    fit_neighbours: 20          # points in each surface vertex's robust local quadratic fit at the tips, three times as many elsewhere (fewer: sharper creases, more noise)
     smooth_passes: 10           # Taubin smoothing passes of the surface's radii (noise would widen extents and add area)
     mesh_azimuth: 96            # vertices around each ring of the completed surface
     mesh_polar: 64              # rings from pole to pole of the completed surface (even: mirror-symmetric)

@@ -4,10 +4,16 @@ The surface is a star-shaped radial function about the grain's centre, taken in 
 normalised frame (coordinates divided by its approximate half-extents, so that the grain is about a
 unit sphere and every direction carries a similar share of points; a linear map keeps a star-shaped
 surface star-shaped). Each vertex of a latitude-longitude grid of directions gets its radius from a
-local linear fit of the radii of its `fit_neighbours` nearest points in direction, refitted once
-without points beyond 3 robust SDs: unbiased on a sloping surface, robust to stray points, and
-local enough to keep dents and a wheat crease (a convex hull would bridge them and over-estimate S
-and V).
+local quadratic fit of the radii of its nearest points in direction, refitted once without points
+beyond 3 robust SDs: robust to stray points, and local enough to keep dents and a wheat crease (a
+convex hull would bridge them and over-estimate S and V). The fit is quadratic because in the
+normalised frame a grain's sections are flatter than the unit circle: the radius has a minimum
+across the middle of each broad face, and a linear fit there returns the neighbourhood's mean,
+outside the surface (w and h came out ~0.7 % wide on noise-free scans). A quadratic fit is unbiased
+there but noisier, so away from the tips it takes `_WIDE` times `fit_neighbours` points; at a tip
+(a blunt cap meeting steep sides, not a quadric over a wide neighbourhood) it keeps
+`fit_neighbours`. A vertex counts as seen only when its points surround it (else its fit is an
+extrapolation; a thin grain's tip is such a case, with few points near the axis in direction).
 
 The grain stands upright with its bottom hidden below the stage (in its fixture) and just above it
 (its holder's, see support.py). The grain's axis is fitted first (grains stand a few degrees off
@@ -40,11 +46,14 @@ _MAX_ANGLE = 0.35
 #: A vertex is seen when its neighbours surround it: their mean offset from it (in the tangent
 #: plane) is below this share of their RMS offset; else its fit would be an extrapolation.
 _SURROUNDED = 0.5
+#: Away from the tips a vertex's quadratic fit takes this many times `fit_neighbours` points: the
+#: scanner's noise left in each vertex widens the extents (the largest of many vertices along a
+#: blunt grain's long, flat sides and tip cap), and more points per fit leave less of it.
+_WIDE = 3.0
 #: A vertex whose direction lies this close (normalised height) above the cut counts as hidden.
 _CUT_MARGIN = 0.02
-#: Vertices whose direction is this close to the axis (cosine) lie on a tip: a blunt tip is flat,
-#: its radius rising away from the axis, and a linear fit over its neighbours would place the tip
-#: too far out (by ~0.1 mm on rice), so there the fit is quadratic.
+#: Vertices whose direction is this close to the axis (cosine) lie on a tip: a blunt cap meeting
+#: steep sides, which a quadratic fits only over the nearest `fit_neighbours` points.
 _TIP_CAP = 0.9
 #: Height of the slices whose median distance from the axis gives the grain's profile (mm).
 _SLICE_MM = 0.2
@@ -210,38 +219,42 @@ def fit_profile(local: np.ndarray, cut_mm: float, bottom_mm: float | None) -> Pr
 
 def _radial_fit(points: np.ndarray, half: np.ndarray, directions: np.ndarray,
                 k: int) -> tuple[np.ndarray, np.ndarray]:
-    """Radius (normalised) of each grid direction by a robust local linear fit; and whether seen."""
+    """Radius (normalised) of each grid direction by a robust local quadratic fit; and whether seen."""
     q = points / half
     rho = np.linalg.norm(q, axis=1)
     unit = q / rho[:, None]
     k = min(k, len(points))
-    angle_chord, index = cKDTree(unit).query(directions, k=k)
+    wide = min(int(_WIDE * k), len(points))
+    angle_chord, index = cKDTree(unit).query(directions, k=wide)
     # Tangent coordinates of each neighbour's direction about the vertex's direction.
     e1 = np.cross(directions, np.where(np.abs(directions[:, 2:3]) < 0.9, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]))
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
     e2 = np.cross(directions, e1)
     offsets = unit[index] - directions[:, None, :]
-    a, b = np.einsum("vkd,vd->vk", offsets, e1), np.einsum("vkd,vd->vk", offsets, e2)
-    spread = np.sqrt(np.mean(a * a + b * b, axis=1))
-    lopsided = np.hypot(a.mean(axis=1), b.mean(axis=1)) > _SURROUNDED * spread
+    a, b = (offsets @ e1[:, :, None])[..., 0], (offsets @ e2[:, :, None])[..., 0]
+    spread = np.sqrt(np.mean(a[:, :k] ** 2 + b[:, :k] ** 2, axis=1))
+    lopsided = np.hypot(a[:, :k].mean(axis=1), b[:, :k].mean(axis=1)) > _SURROUNDED * spread
     seen = (angle_chord[:, 0] < 2 * np.sin(_MAX_ANGLE / 2)) & ~lopsided
     design = np.stack([np.ones(index.shape), a, b, a * a, a * b, b * b], axis=-1)
-    design[np.abs(directions[:, 2]) < _TIP_CAP, :, 3:] = 0.0  # linear away from the tips
     values = rho[index]
-    weights = np.ones(index.shape)
+    reach = np.ones(index.shape)
+    reach[np.abs(directions[:, 2]) >= _TIP_CAP, k:] = 0.0
+    middle = (reach.sum(axis=1).astype(int) - 1) // 2
+    weights = reach
     for _ in range(2):
         coef = _weighted_lstsq(design, values, weights)
-        residual = values - np.einsum("vkc,vc->vk", design, coef)
-        scale = 1.4826 * np.median(np.abs(residual), axis=1, keepdims=True) + 1e-9
-        weights = (np.abs(residual) <= 3 * scale).astype(float)
+        residual = values - (design @ coef[..., None])[..., 0]
+        ranked = np.sort(np.where(reach > 0, np.abs(residual), np.inf), axis=1)
+        scale = 1.4826 * ranked[np.arange(len(ranked)), middle][:, None]
+        weights = reach * (np.abs(residual) <= 3 * scale + 1e-9)
     return coef[:, 0], seen
 
 
 def _weighted_lstsq(design: np.ndarray, values: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """Per-vertex weighted least squares, design (v, k, c), values and weights (v, k)."""
     wd = design * weights[..., None]
-    normal = np.einsum("vkc,vkd->vcd", wd, design) + 1e-9 * np.eye(design.shape[2])
-    rhs = np.einsum("vkc,vk->vc", wd, values)
+    normal = wd.transpose(0, 2, 1) @ design + 1e-9 * np.eye(design.shape[2])
+    rhs = (wd * values[..., None]).sum(axis=1)
     return np.linalg.solve(normal, rhs[..., None])[..., 0]
 
 

@@ -2525,7 +2525,8 @@ properties:
           edge_margin_mm: {type: number, minimum: 0, default: 0.5, description: "a grain this close to
               the scan's edge is cut by it (flag cut_by_edge, traits empty)"}
           fit_neighbours: {type: integer, minimum: 4, default: 20, description: "points in each surface
-              vertex's robust local fit (fewer: sharper creases, more noise)"}
+              vertex's robust local quadratic fit at the tips, three times as many elsewhere (fewer:
+              sharper creases, more noise)"}
           smooth_passes: {type: integer, minimum: 0, default: 10, description: "Taubin smoothing passes
               of the surface's radii (noise would widen extents and add area)"}
           mesh_azimuth: {type: integer, minimum: 8, default: 96, description: "vertices around each ring
