@@ -61,9 +61,10 @@ def test_surface_area_and_volume_within_one_percent_on_the_touching_plate(touchi
     assert _mape(touching, "V_mm3") <= 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="not reached yet: on this plate l/w/h MAPE 1.45/2.23/2.21 % "
+@pytest.mark.xfail(strict=True, reason="not reached yet: on this plate l/w/h MAPE 0.97/1.87/2.02 % "
                                         "(targets 0.5/0.5/1.0 %), all three biased long/wide: the "
-                                        "surface sits ~0.02 mm outside on each side and ~0.06 mm "
-                                        "beyond the top tip")
+                                        "scanner's noise left in the surface raises its largest "
+                                        "vertices, along the blunt rice grains' long flat sides "
+                                        "(~0.02 mm each) and over the flat tip cap (~0.045 mm)")
 def test_length_width_thickness_targets_on_the_touching_plate(touching):
     assert _mape(touching, "l_mm") <= 0.5 and _mape(touching, "w_mm") <= 0.5 and _mape(touching, "h_mm") <= 1.0
