@@ -9,8 +9,9 @@ the cross-validation of the config's classify section (10 folds grouped by scan,
 for the tuned preset) without its controls and importances; --full times the whole grain_classify
 job per task (controls, permutation importance, final fits) as well. The machine is shared: the
 load average is printed, and the median of --runs is what to quote. With --threads 1 the work runs
-in this process and its CPU seconds are printed too: half of them is what 2 free cores would take
-(the folds are many small independent jobs), a figure the machine's other load does not inflate.
+in this process. The machine is shared, so besides the wall time the CPU seconds of this process
+and its joblib workers are printed: half of them is what 2 free cores would take (the folds are many
+small independent jobs, each on one thread), a figure the machine's other load hardly inflates.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ import statistics
 import sys
 import time
 from pathlib import Path
+
+import psutil
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
@@ -52,19 +55,18 @@ def main() -> int:
           f"folds, {args.threads} threads; load average {os.getloadavg()[0]:.1f}", flush=True)
     seconds, cpu_seconds, metrics = [], [], None
     for run in range(args.runs):
-        start, cpu_start = time.perf_counter(), time.process_time()
+        start, cpu_start = time.perf_counter(), cpu_time()
         results = {task: cross_validate(d, settings.models, cv_only) for task, d in data.items()}
         seconds.append(time.perf_counter() - start)
-        cpu_seconds.append(time.process_time() - cpu_start)
-        print(f"run {run + 1}: {seconds[-1]:.1f} s", flush=True)
+        cpu_seconds.append(cpu_time() - cpu_start)
+        print(f"run {run + 1}: {seconds[-1]:.1f} s wall, {cpu_seconds[-1]:.1f} CPU s", flush=True)
         metrics = {task: summarise(fold_table(r)) for task, r in results.items()}
-    median = statistics.median(seconds)
-    print(f"\ncross-validation, all models x tasks x presets: median {median:.1f} s vs target "
-          f"{TARGET_S:.0f} s = {median / TARGET_S:.2f} x the target")
-    if args.threads == 1:
-        on_two = statistics.median(cpu_seconds) / 2
-        print(f"CPU: median {2 * on_two:.1f} s in one process; on 2 free cores {on_two:.1f} s vs "
-              f"target {TARGET_S:.0f} s = {on_two / TARGET_S:.2f} x the target")
+    median, on_two = statistics.median(seconds), statistics.median(cpu_seconds) / 2
+    print(f"\ncross-validation, all models x tasks x presets (medians of {args.runs}):\n"
+          f"  wall on {args.threads} threads: {median:.1f} s vs target {TARGET_S:.0f} s = "
+          f"{median / TARGET_S:.2f} x the target\n"
+          f"  CPU / 2 (2 free cores): {on_two:.1f} s vs target {TARGET_S:.0f} s = "
+          f"{on_two / TARGET_S:.2f} x the target")
     for task, table in metrics.items():
         print(f"\n{task}: Bayes-optimal accuracy of the fixture's overlap "
               f"{100 * bayes_accuracy(grains, task):.1f} %")
@@ -77,6 +79,21 @@ def main() -> int:
             print(report.metrics.query("folds != 'grouped'")[["model", "folds", "accuracy_pct",
                                                                "f1", "auc"]].to_string(index=False))
     return 0
+
+
+def cpu_time() -> float:
+    """CPU seconds (user + system) of this process and its live children (joblib's workers,
+    which stay up between runs)."""
+    me = psutil.Process()
+    processes = [me, *me.children(recursive=True)]
+    total = 0.0
+    for process in processes:
+        try:
+            times = process.cpu_times()
+        except psutil.NoSuchProcess:
+            continue
+        total += times.user + times.system
+    return total
 
 
 if __name__ == "__main__":

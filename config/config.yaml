@@ -474,8 +474,8 @@ classify:
   tasks:                        # each over the grains whose label is known (non-empty)
     filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice]}}
     subspecies: {label: subspecies, kind: binary, positive: japonica, where: {species: [rice]}}
-    # variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]}}
-    #   (needs every variety on at least 3 scans; the demo has one plate per variety)
+    variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]},
+              when_few_scans: plain}   # grouped folds need each variety on 3 scans; with fewer (the demo: one), plain folds, flagged
   folds: 10                     # stratified folds, grouped by scan
   inner_folds: 3                # the tuned preset's grid search: grouped folds inside each training fold
   seed: 20261221                # folds, shuffles and every model's randomness
@@ -496,7 +496,7 @@ classify:
     rf: {max_depth: [4, 8]}
     svm: {C: [1.0, 6.0, 30.0]}
     nb: {var_smoothing: [1.0e-9, 1.0e-6]}
-    mlp: {learning_rate_init: [0.001, 0.01]}
+    mlp: {learning_rate_init: [0.001, 0.01], early_stopping: [true]}   # early stopping: tuned MLP only
     xgboost: {max_depth: [2, 5]}
   figure_traits: [l_mm, w_mm, h_mm, V_mm3, S_mm2, l_w]   # filled vs unfilled per variety (Fig. 15)
   predict:

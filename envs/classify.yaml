@@ -15,4 +15,5 @@ dependencies:
       - scikit-learn==1.9.1
       - xgboost==3.2.0
       - joblib==1.6.0
+      - threadpoolctl==3.8.0             # cereal3d.classify.cv: one thread per fit
       - opencv-python-headless==4.14.0.94   # cereal3d.grains.traits (the trait registry)

@@ -18,6 +18,10 @@ result = classify_task(read_grain_table(source), task, settings, source)
 log.info("task %s: %d grains on %d scans, classes %s; left out: %d flagged, %d missing a trait",
          task, len(result.data.y), len(set(result.data.groups)), ", ".join(result.data.classes),
          result.data.n_flagged_left_out, result.data.n_incomplete_left_out)
+if not result.data.grouped:
+    log.warning("task %s: folds NOT grouped by scan (%s): its figures may hold plate effects; "
+                "every row of cv_metrics.tsv is flagged not_grouped", task,
+                result.data.not_grouped_because)
 write_tsv(snakemake.output.metrics, result.metrics)  # noqa: F821
 write_tsv(snakemake.output.importance, result.importance)  # noqa: F821
 for preset, confusion, roc in zip(settings.models.presets, snakemake.output.confusion,  # noqa: F821

@@ -1,6 +1,7 @@
 """Figures of the classification stage: per preset, a confusion matrix and ROC curves per model
-(from the out-of-fold predictions of the grouped folds: every grain scored by a model that never
-saw its scan); the trait correlation heatmap (the paper's Fig. 14) and filled-vs-unfilled trait
+(from the out-of-fold predictions of the task's folds: grouped by scan, every grain scored by a
+model that never saw its scan, unless the task could not be grouped, which the title then says);
+the trait correlation heatmap (the paper's Fig. 14) and filled-vs-unfilled trait
 distributions per variety (Fig. 15)."""
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ def confusion_figure(report: TaskReport, preset: str, models: Sequence[str]) -> 
     classes, n = report.data.classes, len(report.data.y)
     figure, axes = _panels(len(models))
     for ax, model in zip(axes, models):
-        predicted, _ = out_of_fold(report.folds, model, preset, n)
+        predicted, _ = out_of_fold(report.folds, model, preset, report.data.scheme, n)
         counts = confusion_matrix(report.data.y, predicted, labels=range(len(classes)))
         ax.imshow(counts / counts.sum(1, keepdims=True), cmap="Blues", vmin=0, vmax=1)
         if len(classes) <= 12:
@@ -45,8 +46,7 @@ def confusion_figure(report: TaskReport, preset: str, models: Sequence[str]) -> 
         accuracy = np.trace(counts) / counts.sum()
         ax.set(title=f"{model} ({preset}): {100 * accuracy:.1f} %", xlabel="predicted",
                ylabel="true")
-    figure.suptitle(f"{report.metrics['task'].iloc[0]}: out-of-fold confusion, folds grouped "
-                    "by scan")
+    figure.suptitle(f"{report.metrics['task'].iloc[0]}: out-of-fold confusion, {_folds(report)}")
     return figure
 
 
@@ -55,18 +55,25 @@ def roc_figure(report: TaskReport, preset: str, models: Sequence[str]) -> Figure
     classes, n = report.data.classes, len(report.data.y)
     figure, axes = _panels(len(models))
     for ax, model in zip(axes, models):
-        _, scores = out_of_fold(report.folds, model, preset, n)
+        _, scores = out_of_fold(report.folds, model, preset, report.data.scheme, n)
         shown = [len(classes) - 1] if len(classes) == 2 else range(len(classes))
         for k in shown:
             fpr, tpr, _ = roc_curve(report.data.y == k, scores[:, k])
             ax.plot(fpr, tpr, lw=1.2 if len(classes) == 2 else 0.8, label=classes[k])
         ax.plot([0, 1], [0, 1], color="grey", lw=0.6, ls="--")
-        row = report.metrics.query("model == @model and preset == @preset and folds == 'grouped'")
+        row = report.metrics.query("model == @model and preset == @preset and folds == "
+                                   "@report.data.scheme")
         ax.set(title=f"{model} ({preset}): AUC {row['auc'].iloc[0]:.3f} (fold mean)",
                xlabel="false positive rate", ylabel="true positive rate")
         ax.legend(fontsize=6, loc="lower right")
-    figure.suptitle(f"{report.metrics['task'].iloc[0]}: out-of-fold ROC, folds grouped by scan")
+    figure.suptitle(f"{report.metrics['task'].iloc[0]}: out-of-fold ROC, {_folds(report)}")
     return figure
+
+
+def _folds(report: TaskReport) -> str:
+    if report.data.grouped:
+        return "folds grouped by scan"
+    return "PLAIN folds, not grouped by scan (too few scans per class): may hold plate effects"
 
 
 def correlation_figure(grains: pd.DataFrame, traits: Sequence[str]) -> Figure:

@@ -1,4 +1,5 @@
-"""Trait importance over the grouped folds (the paper's Table 4 layout).
+"""Trait importance over the task's own folds (the paper's Table 4 layout; grouped by scan unless
+the task could not be grouped).
 
 Permutation importance (mean drop in test-fold accuracy when one trait's values are shuffled) is
 given for every model and preset; XGBoost's gain share besides. Both are means over the folds, with
@@ -22,10 +23,10 @@ COLUMNS = ["model", "preset", "trait", "rank", "permutation_accuracy_drop", "per
 
 def importance_table(results: Sequence[FoldResult], traits: Sequence[str]) -> pd.DataFrame:
     rows = []
-    grouped = [r for r in results if r.scheme == "grouped" and r.permutation is not None]
-    keys = dict.fromkeys((r.model, r.preset) for r in grouped)
+    measured = [r for r in results if r.permutation is not None]  # the task's own folds
+    keys = dict.fromkeys((r.model, r.preset) for r in measured)
     for model, preset in keys:
-        mine = [r for r in grouped if (r.model, r.preset) == (model, preset)]
+        mine = [r for r in measured if (r.model, r.preset) == (model, preset)]
         permutation = np.array([r.permutation for r in mine])
         gains = np.array([r.gain for r in mine]) if mine[0].gain is not None else None
         order = np.argsort(-(gains.mean(0) if gains is not None else permutation.mean(0)),

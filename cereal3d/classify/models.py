@@ -2,7 +2,8 @@
 
 `paper` builds each model with the paper's settings (config `classify.paper`); `tuned` starts from
 the same settings and chooses the values of `classify.grids` by grid search on the training grains
-alone (inner folds grouped by scan), so a tuned figure is as honest as a paper one. SVM and MLP see
+alone (inner folds grouped by scan, as the outer ones are), so a tuned figure is as honest as a
+paper one. SVM and MLP see
 standardised traits (their scales differ by three orders of magnitude: c_xy ~1, V_mm3 ~20); the
 trees and naive Bayes see the traits as measured. XGBoost's objective follows the task: logistic
 for a binary task, softprob for a multi-class one.
@@ -15,7 +16,7 @@ from typing import Any
 
 from sklearn.base import BaseEstimator
 from sklearn.ensemble import RandomForestClassifier
-from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold
+from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold, StratifiedKFold
 from sklearn.naive_bayes import GaussianNB
 from sklearn.neural_network import MLPClassifier
 from sklearn.pipeline import Pipeline
@@ -83,10 +84,11 @@ def paper_estimator(model: str, settings: ModelSettings, multiclass: bool) -> Pi
     return Pipeline([("scale", scale), ("model", estimator)])
 
 
-def estimator(model: str, preset: str, settings: ModelSettings, multiclass: bool
+def estimator(model: str, preset: str, settings: ModelSettings, multiclass: bool, grouped: bool
               ) -> BaseEstimator:
     """The estimator that `preset` fits: the paper's, or a grid search around it whose inner
-    folds (stratified, grouped: pass `groups` to fit) choose among `classify.grids[model]`."""
+    folds (stratified; grouped by scan when `grouped`: pass `groups` to fit) choose among
+    `classify.grids[model]`."""
     base = paper_estimator(model, settings, multiclass)
     if preset == "paper":
         return base
@@ -96,6 +98,7 @@ def estimator(model: str, preset: str, settings: ModelSettings, multiclass: bool
         raise InputError(f"classify.grids.{model}", f"{', '.join(unknown)} is not a parameter "
                          f"of {type(base.named_steps['model']).__name__}",
                          "use the estimator's parameter names")
-    inner = StratifiedGroupKFold(settings.inner_folds, shuffle=True, random_state=settings.seed)
+    fold_kind = StratifiedGroupKFold if grouped else StratifiedKFold
+    inner = fold_kind(settings.inner_folds, shuffle=True, random_state=settings.seed)
     return GridSearchCV(base, {f"model__{k}": v for k, v in grid.items()}, cv=inner,
                         scoring="accuracy", n_jobs=1, refit=True)

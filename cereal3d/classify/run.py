@@ -1,5 +1,7 @@
 """One task end to end: its grains, the cross-validated figures of every model and preset, the
-trait importances, and every (model, preset) refitted on all its grains for prediction."""
+trait importances, and every (model, preset) refitted on all its grains for prediction. The
+figures of a task whose folds could not be grouped by scan carry the flag `not_grouped` with the
+reason, in every row."""
 
 from __future__ import annotations
 
@@ -8,10 +10,10 @@ from collections.abc import Sequence
 from typing import Any
 
 import pandas as pd
-from joblib import Parallel, delayed
+from joblib import delayed
 
 from cereal3d.classify.cv import (CVSettings, FoldResult, best_pipeline, chosen_params,
-                                  cross_validate, fit, fold_table)
+                                  cross_validate, fit, fold_table, run_jobs)
 from cereal3d.classify.importance import importance_table
 from cereal3d.classify.metrics import summarise
 from cereal3d.classify.models import ModelSettings, estimator
@@ -60,6 +62,7 @@ def classify_task(table: pd.DataFrame, task: str, settings: ClassifySettings, so
                                           .max(), 2)
     metrics["chosen"] = [_choices(folds, row.model, row.preset, row.folds)
                          for row in metrics.itertuples()]
+    metrics["flags"] = "" if data.grouped else f"not_grouped: {data.not_grouped_because}"
     return TaskReport(data, folds, metrics, importance_table(folds, settings.traits),
                       fit_final_models(data, task, settings))
 
@@ -75,9 +78,9 @@ def _choices(folds: list[FoldResult], model: str, preset: str, scheme: str) -> s
 def fit_final_models(data: TaskData, task: str, settings: ClassifySettings) -> list[SavedModel]:
     multiclass = len(data.classes) > 2
     pairs = [(m, p) for p in settings.models.presets for m in settings.models.models]
-    fitted = Parallel(n_jobs=settings.cv.threads)(
-        delayed(fit)(estimator(m, p, settings.models, multiclass), data.X, data.y, data.groups)
-        for m, p in pairs)
+    fitted = run_jobs([delayed(fit)(estimator(m, p, settings.models, multiclass, data.grouped),
+                                    data.X, data.y, data.groups) for m, p in pairs],
+                      settings.cv.threads)
     versions = library_versions()
     return [SavedModel(task, m, p, list(data.traits), list(data.classes), best_pipeline(f),
                        chosen_params(f), versions) for (m, p), f in zip(pairs, fitted)]

@@ -4,8 +4,14 @@ A task counts the grains whose label is known (a non-empty cell), that pass its 
 (column -> allowed values) and, by default, carry no QC flag. Grains with a missing trait value are
 left out and counted. Everything that would make the cross-validation meaningless is refused here,
 before any model is fitted: one class, a binary task that is not two classes, a class with fewer
-grains than folds, fewer scans than folds, a class on too few scans for every training fold to
-hold it, a trait column missing or all empty.
+grains than folds, a trait column missing or all empty, and fewer scans than folds or a class on
+too few scans for every training fold to hold it, unless the task allows plain folds then.
+
+Plain folds are the fallback a task may allow (`when_few_scans: plain`) for a batch that has one
+plate per class, as the demo has per variety: grouped folds cannot test a class whose only plate
+is held out, and plain folds then measure plate and class together, so the figures may hold plate
+effects (an upper bound). The task's data says so (`grouped` false, `not_grouped_because`), and the
+stage flags every figure of the task and logs it.
 """
 
 from __future__ import annotations
@@ -24,24 +30,28 @@ from cereal3d.grains.traits import TRAIT_COLUMNS
 @dataclasses.dataclass(frozen=True)
 class TaskSpec:
     """One task: the label column, binary or multi-class, the positive class of a binary task
-    (F1 and AUC are that class's), and which grains count."""
+    (F1 and AUC are that class's), which grains count, and what to do when its classes lie on too
+    few scans for folds grouped by scan (refuse, or plain folds)."""
 
     name: str
     label: str
     kind: str                       # "binary" | "multiclass"
     positive: str | None
     where: dict[str, list[str]]
+    when_few_scans: str             # "refuse" | "plain"
 
     @classmethod
     def from_config(cls, name: str, cfg: dict[str, Any]) -> TaskSpec:
         return cls(name, cfg["label"], cfg["kind"], cfg["positive"],
-                   {column: list(values) for column, values in cfg["where"].items()})
+                   {column: list(values) for column, values in cfg["where"].items()},
+                   cfg["when_few_scans"])
 
 
 @dataclasses.dataclass(frozen=True)
 class TaskData:
     """A task's grains: traits X (n, n_traits), labels y as class indices, the scan of each grain
-    (the CV groups), the class names in index order, and the grains' table rows."""
+    (the CV groups), the class names in index order, and the grains' table rows; whether its folds
+    are grouped by scan, and if not, why."""
 
     X: np.ndarray
     y: np.ndarray
@@ -51,6 +61,16 @@ class TaskData:
     grains: pd.DataFrame
     n_flagged_left_out: int
     n_incomplete_left_out: int
+    not_grouped_because: str        # empty when the folds are grouped by scan
+
+    @property
+    def grouped(self) -> bool:
+        return not self.not_grouped_because
+
+    @property
+    def scheme(self) -> str:
+        """The task's fold scheme: `grouped` by scan, or `plain` where the task allowed it."""
+        return "grouped" if self.grouped else "plain"
 
 
 def configured_traits(cfg: dict[str, Any]) -> list[str]:
@@ -89,7 +109,8 @@ def task_data(table: pd.DataFrame, spec: TaskSpec, traits: Sequence[str], folds:
     """The grains of `spec` from the grain-traits `table` (read from `source`), checked so that
     `folds`-fold cross-validation grouped by scan is meaningful: every class on at least
     `min_scans_per_class` scans (2 so that a training fold always holds it; 3 with nested grid
-    search, so that its inner training folds do too)."""
+    search, so that its inner training folds do too), or, where the task allows plain folds
+    instead, with the reason they are not grouped."""
     what = f"{source}, task {spec.name}"
     check_traits(table, traits, source)
     if spec.label not in table.columns:
@@ -111,10 +132,15 @@ def task_data(table: pd.DataFrame, spec: TaskSpec, traits: Sequence[str], folds:
     grains = table[keep]
     labels = grains[spec.label].astype(str).str.strip().to_numpy()
     classes = _class_order(spec, sorted(set(labels)), what)
-    _check_folds(grains, labels, folds, min_scans_per_class, what)
+    _check_grains_per_class(labels, folds, what)
+    not_grouped = _grouping_problem(grains, labels, folds, min_scans_per_class)
+    if not_grouped and spec.when_few_scans == "refuse":
+        raise InputError(what, not_grouped, "scan more plates of that class, filter it out with "
+                         f"the task's where, or lower classify.folds; or set classify.tasks."
+                         f"{spec.name}.when_few_scans to plain (folds not grouped, flagged)")
     y = np.array([classes.index(label) for label in labels], dtype=int)
     return TaskData(values[keep].to_numpy(float), y, grains["scan"].astype(str).to_numpy(),
-                    classes, list(traits), grains, n_flagged, int(incomplete.sum()))
+                    classes, list(traits), grains, n_flagged, int(incomplete.sum()), not_grouped)
 
 
 def _class_order(spec: TaskSpec, found: list[str], what: str) -> list[str]:
@@ -135,26 +161,29 @@ def _class_order(spec: TaskSpec, found: list[str], what: str) -> list[str]:
     return [c for c in found if c != spec.positive] + [spec.positive]
 
 
-def _check_folds(grains: pd.DataFrame, labels: np.ndarray, folds: int, min_scans: int,
-                 what: str) -> None:
+def _check_grains_per_class(labels: np.ndarray, folds: int, what: str) -> None:
     counts = pd.Series(labels).value_counts()
     few = counts[counts < folds]
     if len(few):
         raise InputError(what, "too few grains for the folds: " + ", ".join(
             f"{c} has {n}" for c, n in few.items()) + f", {folds}-fold cross-validation needs at "
             f"least {folds} per class", "scan more grains of that class or lower classify.folds")
+
+
+def _grouping_problem(grains: pd.DataFrame, labels: np.ndarray, folds: int, min_scans: int
+                      ) -> str:
+    """Why folds grouped by scan cannot work for these grains, or '' if they can."""
     scans = grains["scan"].astype(str).to_numpy()
     if len(set(scans)) < folds:
-        raise InputError(what, f"{len(set(scans))} scans for {folds} folds grouped by scan",
-                         "scan more plates or lower classify.folds")
+        return f"{len(set(scans))} scans for {folds} folds grouped by scan"
     scans_per_class = pd.Series(scans).groupby(labels).nunique()
     few_scans = scans_per_class[scans_per_class < min_scans]
     if len(few_scans):
-        raise InputError(what, "too few scans of " + ", ".join(
-            f"{c} ({n})" for c, n in few_scans.items()) + f": folds grouped by scan need every "
-            f"class on at least {min_scans} scans so that each training fold"
-            + (" and its inner folds hold it" if min_scans > 2 else " holds it"),
-            "scan more plates of that class, or filter it out with the task's where")
+        return ("too few scans of " + ", ".join(f"{c} ({n})" for c, n in few_scans.items())
+                + f": folds grouped by scan need every class on at least {min_scans} scans so "
+                "that each training fold" + (" and its inner folds hold it" if min_scans > 2
+                                             else " holds it"))
+    return ""
 
 
 LABEL_COLUMNS = ("scan", "species", "variety", "subspecies", "filled", "landrace", "flags")

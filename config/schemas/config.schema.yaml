@@ -2784,10 +2784,23 @@ properties:
             where:
               species:
                 - rice
+          variety:
+            label: variety
+            kind: multiclass
+            positive: null
+            where:
+              species:
+                - rice
+            when_few_scans: plain
         minProperties: 1
-        description: "classification tasks by name (default: filled, subspecies). Add `variety: {label:
-          variety, kind: multiclass, positive: null, where: {species: [rice]}}` when every variety has
-          plates on at least 3 scans (2 with the paper preset alone): grouped folds need them"
+        description: "classification tasks by name (default: filled, subspecies, variety), each with
+          `label` (the table column holding the class), `kind` (binary, multiclass), `positive` (a
+          binary task's positive class), `where` (column -> allowed values: the grains that count)
+          and `when_few_scans` (default refuse). Folds are grouped by scan, which needs every class
+          on at least 3 scans (2 with the paper preset alone); where a class has fewer, `refuse`
+          stops with an error naming it and `plain` runs plain stratified folds instead, every row of
+          cv_metrics.tsv flagged `not_grouped: <why>`, a warning logged. The variety task says
+          `plain` because the demo has one plate per variety"
         additionalProperties:
           type: object
           additionalProperties: false
@@ -2800,6 +2813,17 @@ properties:
               type: object
               description: "column -> allowed values: the grains that count"
               additionalProperties: {type: array, items: {type: string}, minItems: 1}
+            when_few_scans:
+              type: string
+              enum: [refuse, plain]
+              default: refuse
+              description: "when a class lies on too few scans for folds grouped by scan (or the task
+                has fewer scans than folds): `refuse` (an error naming the class), or `plain`:
+                stratified folds not grouped by scan, for every preset and the inner folds too, with
+                every row of cv_metrics.tsv flagged `not_grouped: <why>`, a warning in the log and
+                the figures' titles saying so. With one plate per class, class and plate cannot be
+                told apart, so such figures may hold plate effects (an upper bound); a batch with
+                enough plates per class is grouped whatever this says"
       folds:
         type: integer
         minimum: 2
@@ -2818,7 +2842,6 @@ properties:
         default: 20261221
         description: 'one seed for the folds, the shuffles and every model: the same seed gives the same
           files'
-        shuffles and model randomness:
       controls:
         type: array
         uniqueItems: true
@@ -2923,13 +2946,19 @@ properties:
         additionalProperties: false
         required: [cart, rf, svm, nb, mlp, xgboost]
         description: "the tuned preset: per model, parameter -> values tried (a parameter not named keeps
-          its paper value)"
+          its paper value; a parameter with one value is a setting of the tuned preset alone). The
+          defaults try 17 candidates in all (CART 6, SVM 3, the others 2), each on the inner folds
+          of every training fold, small enough for all six models, three tasks and both presets on
+          2,000 grains in under 2 minutes on 2 cores (bench/classify.py). The tuned MLP stops
+          early: it holds out a stratified 10 % of its training grains (not grouped by scan) and
+          stops when their accuracy has not improved by `tol` for 10 epochs, which ends a fit in
+          20 to 40 epochs instead of 50 to 250, at the same accuracy"
         default:
           cart: {max_depth: [3, 5, 8], min_samples_leaf: [1, 10]}
           rf: {max_depth: [4, 8]}
           svm: {C: [1.0, 6.0, 30.0]}
           nb: {var_smoothing: [1.0e-9, 1.0e-6]}
-          mlp: {learning_rate_init: [0.001, 0.01]}
+          mlp: {learning_rate_init: [0.001, 0.01], early_stopping: [true]}
           xgboost: {max_depth: [2, 5]}
         properties:
           cart: {$ref: "#/$defs/grid"}

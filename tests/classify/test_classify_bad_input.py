@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -56,6 +58,25 @@ def test_class_on_too_few_scans_for_nested_folds_is_refused(grains) -> None:
     # 20 scans over 10 varieties: two scans each, too few for the tuned preset's inner folds.
     message = refused(grains, spec=VARIETY, folds=5, min_scans=3)
     assert "too few scans of" in message and "ind01 (2)" in message
+    assert "when_few_scans to plain" in message
+
+
+def test_a_task_that_allows_plain_folds_says_why_they_are_not_grouped(grains) -> None:
+    plain = dataclasses.replace(VARIETY, when_few_scans="plain")
+    data = task_data(grains, plain, TRAITS, 5, True, 3, "t")
+    assert not data.grouped and data.scheme == "plain"
+    assert data.not_grouped_because.startswith("too few scans of ind01 (2)")
+    few_scans = grains[grains["scan"].isin(sorted(set(grains["scan"]))[:8])]
+    data = task_data(few_scans, dataclasses.replace(FILLED, when_few_scans="plain"), TRAITS, 10,
+                     True, 3, "t")
+    assert data.not_grouped_because == "8 scans for 10 folds grouped by scan"
+    # Plain folds still need as many grains of each class as folds.
+    ind01 = np.flatnonzero(grains["variety"] == "ind01")
+    assert "too few grains for the folds: ind01 has 7" in refused(
+        grains.drop(index=ind01[7:]), spec=plain, folds=10)
+    # Enough plates per class: grouped, whatever the task allows.
+    assert task_data(grains, dataclasses.replace(FILLED, when_few_scans="plain"), TRAITS, 10,
+                     True, 3, "t").grouped
 
 
 def test_missing_trait_column_is_refused(grains) -> None:

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from cereal3d.classify.cv import cross_validate, fold_table, splits
+from cereal3d.classify.figures import confusion_figure
 from cereal3d.classify.metrics import fold_metrics
 from cereal3d.classify.models import ModelSettings
 from cereal3d.classify.run import ClassifySettings, classify_task
@@ -127,3 +128,22 @@ def test_tuned_preset_chooses_from_the_grid_inside_each_training_fold(grains) ->
     assert all(c["max_depth"] in grid["max_depth"] and c["min_samples_leaf"] in
                grid["min_samples_leaf"] for c in chosen)
     assert report.metrics["chosen"].iloc[0].count("(") >= 1
+
+
+def test_a_task_on_one_plate_per_class_runs_plain_folds_flagged_in_every_row() -> None:
+    """Ten scans, one per variety: grouped folds cannot hold a variety out and test it; the task
+    that allows it runs every preset on plain folds (its plain control is itself), says so in
+    every row and in the figures, and the shuffled control still comes out at chance."""
+    grains = make_grain_table(GrainTableDesign(n_scans=10, seed=6)).table
+    cfg = classify_config(folds=5, inner_folds=2, models=["nb"], controls=["plain", "shuffled"],
+                          permutation_repeats=1)
+    cfg["tasks"]["variety"]["when_few_scans"] = "plain"
+    report = classify_task(grains, "variety", ClassifySettings.from_config(cfg, TRAITS, 1), "f")
+    rows = report.metrics.set_index(["preset", "folds"])
+    assert sorted(rows.index) == [("paper", "plain"), ("paper", "shuffled"), ("tuned", "plain")]
+    assert rows["flags"].str.startswith("not_grouped: too few scans of ind01 (1)").all()
+    assert rows.loc[("paper", "plain"), "accuracy_pct"] > 2 * rows.loc[("paper", "shuffled"),
+                                                                      "accuracy_pct"]
+    assert rows.loc[("tuned", "plain"), "chosen"]  # the inner folds, plain too, chose
+    assert len(report.importance) == 2 * len(TRAITS)
+    assert "PLAIN folds" in confusion_figure(report, "paper", ["nb"])._suptitle.get_text()

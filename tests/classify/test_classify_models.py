@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold
+from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold, StratifiedKFold
 from sklearn.preprocessing import StandardScaler
 
 from cereal3d.classify.models import MODELS, ModelSettings, estimator, paper_estimator
@@ -42,11 +42,15 @@ def test_xgboost_objective_follows_the_task() -> None:
 
 def test_tuned_preset_is_a_grouped_grid_search_over_the_config_grid() -> None:
     cfg = classify_config()
-    search = estimator("rf", "tuned", ModelSettings.from_config(cfg), multiclass=False)
+    search = estimator("rf", "tuned", ModelSettings.from_config(cfg), multiclass=False,
+                       grouped=True)
     assert isinstance(search, GridSearchCV) and isinstance(search.cv, StratifiedGroupKFold)
     assert search.cv.n_splits == cfg["inner_folds"]
     assert search.param_grid == {f"model__{k}": v for k, v in cfg["grids"]["rf"].items()}
     assert search.estimator.named_steps["model"].get_params()["n_estimators"] == 24
+    plain = estimator("rf", "tuned", ModelSettings.from_config(cfg), multiclass=False,
+                      grouped=False)
+    assert type(plain.cv) is StratifiedKFold  # a task that could not be grouped: plain inside too
 
 
 def test_saved_models_load_and_predict_as_fitted(tmp_path) -> None:
