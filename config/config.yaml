@@ -496,7 +496,7 @@ classify:
     rf: {max_depth: [4, 8]}
     svm: {C: [1.0, 6.0, 30.0]}
     nb: {var_smoothing: [1.0e-9, 1.0e-6]}
-    mlp: {learning_rate_init: [0.001, 0.01], early_stopping: [true]}   # early stopping: tuned MLP only
+    mlp: {learning_rate_init: [0.001, 0.01], tol: [0.01]}   # tol 0.01: tuned MLP only (paper: 0.001)
     xgboost: {max_depth: [2, 5]}
   figure_traits: [l_mm, w_mm, h_mm, V_mm3, S_mm2, l_w]   # filled vs unfilled per variety (Fig. 15)
   predict:

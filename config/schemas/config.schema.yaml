@@ -2949,16 +2949,18 @@ properties:
           its paper value; a parameter with one value is a setting of the tuned preset alone). The
           defaults try 17 candidates in all (CART 6, SVM 3, the others 2), each on the inner folds
           of every training fold, small enough for all six models, three tasks and both presets on
-          2,000 grains in under 2 minutes on 2 cores (bench/classify.py). The tuned MLP stops
-          early: it holds out a stratified 10 % of its training grains (not grouped by scan) and
-          stops when their accuracy has not improved by `tol` for 10 epochs, which ends a fit in
-          20 to 40 epochs instead of 50 to 250, at the same accuracy"
+          2,000 grains in under 2 minutes on 2 cores (bench/classify.py). The tuned MLP stops when
+          its training loss has improved by less than 0.01 for 10 epochs (`tol` [0.01]; the paper
+          preset keeps 0.001), which ends a fit on 2,000 grains in 15 to 30 epochs instead of 50 to
+          230 at the same accuracy. Early stopping on held-out grains (`early_stopping`) was as
+          fast there but lost 15 points on the demo's variety task, whose 24 held-out grains are
+          too few to say when to stop"
         default:
           cart: {max_depth: [3, 5, 8], min_samples_leaf: [1, 10]}
           rf: {max_depth: [4, 8]}
           svm: {C: [1.0, 6.0, 30.0]}
           nb: {var_smoothing: [1.0e-9, 1.0e-6]}
-          mlp: {learning_rate_init: [0.001, 0.01], early_stopping: [true]}
+          mlp: {learning_rate_init: [0.001, 0.01], tol: [0.01]}
           xgboost: {max_depth: [2, 5]}
         properties:
           cart: {$ref: "#/$defs/grid"}

@@ -80,7 +80,8 @@ def test_grouped_folds_stop_a_plate_leak_that_plain_folds_let_through() -> None:
     scans = sorted(set(leaky["scan"]))
     batch = dict(zip(scans, np.random.default_rng(1).permutation(["a", "b"] * 15)))
     leaky["batch"] = leaky["scan"].map(batch)
-    spec = {"label": "batch", "kind": "binary", "positive": "b", "where": {}}
+    spec = {"label": "batch", "kind": "binary", "positive": "b", "where": {},
+            "when_few_scans": "refuse"}
     cfg = settings(tasks={"batch": spec}, models=["xgboost"], controls=["plain"])
     report = classify_task(leaky, "batch", cfg, "fixture")
     assert accuracies(report, "plain").item() >= 0.85

@@ -1,8 +1,11 @@
 """The workflow's classification rules on a small grain table: grain_classify writes the metrics,
-importances, figures and models; grain_predict labels the chosen scans with a saved model."""
+importances, figures and models; grain_predict labels the chosen scans with a saved model; every
+figure of the stage is in `snakemake --report` with its caption (read from the report's data, no
+browser: the tiller workflow test renders a report in one)."""
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -16,10 +19,12 @@ from fixtures.grain_table import GrainTableDesign, make_grain_table  # noqa: E40
 
 pytestmark = pytest.mark.workflow
 OUT = Path("results/grains/classify")
+TARGETS = [str(OUT / "filled" / "predictions.tsv"), str(OUT / "trait_correlation.png")]
 
 
-def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None:
-    workflow = copy_workflow(tmp_path / "workflow")
+@pytest.fixture(scope="module")
+def classify_run(tmp_path_factory) -> Path:
+    workflow = copy_workflow(tmp_path_factory.mktemp("classify_workflow") / "workflow")
     table = workflow / "grain_input" / "grain_traits.tsv"
     table.parent.mkdir()
     make_grain_table(GrainTableDesign(n_scans=12, seed=4)).table.to_csv(table, sep="\t",
@@ -29,11 +34,14 @@ def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None
         "models": ["nb", "xgboost"], "permutation_repeats": 1,
         "predict": {"enabled": True, "table": str(table), "scans": ["S002", "S005"],
                     "tasks": ["filled"], "model": "xgboost", "preset": "paper"}}})
-    targets = [str(OUT / "filled" / "predictions.tsv"), str(OUT / "trait_correlation.png")]
-    result = snakemake(workflow, *targets, "--cores", "2", "--configfile", str(overrides),
+    result = snakemake(workflow, *TARGETS, "--cores", "2", "--configfile", str(overrides),
                        env={"PYTHONPATH": str(REPO)})  # this checkout's library
     assert result.returncode == 0, result.stdout + result.stderr
+    return workflow
 
+
+def test_grain_classify_and_predict_run_on_a_small_table(classify_run: Path) -> None:
+    workflow = classify_run
     metrics = pd.read_csv(workflow / OUT / "filled" / "cv_metrics.tsv", sep="\t")
     assert sorted(zip(metrics["model"], metrics["preset"], metrics["folds"])) == sorted(
         [(m, p, "grouped") for m in ("nb", "xgboost") for p in ("paper", "tuned")]
@@ -53,3 +61,18 @@ def test_grain_classify_and_predict_run_on_a_small_table(tmp_path: Path) -> None
     assert set(predictions["predicted_filled"]) <= {"filled", "unfilled"}
     total = predictions[["p_filled", "p_unfilled"]].astype(float).sum(axis=1)
     assert (total - 1).abs().max() < 1e-6
+
+
+def test_every_classification_figure_is_in_the_report_with_a_caption(classify_run: Path) -> None:
+    built = snakemake(classify_run, *TARGETS, "--configfile", "overrides.yaml", "--report",
+                      "report.html", env={"PYTHONPATH": str(REPO)})
+    assert built.returncode == 0, built.stderr[-3000:]
+    html = (classify_run / "report.html").read_text()
+    start = html.index("var results = ") + len("var results = ")
+    entries, _ = json.JSONDecoder().raw_decode(html, start)
+    figures = sorted(str(p.relative_to(classify_run)) for p in (classify_run / OUT).rglob("*.png"))
+    assert len(figures) == 6  # confusion and ROC per preset, the heatmap, filled per variety
+    missing = [f for f in figures if f not in entries]
+    assert not missing, f"figures not in the report: {missing}"
+    assert all(entries[f]["caption"].strip() for f in figures)
+    assert "for task filled" in entries[str(OUT / "filled" / "confusion_paper.png")]["caption"]
