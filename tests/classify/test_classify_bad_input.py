@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from cereal3d.classify import persist
+from cereal3d.classify.predict import predict_grains
 from cereal3d.classify.run import ClassifySettings, classify_task
 from cereal3d.classify.tasks import TaskSpec, read_grain_table, task_data
 from cereal3d.errors import InputError
@@ -127,6 +128,12 @@ def test_model_from_another_trait_list_is_refused(saved_model) -> None:
         persist.load_model(saved_model, TRAITS[:-1])
     assert "fitted on another trait list (25 traits" in str(error.value)
     assert "not the 24 given" in str(error.value)
+
+
+def test_new_grains_without_a_trait_of_the_model_are_refused(saved_model, grains) -> None:
+    with pytest.raises(InputError) as error:
+        predict_grains(persist.load_model(saved_model), grains.drop(columns="w_mm"), "new.tsv")
+    assert "new.tsv: trait column(s) w_mm missing" in str(error.value)
 
 
 def test_model_from_other_library_versions_is_refused(saved_model, monkeypatch) -> None:
