@@ -68,7 +68,8 @@ def test_every_classification_figure_is_in_the_report_with_a_caption(classify_ru
                       "report.html", env={"PYTHONPATH": str(REPO)})
     assert built.returncode == 0, built.stderr[-3000:]
     html = (classify_run / "report.html").read_text()
-    start = html.index("var results = ") + len("var results = ")
+    script = html.index('<script id="results">')  # the report's data, not a library's variable
+    start = html.index("var results = ", script) + len("var results = ")
     entries, _ = json.JSONDecoder().raw_decode(html, start)
     figures = sorted(str(p.relative_to(classify_run)) for p in (classify_run / OUT).rglob("*.png"))
     assert len(figures) == 6  # confusion and ROC per preset, the heatmap, filled per variety
