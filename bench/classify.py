@@ -1,17 +1,17 @@
 """Benchmark: all six models x three tasks x both presets, cross-validated on 2,000 grains, against
 the issue's 2 minutes on 2 cores; and the accuracy each reaches beside what the overlap allows.
 
-    .venv/bin/python bench/classify.py [--scans 80] [--runs 1] [--threads 2] [--full]
+    .venv/bin/python -m bench classify [--scans 80] [--runs 1] [--threads 2] [--full]
 
 Grains: the test fixture's table (tests/fixtures/grain_table.py; 80 scans of 25 grains, ten rice
 varieties, filled and unfilled), whose Bayes-optimal accuracy per task is known. The timed work is
 the cross-validation of the config's classify section (10 folds grouped by scan, nested grid search
 for the tuned preset) without its controls and importances; --full times the whole grain_classify
-job per task (controls, permutation importance, final fits) as well. The machine is shared: the
-load average is printed, and the median of --runs is what to quote. With --threads 1 the work runs
-in this process. The machine is shared, so besides the wall time the CPU seconds of this process
-and its joblib workers are printed: half of them is what 2 free cores would take (the folds are many
-small independent jobs, each on one thread), a figure the machine's other load hardly inflates.
+job per task (controls, permutation importance, final fits) as well. The median of --runs is what
+to quote. On a shared machine the wall time grows with the others' load (printed), so the CPU
+seconds of this process and its joblib workers are printed too: half of them is what 2 free cores
+would take (the folds are many small independent jobs, each on one thread), a figure the machine's
+other load hardly inflates.
 """
 
 from __future__ import annotations
