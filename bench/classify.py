@@ -8,10 +8,10 @@ varieties, filled and unfilled), whose Bayes-optimal accuracy per task is known.
 the cross-validation of the config's classify section (10 folds grouped by scan, nested grid search
 for the tuned preset) without its controls and importances; --full times the whole grain_classify
 job per task (controls, permutation importance, final fits) as well. The median of --runs is what
-to quote. On a shared machine the wall time grows with the others' load (printed), so the CPU
-seconds of this process and its joblib workers are printed too: half of them is what 2 free cores
-would take (the folds are many small independent jobs, each on one thread), a figure the machine's
-other load hardly inflates.
+to quote, from a quiet machine (the load average is printed). Besides the wall time, the CPU
+seconds of this process and its joblib workers are printed: half of them is what 2 free cores
+would take (the folds are many small independent jobs, each on one thread). Others' load inflates
+both, the wall time far more (load 12 on 2 cores: wall x12, CPU x1.7).
 """
 
 from __future__ import annotations
