@@ -108,7 +108,7 @@ def run_jobs(jobs: list, threads: int) -> list:
 
     The jobs are many small independent fits, so running them side by side is what uses the
     cores; threaded BLAS inside one fit of small matrices (an MLP's batches of 200 grains) only
-    adds overhead, about five times the CPU of a single-threaded fit."""
+    adds overhead, several times the CPU of a single-threaded fit."""
     with threadpool_limits(1), parallel_config("loky", inner_max_num_threads=1):
         return Parallel(n_jobs=threads)(jobs)
 
