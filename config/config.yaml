@@ -98,8 +98,8 @@ classify:
   tasks:                        # each over the grains whose label is known (non-empty)
     filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice]}}
     subspecies: {label: subspecies, kind: binary, positive: japonica, where: {species: [rice]}}
-    # variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]}}
-    #   (needs every variety on at least 3 scans; the demo has one plate per variety)
+    variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]},
+              when_few_scans: plain}   # grouped folds need each variety on 3 scans; with fewer (the demo: one), plain folds, flagged
   folds: 10                     # stratified folds, grouped by scan
   models: [cart, rf, svm, nb, mlp, xgboost]
   presets: [paper, tuned]
