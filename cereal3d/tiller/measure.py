@@ -171,7 +171,7 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for name, flags in implausible(values, params).items():
         extra[name].extend(flags)
     for name, c in agreed.items():
-        if c.value is not None and not c.majority:
+        if c.value is not None and not c.stable:
             extra[name].append("slicing_unstable")
     traits = traits_with_flags(values, "auto", organs.flags, extra, {name: c.spread for name, c in agreed.items()})
     qc = {

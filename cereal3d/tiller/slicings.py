@@ -5,10 +5,12 @@ faint node, a blade touching the stem) a third of a slice can move a landmark by
 so can differences in the last bits of a float between two machines. The skeleton is therefore
 built with its slices cut at phase 0 and at each of `slicing_check_phases_mm`, the organs and
 traits found on each (one reading per slicing), and each trait reported as the median of its
-readings, with their range as its spread. Where no more than half the slicings give a reading
-within `slicing_tolerance_rel` (lengths) or `slicing_tolerance_deg` (angles) of that median, the
-slicings do not agree and the trait is flagged slicing_unstable: no slicing's value is taken
-silently.
+readings, with their range as its spread. Where any reading lies farther than
+`slicing_tolerance_rel` (lengths) or `slicing_tolerance_deg` (angles) from that median, or no more
+than half the slicings give one, the slicings do not agree and the trait is flagged
+slicing_unstable: four slicings can agree on a node a slice away from the true one while the
+fifth finds it, so a majority is no evidence that the value is right, and no value the slicings
+disagree on is reported silently.
 """
 
 from __future__ import annotations
@@ -75,14 +77,14 @@ def measure_slicings(iso: Isolation, params: TillerParams) -> list[Slicing]:
 @dataclass(frozen=True)
 class Consensus:
     """One trait over the slicings: `value` the median of their readings, `agreeing` the
-    slicings (indices) whose reading agrees with it (`agree`), `majority` whether those are more
-    than half of all the slicings; `spread` the range of the readings (in the trait's unit; None
-    with fewer than two); `value` None where no slicing gave one."""
+    slicings (indices) whose reading agrees with it (`agree`), `stable` whether every reading
+    does and they are more than half of all the slicings; `spread` the range of the readings (in
+    the trait's unit; None with fewer than two); `value` None where no slicing gave one."""
 
     value: float | None
     spread: float | None
     agreeing: tuple[int, ...]
-    majority: bool
+    stable: bool
 
 
 def agree(reading: float, value: float, name: str, params: TillerParams) -> bool:
@@ -106,7 +108,8 @@ def consensus(readings: list[float | None], name: str, params: TillerParams) -> 
     value = float(np.median(values))
     agreeing = tuple(i for i, v in given.items() if agree(v, value, name, params))
     spread = float(values.max() - values.min()) if len(values) > 1 else None
-    return Consensus(value, spread, agreeing, 2 * len(agreeing) > len(readings))
+    stable = len(agreeing) == len(given) and 2 * len(given) > len(readings)
+    return Consensus(value, spread, agreeing, stable)
 
 
 def consensus_by_trait(slicings: list[Slicing], params: TillerParams) -> dict[str, Consensus]:

@@ -2480,8 +2480,9 @@ properties:
                 type: number
                 default: 0.03
                 description: "... each trait is the median of its readings, its `spread` their range; where
-                  no more than half the slicings give a reading within this of the median (lengths,
-                  relative; 3 %, the tolerance the tiller lengths are held to), it is flagged `slicing_unstable`"
+                  any reading lies farther than this from the median (lengths, relative; 3 %, the
+                  tolerance the tiller lengths are held to), or no more than half the slicings give
+                  one, it is flagged `slicing_unstable`"
                 exclusiveMinimum: 0
               slicing_tolerance_deg:
                 type: number

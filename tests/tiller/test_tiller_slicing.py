@@ -30,45 +30,49 @@ def test_the_slices_are_cut_at_the_phase_and_every_slice_after(phase_mm):
 def test_a_trait_is_the_median_of_the_slicings_readings():
     """Five slicings: four first internodes within 3 % of each other and one 10 % longer (a node
     found a slice away) give their median, whatever the order of the readings; the four agree
-    with it, a majority; the spread is the range of all five."""
+    with it, the fifth does not, so the trait is not stable; the spread is the range of all five."""
     params = tiller_params(slicing_tolerance_rel=0.03)
     readings = [38.07, 34.4, 34.5, 34.45, 34.3]
     for order in ([0, 1, 2, 3, 4], [4, 2, 0, 3, 1], [1, 0, 3, 4, 2]):
         agreed = consensus([readings[i] for i in order], "first_internode_length_cm", params)
-        assert agreed.majority
+        assert not agreed.stable
         assert agreed.value == 34.45
         assert agreed.spread == pytest.approx(38.07 - 34.3)
         assert len(agreed.agreeing) == 4 and order.index(0) not in agreed.agreeing
 
 
-def test_where_no_majority_agrees_with_the_median_the_trait_has_no_consensus():
+def test_a_trait_is_stable_only_where_every_reading_agrees_with_the_median():
     """Two readings each found by two of five slicings, and one slicing without the trait: the
-    median lies between them and no reading within 3 % of it, so the trait has no consensus
-    (measure_auto flags it slicing_unstable)."""
+    median lies between them and no reading within 3 % of it: not stable (measure_auto flags it
+    slicing_unstable). Four readings within 3 % and one slicing without the trait: stable; two of
+    five: too few."""
     params = tiller_params(slicing_tolerance_rel=0.03)
     agreed = consensus([38.1, 34.4, None, 38.2, 34.5], "first_internode_length_cm", params)
-    assert not agreed.majority and agreed.agreeing == ()
+    assert not agreed.stable and agreed.agreeing == ()
     assert agreed.value == pytest.approx(np.median([38.1, 34.4, 38.2, 34.5]))
     assert agreed.spread == pytest.approx(38.2 - 34.4)
     three_of_five = consensus([38.1, 34.4, None, 34.6, 34.5], "first_internode_length_cm", params)
-    assert three_of_five.majority and three_of_five.agreeing == (1, 3, 4)
+    assert not three_of_five.stable and three_of_five.agreeing == (1, 3, 4)
+    four_of_five = consensus([34.7, 34.4, None, 34.6, 34.5], "first_internode_length_cm", params)
+    assert four_of_five.stable and four_of_five.agreeing == (0, 1, 3, 4)
+    two_of_five = consensus([None, 34.4, None, None, 34.5], "first_internode_length_cm", params)
+    assert not two_of_five.stable
 
 
 def test_angles_agree_within_the_tolerance_in_degrees():
     """Angles agree within slicing_tolerance_deg (5 degrees here): 20, 22.9 and 24.5 with their
-    median 24.5, a majority of five; 20, 26, 32, 40 and 41 have only 32 itself within 5 degrees
-    of theirs."""
+    median 24.5, 40 and 41 do not; 20.5 to 28 all lie within 5 degrees of their median 24.5."""
     params = tiller_params(slicing_tolerance_deg=5.0)
     agreed = consensus([40.0, 20.0, 22.9, 41.0, 24.5], "flag_leaf_angle_deg", params)
-    assert agreed.majority and agreed.agreeing == (1, 2, 4)
+    assert not agreed.stable and agreed.agreeing == (1, 2, 4)
     assert agreed.value == 24.5
-    assert consensus([40.0, 20.0, 26.0, 41.0, 32.0], "flag_leaf_angle_deg", params).majority is False
+    assert consensus([28.0, 20.5, 26.0, 22.0, 24.5], "flag_leaf_angle_deg", params).stable
 
 
 def test_one_reading_has_no_spread_and_none_has_no_value():
     params = tiller_params()
     one = consensus([12.0], "panicle_length_cm", params)
-    assert (one.value, one.spread, one.majority) == (12.0, None, True)
+    assert (one.value, one.spread, one.stable) == (12.0, None, True)
     assert consensus([None, None, None], "panicle_length_cm", params).value is None
 
 
