@@ -40,7 +40,7 @@ bench: setup
 # docs/validation.md from the last run's results/validation/ and benchmarks/.
 .PHONY: validation
 validation: setup
-	$(BIN)/python tools/write_validation.py
+	$(BIN)/python tools/write_validation.py $(if $(RERUN),--rerun $(RERUN))
 
 # config/README.md is generated from the schema (descriptions and defaults of every key).
 config-docs: setup

@@ -2,7 +2,8 @@
 
 Usage (from the repository root, after `make run`): `make validation`, or
 `.venv/bin/python tools/write_validation.py [--results results] [--benchmarks benchmarks]
-[--rules rules] [--out docs/validation.md]`.
+[--rules rules] [--out docs/validation.md] [--rerun OTHER/results]`; with `--rerun`, a section
+says how far every tiller trait and scale moved between the two runs of the same batch.
 
 Every figure stands beside the bar it is held to: the paper's own figure where the paper gives
 one, otherwise the project's target. Each section reads one kind of file; a file the run did not
@@ -294,6 +295,91 @@ def classify_section(results: Path) -> list[str]:
     return lines
 
 
+# -------------------------------------------- two fresh runs (same code, same inputs)
+# Processing is meant to be repeatable, but not every library is bit for bit so under threads; a
+# user rerunning a batch must know how far a trait can move, and a trait that jumps (to another
+# node, another leaf) must show here. Movement: |run 2 - run 1|, in % of run 1 for lengths and in
+# degrees for angles; a flag set in one run only is listed.
+
+#: The tiller table a rerun is compared on (relative to a results folder).
+TILLER_TABLE = Path("tables") / "tiller_traits.tsv"
+
+
+def trait_columns(table: pd.DataFrame) -> list[str]:
+    """The trait value columns of a tiller table (each with its `_flags` column)."""
+    return [c for c in table.columns if f"{c}_flags" in table.columns]
+
+
+def movement(trait: str, a: float, b: float) -> float:
+    """|b - a|: in % of `a` for a length, in degrees for an angle; NaN where either is missing."""
+    if pd.isna(a) or pd.isna(b):
+        return float("nan")
+    return abs(b - a) if trait.endswith("_deg") else 100 * abs(b - a) / abs(a)
+
+
+def flag_set(cell: Any) -> frozenset[str]:
+    return frozenset() if pd.isna(cell) or cell == "" else frozenset(str(cell).split(";"))
+
+
+def tiller_rows(first: pd.DataFrame, second: pd.DataFrame) -> list[list[str]]:
+    """One row per (capture, trait) in both tables: the two values, the movement, flag changes."""
+    second = second.set_index("sample")
+    rows = []
+    for record in first.itertuples(index=False):
+        sample = record.sample
+        if sample not in second.index:
+            continue
+        for trait in trait_columns(first):
+            a, b = getattr(record, trait), second.at[sample, trait]
+            flags_a = flag_set(getattr(record, f"{trait}_flags"))
+            flags_b = flag_set(second.at[sample, f"{trait}_flags"])
+            changed = sorted(flags_a ^ flags_b)
+            rows.append([sample, trait, fmt(a), fmt(b), fmt(movement(trait, a, b)),
+                         "; ".join(changed)])
+    return rows
+
+
+def scale_rows(first: Path, second: Path) -> list[list[str]]:
+    """Per capture: mm per SfM unit in both runs and their difference in %."""
+    rows = []
+    for path in sorted((first / "scale").glob("*/scale.json")):
+        other = second / "scale" / path.parent.name / "scale.json"
+        if not other.exists():
+            continue
+        a = json.loads(path.read_text())["mm_per_sfm_unit"]
+        b = json.loads(other.read_text())["mm_per_sfm_unit"]
+        moved = "" if a is None or b is None else fmt(100 * abs(b - a) / a, 3)
+        rows.append([path.parent.name, fmt(a, 5), fmt(b, 5), moved])
+    return rows
+
+
+def rerun_section(first: Path, second: Path) -> list[str]:
+    """The section comparing results folder `first` with `second` (a rerun of the same batch)."""
+    lines = ["## Two fresh runs", ""]
+    a_path, b_path = first / TILLER_TABLE, second / TILLER_TABLE
+    if not (a_path.exists() and b_path.exists()):
+        return lines + [f"_Skipped: `{a_path}` or `{b_path}` was not found._", ""]
+    rows = tiller_rows(pd.read_csv(a_path, sep="\t"), pd.read_csv(b_path, sep="\t"))
+    moved = pd.DataFrame(rows, columns=["sample", "trait", "a", "b", "moved", "flags"])
+    moved["value"] = pd.to_numeric(moved["moved"], errors="coerce")
+    worst = moved.groupby("trait", sort=False)["value"].max()
+    lines += [
+        f"`{first}` against `{second}`: the same code on the same inputs (same seeds). Lengths "
+        "move in % of the first run's value, angles in degrees; `flags` lists a flag set in one "
+        "run only.",
+        "",
+        "Largest movement per trait over the captures: "
+        + ", ".join(f"{t} {fmt(v)}{'°' if t.endswith('_deg') else ' %'}" for t, v in worst.items())
+        + ".",
+        "",
+    ]
+    lines += markdown_table(["capture", "trait", "run 1", "run 2", "moved", "flags"], rows)
+    scales = scale_rows(first, second)
+    if scales:
+        lines += markdown_table(["capture", "mm per SfM unit, run 1", "run 2", "moved %"], scales)
+    return lines
+
+
 def benchmark_patterns(rules: Path) -> list[tuple[str, re.Pattern[str], int]]:
     """(rule, path regex, number of wildcards) for every `benchmark:` of rules/*.smk."""
     patterns = []
@@ -411,7 +497,7 @@ def git_commit(repo: Path) -> str:
     return f"{commit} (with uncommitted changes)" if dirty else commit
 
 
-def validation_page(sources: Sources, repo: Path) -> str:
+def validation_page(sources: Sources, repo: Path, rerun: Path | None = None) -> str:
     lines = [
         "# Validation: accuracy and speed of one run",
         "",
@@ -432,6 +518,7 @@ def validation_page(sources: Sources, repo: Path) -> str:
         scale_section(sources.results),
         grain_section(sources.results),
         classify_section(sources.results),
+        [] if rerun is None else rerun_section(sources.results, rerun),
         benchmark_section(sources),
     ):
         lines += section
@@ -444,8 +531,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--benchmarks", type=Path, default=Path("benchmarks"))
     parser.add_argument("--rules", type=Path, default=ROOT / "rules")
     parser.add_argument("--out", type=Path, default=Path("docs/validation.md"))
+    parser.add_argument("--rerun", type=Path, help="results/ of a second run of the same batch")
     args = parser.parse_args(argv)
-    page = validation_page(Sources(args.results, args.benchmarks, args.rules), ROOT)
+    page = validation_page(Sources(args.results, args.benchmarks, args.rules), ROOT, args.rerun)
     with atomic_path(args.out) as tmp:
         tmp.write_text(page)
     print(f"wrote {args.out}")

@@ -51,7 +51,7 @@ def write_run(tmp: Path) -> tuple[Path, Path]:
     return results, benchmarks
 
 
-def run_script(tmp: Path, results: Path, benchmarks: Path) -> str:
+def run_script(tmp: Path, results: Path, benchmarks: Path, *more: str) -> str:
     out = tmp / "validation.md"
     subprocess.run(
         [
@@ -63,6 +63,7 @@ def run_script(tmp: Path, results: Path, benchmarks: Path) -> str:
             str(benchmarks),
             "--out",
             str(out),
+            *more,
         ],
         check=True,
         capture_output=True,
@@ -124,3 +125,25 @@ def test_a_table_without_its_columns_is_refused(tmp_path: Path) -> None:
     with pytest.raises(subprocess.CalledProcessError) as error:
         run_script(tmp_path, results, benchmarks)
     assert "tiller_metrics.tsv: lacks the columns reference" in error.value.stderr
+
+
+def write_tiller_table(results: Path, first_internode_cm: float, flags: str) -> None:
+    (results / "tables").mkdir(parents=True, exist_ok=True)
+    (results / "tables" / "tiller_traits.tsv").write_text(
+        "sample\tlandrace\tfirst_internode_length_cm\tflag_leaf_angle_deg\t"
+        "first_internode_length_cm_flags\tflag_leaf_angle_deg_flags\n"
+        f"D01\tL001\t{first_internode_cm}\t30.0\t{flags}\t\n"
+        "D02\tL002\t25.0\t41.5\t\t\n"
+    )
+
+
+def test_a_rerun_shows_how_far_each_trait_moved_and_which_flags_changed(tmp_path: Path) -> None:
+    results, benchmarks = write_run(tmp_path)
+    rerun = tmp_path / "rerun" / "results"
+    write_tiller_table(results, 34.0, "")
+    write_tiller_table(rerun, 38.25, "slicing_unstable;node_1_uncertain")
+    page = run_script(tmp_path, results, benchmarks, "--rerun", str(rerun))
+    assert row_of(page, "D01", "first_internode_length_cm")[2:] == [
+        "34.00", "38.25", "12.50", "node_1_uncertain; slicing_unstable"]
+    assert row_of(page, "D02", "flag_leaf_angle_deg")[2:] == ["41.50", "41.50", "0.00", ""]
+    assert "first_internode_length_cm 12.50 %, flag_leaf_angle_deg 0.00°" in page
