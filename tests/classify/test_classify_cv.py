@@ -35,14 +35,22 @@ def accuracies(report, folds: str = "grouped") -> pd.Series:
     return rows.set_index(["model", "preset"])["accuracy_pct"] / 100
 
 
+@pytest.fixture(scope="module")
+def shuffled_runs(grains):
+    """Each task cross-validated with its real labels and, as the control, shuffled ones: one run
+    per task serves both the accuracy and the chance-level promises."""
+    return {task: classify_task(grains.table, task, settings(controls=["shuffled"]), "fixture")
+            for task in ("filled", "subspecies", "variety")}
+
+
 @pytest.mark.parametrize("task, below_bayes", [("filled", 0.05), ("variety", 0.12)])
-def test_models_reach_the_accuracy_the_class_overlap_allows(grains, task, below_bayes) -> None:
+def test_models_reach_the_accuracy_the_class_overlap_allows(grains, shuffled_runs, task,
+                                                            below_bayes) -> None:
     """The best model comes within `below_bayes` of the Bayes-optimal accuracy on the latents (an
     upper bound: the traits carry measurement noise) and none beats it by more than sampling
     noise (that would be a leak)."""
-    report = classify_task(grains.table, task, settings(), "fixture")
     bayes = bayes_accuracy(grains, task)
-    achieved = accuracies(report)
+    achieved = accuracies(shuffled_runs[task])
     assert achieved.max() >= bayes - below_bayes, (bayes, achieved.to_dict())
     assert achieved.max() <= bayes + 0.03, (bayes, achieved.to_dict())
 
@@ -57,12 +65,12 @@ def test_indica_japonica_at_least_99_percent_for_every_model_and_preset(grains) 
 
 
 @pytest.mark.parametrize("task", ["filled", "subspecies", "variety"])
-def test_shuffled_label_control_is_at_chance(grains, task) -> None:
+def test_shuffled_label_control_is_at_chance(shuffled_runs, task) -> None:
     """Labels shuffled across grains: no model beats the majority share by more than two standard
     errors on 1,000 grains (3 points). Below chance is allowed down to 8 points under guessing by
     the class shares: with shuffled labels, a test fold rich in one class leaves its training folds
     poor in it, so cross-validated accuracy falls a little below chance."""
-    report = classify_task(grains.table, task, settings(controls=["shuffled"]), "fixture")
+    report = shuffled_runs[task]
     shares = pd.Series(report.data.y).value_counts(normalize=True)
     shuffled = accuracies(report, "shuffled")
     assert len(shuffled) == 6
