@@ -49,6 +49,10 @@ demo:
         {mean: 48.0, sd: 11.0, min: 20, max: 85, measurement_sd: 2.0, qtl_variance_fractions: [0.28]}
       null_trait:
         {mean: 0.0, sd: 1.0, min: -5, max: 5, measurement_sd: 0.1, qtl_variance_fractions: []}
+      grain_l_mm:                 # a landrace's mean filled-grain length; measurement_sd: the spread of its grains
+        {mean: 6.4, sd: 0.6, min: 4.8, max: 8.2, measurement_sd: 0.3, qtl_variance_fractions: [0.55]}
+      grain_w_mm:
+        {mean: 2.5, sd: 0.3, min: 1.8, max: 3.3, measurement_sd: 0.12, qtl_variance_fractions: [0.55]}
   capture:
     n_images: 48                  # phone photos per demo capture (the paper took ~300)
     phone:
@@ -176,3 +180,9 @@ demo:
       ring_inner_radius_mm: 6.0   # the sphere rests on the ring's inner edge: 2 mm of it hidden
       ring_height_mm: 4.0
       ring_wall_mm: 3.0
+    panel:                        # the landrace panel for the GWAS on grain traits: a small plate per landrace
+      enabled: true
+      n_landraces: 40             # L001 .. L040 (a random draw across the subpopulations)
+      layout: 2x2                 # 2 x 2 + the single grain = 5 grains per plate
+      variety: R01                # shape and thickness; length and width from the landrace's grain_l_mm, grain_w_mm
+      unfilled_fraction: 0.2

@@ -79,6 +79,11 @@ try:  # sheets that are given but hold only a header would run nothing and repor
 except InputError as error:
     raise WorkflowError(str(error)) from None
 DEMO_OUTDIR = config["demo"]["outdir"]
+# scans whose row names a landrace: their grain traits are averaged per landrace for the GWAS
+GRAIN_LANDRACE_SCANS = [
+    scan for scan, landrace in GRAIN_SCANS.get("landrace", pd.Series(dtype=object)).items()
+    if isinstance(landrace, str) and landrace.strip()
+]
 
 
 def is_demo_path(path: str) -> bool:
@@ -200,25 +205,30 @@ def dense_uses_gpu() -> bool:
 
 
 def get_gwas_phenotype_sources(wildcards) -> dict[str, str]:
-    """The measured tiller table and/or the external phenotype table, as config switches them."""
+    """The measured tables (tiller traits, grain traits per landrace: those the batch has) and/or
+    the external phenotype table, as config switches them."""
     sources = {"fam": f"{config['gwas']['genotypes']}.fam"}
-    if config["gwas"]["phenotypes"]["measured"]:
+    if config["gwas"]["phenotypes"]["measured"] and MEASURED:
         sources["measured"] = "results/tables/tiller_traits.tsv"
+    if config["gwas"]["phenotypes"]["measured"] and GRAIN_LANDRACE_SCANS:
+        sources["grains"] = "results/tables/grain_landrace_traits.tsv"
     if config["gwas"]["phenotypes"]["external"]:
         sources["external"] = config["gwas"]["phenotypes"]["external"]
     return sources
 
 
 def check_gwas_phenotype_sources() -> None:
-    """A GWAS needs phenotypes: measured ones need samples measured in mm, else an external table."""
+    """A GWAS needs phenotypes: measured ones need samples measured in mm or grain scans with a
+    landrace, else an external table."""
     gwas = config["gwas"]
     if not gwas["genotypes"]:
         return
     phenotypes = gwas["phenotypes"]
-    if phenotypes["measured"] and not MEASURED:
+    if phenotypes["measured"] and not MEASURED and not GRAIN_LANDRACE_SCANS:
         raise WorkflowError(
             "gwas.phenotypes.measured is true but no sample is measured in mm (no sample sheet, "
-            "or only samples without a depth frame); set gwas.phenotypes.measured: false to run "
+            "or only samples without a depth frame) and no grain scan names a landrace; set "
+            "gwas.phenotypes.measured: false to run "
             "the GWAS on gwas.phenotypes.external alone, or gwas.genotypes: null for no GWAS"
         )
     if not phenotypes["measured"] and not phenotypes["external"]:

@@ -4,9 +4,12 @@ from cereal3d.simulate.grain_batch import GrainDemoConfig
 from cereal3d.grains.stage import StageLayout
 
 GRAIN_DEMO_DIR = f"{DEMO_OUTDIR}/grains"
-GRAIN_DEMO_SPECS = GrainDemoConfig.from_config(
+GRAIN_DEMO = GrainDemoConfig.from_config(
     config["demo"]["grains"], StageLayout.from_config(config["grains"]["layout"])
-).scan_specs()
+)
+GRAIN_DEMO_SPECS = GRAIN_DEMO.scan_specs()
+# the landrace panel: scan -> landrace (its grains drawn from the population's truth)
+GRAIN_PANEL_SCANS = GRAIN_DEMO.panel.scans() if GRAIN_DEMO.panel else {}
 
 
 wildcard_constraints:
@@ -37,6 +40,36 @@ rule simulate_grain_scan:
         "../envs/simulate.yaml"
     script:
         "../scripts/simulate_grains.py"
+
+
+rule simulate_panel_grain_scan:
+    input:
+        truth_traits=f"{DEMO_OUTDIR}/population/truth/traits.tsv",
+    output:
+        ply=f"{GRAIN_DEMO_DIR}/{{panel_scan}}.ply",
+        truth=f"{GRAIN_DEMO_DIR}/truth/{{panel_scan}}.tsv",
+        labels=f"{GRAIN_DEMO_DIR}/labels/{{panel_scan}}.tsv",
+        manual=f"{GRAIN_DEMO_DIR}/manual/{{panel_scan}}.tsv",
+    params:
+        demo=GRAIN_DEMO,
+        landrace=lambda wildcards: GRAIN_PANEL_SCANS[wildcards.panel_scan],
+        traits=config["demo"]["population"]["traits"],
+        seed=config["demo"]["seed"],
+        outdir=lambda wildcards, output: os.path.dirname(output.ply),
+    log:
+        "logs/simulate/grains_{panel_scan}.log",
+    benchmark:
+        "benchmarks/simulate/grains_{panel_scan}.tsv"
+    wildcard_constraints:
+        panel_scan="|".join(map(re.escape, GRAIN_PANEL_SCANS)) or "^$",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    conda:
+        "../envs/simulate.yaml"
+    script:
+        "../scripts/simulate_panel_grains.py"
 
 
 rule grains:
@@ -91,5 +124,28 @@ rule grain_table:
         "../scripts/grain_table.py"
 
 
+rule grain_landrace_table:
+    input:
+        table="results/tables/grain_traits.tsv",
+    output:
+        tsv="results/tables/grain_landrace_traits.tsv",
+    params:
+        cfg=config["grains"]["landrace_means"],
+    log:
+        "logs/grains/landrace_table.log",
+    benchmark:
+        "benchmarks/grains/landrace_table.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/tiller.yaml"
+    script:
+        "../scripts/grain_landrace_table.py"
+
+
 if len(GRAIN_SCANS):
     FINAL_TARGETS.extend(rules.grain_table.output)
+if GRAIN_LANDRACE_SCANS:
+    FINAL_TARGETS.extend(rules.grain_landrace_table.output)

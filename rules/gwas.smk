@@ -3,8 +3,16 @@
 # trait's LMM in SNP chunks side by side (a failing trait does not stop the others under
 # --keep-going), lead SNPs, candidate genes, plots, summary table.
 
+from cereal3d.grains.landraces import LandraceMeanRules
+
 GWAS = config["gwas"]
-GWAS_TRAITS = GWAS["traits"]
+# gwas.traits, then the grain traits per landrace where the batch's grain scans name landraces
+GWAS_GRAIN_TRAITS = (
+    LandraceMeanRules.from_config(config["grains"]["landrace_means"]).gwas_traits
+    if GRAIN_LANDRACE_SCANS and GWAS["phenotypes"]["measured"]
+    else []
+)
+GWAS_TRAITS = GWAS["traits"] + [t for t in GWAS_GRAIN_TRAITS if t not in GWAS["traits"]]
 GWAS_QC = "results/gwas/genotypes/qc"
 GWAS_CHUNKS = range(GWAS["lmm"]["snp_chunks"])
 

@@ -16,7 +16,7 @@ fam_ids = read_fam(inputs.fam)["iid"].tolist()
 log.info("outliers: %s (gwas.phenotypes.outliers; GEMMA itself drops none)", rules.outlier_rule())
 
 sources = {}
-for name in ("measured", "external"):
+for name in ("measured", "grains", "external"):
     if name in inputs.keys():
         path = inputs[name]
         sources[name] = read_numeric_table(path, traits, rules.missing_values, rules.physical_ranges)
@@ -27,7 +27,7 @@ table = assemble(traits, fam_ids, rules, **sources)
 for row in table.dropped.itertuples():
     log.info("dropped %s %s %s = %s: %s", row.landrace, row.sample, row.trait, row.value, row.reason)
 for trait in traits:
-    log.info("%s: %d landraces with a value (%d from the captures), %d values dropped", trait,
+    log.info("%s: %d landraces with a value (%d measured here), %d values dropped", trait,
              table.values[trait].notna().sum(), table.n_from_measured[trait],
              (table.dropped["trait"] == trait).sum())
 write_tsv(snakemake.output.table, table.values)  # noqa: F821

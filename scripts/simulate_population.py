@@ -14,7 +14,8 @@ write_plink(out.bed.removesuffix(".bed"), population.genotypes)
 write_tsv(out.phenotypes, population.measured_traits)
 write_gff3(out.gff3, population.genes)
 write_tsv(out.known_genes, population.known_genes)
-write_tsv(out.truth_traits, population.true_traits[["landrace", *GWAS_TRAITS]])
+grain_traits = [t.name for t in cfg.grain_traits]  # scanned (simulate_panel_grain_scan), not field-measured
+write_tsv(out.truth_traits, population.true_traits[["landrace", *GWAS_TRAITS, *grain_traits]])
 write_tsv(out.truth_qtl, population.qtl)
 
 counts = population.subpopulation["subpopulation"].value_counts().to_dict()

@@ -1,7 +1,8 @@
 """The GWAS phenotype table: one row per landrace, assembled from measured and external traits.
 
 Measured tiller traits (one row per capture, with `<trait>_flags` columns) are averaged per
-landrace after dropping flagged values; an optional external table (one row per landrace) is merged
+landrace after dropping flagged values, beside the measured grain traits (already one row per
+landrace, `grain_<trait>`: cereal3d/grains/landraces.py); an optional external table (one row per landrace) is merged
 in, either side taking precedence; then statistical outliers are dropped per trait. Every value
 dropped is recorded with its reason, so the cleaning can be reported. Landrace IDs must be in the
 .fam, and a value that is not a number is an error, never a silent zero (GEMMA's habit).
@@ -60,7 +61,7 @@ class CleaningRules:
 class PhenotypeTable:
     values: pd.DataFrame  # landrace + one float column per trait (NaN = missing)
     dropped: pd.DataFrame  # DROPPED_COLUMNS: every value removed, with why
-    n_from_measured: dict[str, int]  # per trait, landraces whose value came from the captures
+    n_from_measured: dict[str, int]  # per trait, landraces whose value came from captures or scans
 
 
 def physical_range(trait: str, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
@@ -223,13 +224,23 @@ def assemble(
     traits: list[str], fam_ids: list[str], rules: CleaningRules,
     measured: pd.DataFrame | None = None, measured_source: str = "measured traits",
     external: pd.DataFrame | None = None, external_source: str = "external phenotypes",
+    grains: pd.DataFrame | None = None, grains_source: str = "grain traits per landrace",
 ) -> PhenotypeTable:
-    """The cleaned per-landrace phenotype table, rows in .fam order (landraces with any value)."""
+    """The cleaned per-landrace phenotype table, rows in .fam order (landraces with any value).
+
+    `measured` (tiller captures) and `grains` (grain traits per landrace) are both measured
+    sources: each is checked against the .fam on its own, so an unknown landrace is named with
+    the table it came from.
+    """
     dropped = []
     means = None
-    if measured is not None:
-        check_landraces(measured["landrace"], fam_ids, measured_source)
-        means, flagged = measured_means(measured, traits, rules.drop_flagged)
+    sources = [(table, source) for table, source in ((measured, measured_source), (grains, grains_source))
+               if table is not None]
+    for table, source in sources:
+        check_landraces(table["landrace"], fam_ids, source)
+    if sources:
+        rows = pd.concat([table for table, _ in sources], ignore_index=True)
+        means, flagged = measured_means(rows, traits, rules.drop_flagged)
         dropped.append(flagged)
     if external is not None:
         check_landraces(external["landrace"], fam_ids, external_source)

@@ -59,23 +59,51 @@ def synthetic_genes(
         genes = pd.DataFrame({"chrom": chrom, "start": ends[keep] - lengths[keep] + 1,
                               "end": ends[keep], "strand": rng.choice(["+", "-"], keep.sum()),
                               "name": ""})
-        here = anchors[anchors["chrom"] == chrom]
-        anchored = pd.DataFrame({
-            "chrom": chrom,
-            "start": (here["pos"] - rng.integers(200, int(low_bp), len(here))).clip(lower=1),
-            "end": here["pos"] + rng.integers(200, int(low_bp), len(here)),
-            "strand": rng.choice(["+", "-"], len(here)),
-            "name": here["name"].to_numpy(),
-        })
+        anchored = _anchored_genes(rng, anchors[anchors["chrom"] == chrom], low_bp)
         for a in anchored.itertuples():
             genes = genes[(genes["end"] < a.start) | (genes["start"] > a.end)]
         rows.append(pd.concat([genes, anchored]).sort_values("start"))
     table = pd.concat(rows, ignore_index=True)
     table["gene_id"] = [
-        f"Sim{chrom:02d}g{number:07d}"
+        gene_id(chrom, number)
         for chrom, number in zip(table["chrom"], table.groupby("chrom").cumcount().add(1) * 100)
     ]
     table["name"] = table["name"].where(table["name"] != "", table["gene_id"])
+    return table[GENE_COLUMNS]
+
+
+def gene_id(chrom: int, number: int) -> str:
+    return f"Sim{chrom:02d}g{number:07d}"
+
+
+def _anchored_genes(rng: np.random.Generator, anchors: pd.DataFrame, low_bp: float) -> pd.DataFrame:
+    """A gene around each anchor (chrom, pos, name), reaching 200 bp to `low_bp` either side."""
+    return pd.DataFrame({
+        "chrom": anchors["chrom"].to_numpy(),
+        "start": (anchors["pos"] - rng.integers(200, int(low_bp), len(anchors))).clip(lower=1).to_numpy(),
+        "end": (anchors["pos"] + rng.integers(200, int(low_bp), len(anchors))).to_numpy(),
+        "strand": rng.choice(["+", "-"], len(anchors)),
+        "name": anchors["name"].to_numpy(),
+    })
+
+
+def add_anchored_genes(
+    rng: np.random.Generator, genes: pd.DataFrame, gene_length_kb: tuple[float, float],
+    anchors: pd.DataFrame,
+) -> pd.DataFrame:
+    """`genes` with a gene placed on each anchor (chrom, pos, name), as `synthetic_genes` places
+    them; the random genes it overlaps are removed and every other gene keeps its ID (the new one
+    is numbered between its neighbours, as annotations number genes added later)."""
+    table = genes.copy()
+    for a in _anchored_genes(rng, anchors, 1000 * gene_length_kb[0]).itertuples(index=False):
+        overlap = (table["chrom"] == a.chrom) & (table["end"] >= a.start) & (table["start"] <= a.end)
+        if (table.loc[overlap, "name"] != table.loc[overlap, "gene_id"]).any():
+            raise ValueError(f"anchor {a.name} overlaps another anchored gene")
+        table = table[~overlap]
+        before = table[(table["chrom"] == a.chrom) & (table["start"] < a.start)]
+        number = int(before["gene_id"].iloc[-1][-7:]) + 50 if len(before) else 50
+        new = pd.DataFrame([{**a._asdict(), "gene_id": gene_id(a.chrom, number)}])
+        table = pd.concat([table, new[GENE_COLUMNS]]).sort_values(["chrom", "start"], ignore_index=True)
     return table[GENE_COLUMNS]
 
 

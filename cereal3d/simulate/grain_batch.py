@@ -14,6 +14,10 @@ point lies below its holder's top), `tilt_deg` (from vertical), `turn_deg` (abou
 a neighbour), `touching` (the position it touches, 0 for none), `crease_depth`, `dent_depth` (its
 shape's features as fractions of the half thickness, 0 for none). The traits are measured with
 `cereal3d.grains.traits.traits_from_mesh` on the whole true mesh, hidden bottom included.
+
+The landrace panel's plates (`panel_L001`, ...: cereal3d/simulate/grain_panel.py) are written the
+same way by `write_panel_scan`, from the population's truth; they are rows of the sheet with their
+landrace, and not part of `write_grain_batch`.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import pandas as pd
 from cereal3d.grains.stage import StageLayout
 from cereal3d.grains.traits import TRAIT_COLUMNS
 from cereal3d.io import atomic_path, write_json, write_tsv
+from cereal3d.simulate.grain_panel import GrainPanelConfig, landrace_variety, panel_scan_spec
 from cereal3d.simulate.grain_scans import GrainScanSpec, ScannerConfig, simulate_grain_scan
 from cereal3d.simulate.grain_shapes import UnfilledSpec, VarietySpec
 from cereal3d.simulate.grain_stage import FixtureConfig, SphereConfig, TouchingConfig
@@ -85,6 +90,7 @@ class GrainDemoConfig:
     touching: TouchingConfig | None
     sphere: SphereConfig | None
     layout: StageLayout
+    panel: GrainPanelConfig | None
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any], layout: StageLayout) -> GrainDemoConfig:
@@ -129,6 +135,8 @@ class GrainDemoConfig:
                 else None
             ),
             layout=layout,
+            panel=(GrainPanelConfig.from_config(cfg["panel"], varieties)
+                   if cfg["panel"]["enabled"] else None),
         )
 
     def scan_specs(self) -> dict[str, GrainScanSpec]:
@@ -152,6 +160,17 @@ class GrainDemoConfig:
                 f"sphere_r{self.sphere.radius_mm:g}mm", None, **common, sphere=self.sphere
             )
         return specs
+
+
+    def panel_spec(self, landrace: str, truth: pd.Series,
+                   traits: Mapping[str, Mapping[str, Any]]) -> GrainScanSpec:
+        """A landrace's panel plate from its row of population/truth/traits.tsv (`truth`) and the
+        population's trait models (demo.population.traits)."""
+        variety = landrace_variety(self.varieties[self.panel.variety], truth, traits,
+                                   self.panel.unfilled_fraction)
+        template = GrainScanSpec(landrace, variety, layout=self.layout, scanner=self.scanner,
+                                 fixture=self.fixture, unfilled=self.unfilled)
+        return panel_scan_spec(template, self.panel)
 
 
 def scan_rng(seed: int, scan: str) -> np.random.Generator:
@@ -191,6 +210,12 @@ def write_grain_scan(
         manual[column] = (manual[column] + rng.normal(0, MICROMETER_SD_MM, len(manual))).round(2)
     write_tsv(out / "manual" / f"{scan}.tsv", manual)
     return sheet_row(out, scan, spec)
+
+
+def write_panel_scan(out_dir: str | Path, scan: str, landrace: str, spec: GrainScanSpec,
+                     seed: int) -> dict[str, str]:
+    """Simulate and write one landrace's panel plate (`GrainDemoConfig.panel_spec`); its sheet row."""
+    return {**write_grain_scan(out_dir, scan, spec, seed), "landrace": landrace}
 
 
 def sheet_row(out_dir: str | Path, scan: str, spec: GrainScanSpec) -> dict[str, str]:

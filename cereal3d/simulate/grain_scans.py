@@ -68,10 +68,13 @@ class GrainScanSpec:
     unfilled: UnfilledSpec
     sphere: SphereConfig | None = None
     touching: TouchingConfig | None = None
+    sized: bool = False  # the layout's grid is the scan's own (sheet layout RxC), not grains.layout's
 
     @property
     def layout_name(self) -> str:
-        return GRID if self.variety is not None else SINGLE
+        if self.variety is None:
+            return SINGLE
+        return self.layout.name if self.sized else GRID
 
 
 @dataclass(frozen=True, eq=False)

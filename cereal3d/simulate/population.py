@@ -12,6 +12,13 @@ then filtered at MAF > `maf_min` and thinned to exactly `n_snps`.
 Each trait is mean + SD x a standardised sum of planted QTLs (each with its fraction of variance),
 a polygenic background of many small effects and environmental noise; the field-measured table adds
 measurement noise. `null_trait` has the background and noise but no QTL.
+
+Grain traits (`grain_<column>`, e.g. `grain_l_mm`: a landrace's mean filled-grain length) are
+simulated the same way but are not field-measured: the demo scans the landrace's grains instead
+(cereal3d/simulate/grain_panel.py), each grain drawn around the landrace's value with the trait's
+`measurement_sd` as the spread between grains. They come from a random stream of their own, after
+everything else, so that adding or changing them leaves the field traits, their QTLs and the genes
+as they were.
 """
 
 from __future__ import annotations
@@ -24,11 +31,20 @@ import pandas as pd
 
 from cereal3d.gwas.plink import FAM_COLUMNS, MISSING, Genotypes, minor_allele_frequency
 from cereal3d.tiller.landmarks import TRAITS
-from cereal3d.simulate.genome import IRGSP1_CHROMOSOME_LENGTHS_BP, synthetic_genes
+from cereal3d.simulate.genome import IRGSP1_CHROMOSOME_LENGTHS_BP, add_anchored_genes, synthetic_genes
 
 #: The seven GWAS traits (tiller length is derived, stem + panicle, and not simulated on its own).
 GWAS_TRAITS: tuple[str, ...] = tuple(t for t in TRAITS if t != "tiller_length_cm")
 NULL_TRAIT = "null_trait"
+#: Prefix of the grain traits: `grain_` + a column of the grain traits table (`grain_l_mm`).
+GRAIN_TRAIT_PREFIX = "grain_"
+QTL_GENE_DESCRIPTION = "synthetic gene under a planted QTL"
+#: Key of the grain traits' own random stream (beside the demo seed).
+GRAIN_STREAM = 1
+
+
+def is_grain_trait(name: str) -> bool:
+    return name.startswith(GRAIN_TRAIT_PREFIX)
 
 
 @dataclass(frozen=True)
@@ -87,6 +103,14 @@ class PopulationConfig:
         config.check()
         return config
 
+    @property
+    def field_traits(self) -> tuple[TraitModel, ...]:
+        return tuple(t for t in self.traits if not is_grain_trait(t.name))
+
+    @property
+    def grain_traits(self) -> tuple[TraitModel, ...]:
+        return tuple(t for t in self.traits if is_grain_trait(t.name))
+
     def check(self) -> None:
         names = [t.name for t in self.traits]
         missing = [t for t in (*GWAS_TRAITS, NULL_TRAIT) if t not in names]
@@ -110,7 +134,7 @@ class Population:
     genotypes: Genotypes
     subpopulation: pd.DataFrame  # landrace, subpopulation (or "admixed"), ancestry proportions
     true_traits: pd.DataFrame  # landrace + every simulated trait, true values
-    measured_traits: pd.DataFrame  # landrace + every trait, field-measured (noise, missing)
+    measured_traits: pd.DataFrame  # landrace + every field trait, field-measured (noise, missing)
     qtl: pd.DataFrame  # one row per planted QTL
     genes: pd.DataFrame  # gene_id, chrom, start, end, strand, name
     known_genes: pd.DataFrame  # gene_id, symbol, trait, description
@@ -130,12 +154,19 @@ def simulate_population(cfg: PopulationConfig, seed: int) -> Population:
                         "phenotype": "-9"})[FAM_COLUMNS]
     genotypes = Genotypes(dosages=dosages, bim=bim, fam=fam)
     qtl = _place_qtls(rng, cfg, genotypes, ancestry)
-    true_traits, qtl = _traits(rng, cfg, genotypes, qtl)
+    field = qtl["trait"].isin([t.name for t in cfg.field_traits])
+    true_traits, field_qtl = _traits(rng, cfg.field_traits, cfg, genotypes, qtl[field])
     measured = _measure(rng, cfg, true_traits)
-    genes = synthetic_genes(rng, cfg.intergenic_gap_kb, cfg.gene_length_kb,
-                            qtl.rename(columns={"qtl_id": "name"})[["chrom", "pos", "name"]])
-    qtl = qtl.merge(genes[["name", "gene_id"]].rename(columns={"name": "qtl_id"}), on="qtl_id")
-    known = _known_genes(rng, cfg, genes, qtl)
+    genes = synthetic_genes(rng, cfg.intergenic_gap_kb, cfg.gene_length_kb, _anchors(field_qtl))
+    field_qtl = _with_gene_ids(field_qtl, genes)
+    known = _known_genes(rng, cfg, genes, field_qtl)
+    grain_rng = np.random.default_rng([seed, GRAIN_STREAM])
+    grain_traits, grain_qtl = _traits(grain_rng, cfg.grain_traits, cfg, genotypes, qtl[~field])
+    genes = add_anchored_genes(grain_rng, genes, cfg.gene_length_kb, _anchors(grain_qtl))
+    grain_qtl = _with_gene_ids(grain_qtl, genes)
+    known = _with_qtl_genes(known, genes, grain_qtl)
+    true_traits = true_traits.merge(grain_traits, on="landrace")
+    qtl = pd.concat([field_qtl, grain_qtl], ignore_index=True)
     subpop = pd.DataFrame({"landrace": ids, "subpopulation": labels})
     for k, name in enumerate(cfg.subpopulation_fractions):
         subpop[f"ancestry_{name}"] = ancestry[:, k].round(3)
@@ -281,7 +312,8 @@ def _place_qtls(
     A QTL allele confined to one subpopulation is absorbed by the kinship (real panels miss such
     loci too); the demo plants segregating ones so that its closed loop can check they come back.
     """
-    planted = [(t.name, i + 1, f) for t in cfg.traits for i, f in enumerate(t.qtl_variance_fractions)]
+    planted = [(t.name, i + 1, f) for t in (*cfg.field_traits, *cfg.grain_traits)
+               for i, f in enumerate(t.qtl_variance_fractions)]
     maf = minor_allele_frequency(genotypes.dosages)
     bim = genotypes.bim
     eligible = np.flatnonzero(maf >= cfg.qtl_min_maf)
@@ -313,13 +345,15 @@ def _place_qtls(
 
 
 def _traits(
-    rng: np.random.Generator, cfg: PopulationConfig, genotypes: Genotypes, qtl: pd.DataFrame
+    rng: np.random.Generator, traits: tuple[TraitModel, ...], cfg: PopulationConfig,
+    genotypes: Genotypes, qtl: pd.DataFrame,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """True trait values, and the QTL table with each QTL's effect and realised variance share."""
+    """True values of `traits`, and their QTLs' table with each QTL's effect and realised
+    variance share."""
     table = pd.DataFrame({"landrace": genotypes.fam["iid"].to_numpy()})
     qtl = qtl.assign(effect_sign=0, effect_per_allele=0.0, variance_explained=0.0)
     n = genotypes.n_individuals
-    for t in cfg.traits:
+    for t in traits:
         rows = qtl.index[qtl["trait"] == t.name]
         signs = rng.choice([-1, 1], len(rows))
         z = _standardised(genotypes.dosages[qtl.loc[rows, "snp_index"].to_numpy()]).reshape(len(rows), n)
@@ -348,11 +382,31 @@ def _traits(
 def _measure(rng: np.random.Generator, cfg: PopulationConfig, true: pd.DataFrame) -> pd.DataFrame:
     """Field measurements: true value + measurement noise, one decimal, a few values missing."""
     measured = true[["landrace"]].copy()
-    for t in cfg.traits:
+    for t in cfg.field_traits:
         value = (true[t.name] + rng.normal(0, t.measurement_sd, len(true))).round(1)
         missing = rng.random(len(true)) < cfg.phenotype_missing_fraction
         measured[t.name] = value.mask(missing)
     return measured
+
+
+def _anchors(qtl: pd.DataFrame) -> pd.DataFrame:
+    """The QTLs as gene anchors (chrom, pos, name)."""
+    return qtl.rename(columns={"qtl_id": "name"})[["chrom", "pos", "name"]]
+
+
+def _with_gene_ids(qtl: pd.DataFrame, genes: pd.DataFrame) -> pd.DataFrame:
+    """The QTL table with the ID of the gene placed on each QTL."""
+    return qtl.merge(genes[["name", "gene_id"]].rename(columns={"name": "qtl_id"}), on="qtl_id")
+
+
+def _with_qtl_genes(known: pd.DataFrame, genes: pd.DataFrame, qtl: pd.DataFrame) -> pd.DataFrame:
+    """The known-genes table with the genes under `qtl` after those of the other QTLs, less any
+    gene that an anchored gene has replaced."""
+    added = pd.DataFrame({"gene_id": qtl["gene_id"], "symbol": qtl["qtl_id"], "trait": qtl["trait"],
+                          "description": QTL_GENE_DESCRIPTION})
+    kept = known[known["gene_id"].isin(genes["gene_id"])]
+    at_qtl = kept["description"] == QTL_GENE_DESCRIPTION
+    return pd.concat([kept[at_qtl], added, kept[~at_qtl]], ignore_index=True)
 
 
 def _known_genes(
@@ -361,7 +415,7 @@ def _known_genes(
     """The genes under the QTLs plus a few elsewhere, as a literature-style known-genes table."""
     at_qtl = pd.DataFrame({
         "gene_id": qtl["gene_id"], "symbol": qtl["qtl_id"], "trait": qtl["trait"],
-        "description": "synthetic gene under a planted QTL",
+        "description": QTL_GENE_DESCRIPTION,
     })
     others = genes.loc[~genes["gene_id"].isin(qtl["gene_id"]), "gene_id"]
     elsewhere = np.sort(rng.choice(others.to_numpy(), cfg.n_known_genes_elsewhere, replace=False))

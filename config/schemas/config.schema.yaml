@@ -269,12 +269,32 @@ properties:
                 max: 5
                 measurement_sd: 0.1
                 qtl_variance_fractions: []
+              grain_l_mm:
+                mean: 6.4
+                sd: 0.6
+                min: 4.8
+                max: 8.2
+                measurement_sd: 0.3
+                qtl_variance_fractions:
+                  - 0.55
+              grain_w_mm:
+                mean: 2.5
+                sd: 0.3
+                min: 1.8
+                max: 3.3
+                measurement_sd: 0.12
+                qtl_variance_fractions:
+                  - 0.55
             description: 'one entry per simulated trait: `mean`, `sd`, `min`, `max` (cm or deg), `measurement_sd`
               (field-measurement noise), `qtl_variance_fractions` (one QTL per entry; they plus the polygenic
               fraction must sum to < 1). Defaults: flag leaf length 29 ± 6.8 cm in 10–47; panicle 20 ±
               3.2 cm in 11–30; first internode 32 ± 4.5 cm in 18–46; stem 100 ± 16 cm in 55–150 (plant
               height = stem + panicle ≈ 80–170 cm); leaf angles 30 ± 9°, 40 ± 10°, 48 ± 11°; `null_trait`
-              0 ± 1 with no QTL'
+              0 ± 1 with no QTL. Grain traits, named `grain_` + a grain-table column (mm): a landrace''s
+              mean filled-grain value, not field-measured but scanned (`demo.grains.panel`), each grain
+              drawn around it with `measurement_sd` as the spread between grains; they draw from a random
+              stream of their own, so adding them changes none of the other traits. Defaults: grain length
+              6.4 ± 0.6 mm (grains ± 0.3), width 2.5 ± 0.3 mm (± 0.12), one QTL of 55 % each'
             additionalProperties:
               type: object
               additionalProperties: false
@@ -1209,6 +1229,42 @@ properties:
                 exclusiveMinimum: 0
                 default: 3.0
                 description: its ring holder; the sphere rests on the inner edge (2 mm of it hidden)
+          panel:
+            type: object
+            default: {}
+            additionalProperties: false
+            description: "the landrace panel: one small plate per landrace (scans `panel_L001` ..,
+              sheet column `landrace`) whose grains are drawn around the landrace's true grain length
+              and width (`population/truth/traits.tsv`, `demo.population.traits.grain_*`), so that the
+              GWAS on the scanned grain traits can find the grain QTLs. A subset of landraces on small
+              plates keeps `make run` fast (scanning all 231 on 25-grain plates would take about an hour)"
+            properties:
+              enabled:
+                type: boolean
+                default: true
+                description: scan the landrace panel (needs the population)
+              n_landraces:
+                type: integer
+                minimum: 1
+                default: 40
+                description: the first landraces (L001 ..; their numbers are a random draw across the
+                  subpopulations)
+              layout:
+                type: string
+                pattern: "^[1-9][0-9]*x[1-9][0-9]*$"
+                default: 2x2
+                description: each plate's grid (`RxC` plus the single grain; 2x2 = 5 grains)
+              variety:
+                type: string
+                default: R01
+                description: "the variety (of `demo.grains.varieties`) whose shape, thickness and spread the
+                  plates' grains take; length and width come from the landrace"
+              unfilled_fraction:
+                type: number
+                minimum: 0
+                maximum: 1
+                default: 0.2
+                description: share of unfilled grains (labelled; left out of the landrace means)
 
   # ---------------------------------------------------------------- ingest
   ingest:
@@ -2503,6 +2559,36 @@ properties:
         default: 10.0
         description: "the reference sphere's radius (scans whose sheet species is `reference`); `validate_grains`
           reports its area and volume error"
+      landrace_means:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: "grain traits averaged per landrace (scans whose sheet row names a `landrace`) into
+          `results/tables/grain_landrace_traits.tsv`, which join the GWAS as traits `grain_<trait>`
+          beside the tiller traits (with `gwas.phenotypes.measured`); a batch whose scans name no
+          landrace has no grain traits in the GWAS"
+        properties:
+          traits:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+            default: [l_mm, w_mm, h_mm, V_mm3, S_mm2, l_w]
+            description: "grain-table columns averaged (default: length, width, thickness, volume, surface
+              area, length/width ratio); each is the GWAS trait `grain_<column>`"
+          min_grains:
+            type: integer
+            minimum: 1
+            default: 3
+            description: "a landrace with fewer counted grains gets NA (no value), not a noisy mean; the
+              table's `n_grains` says how many counted"
+          fill:
+            type: string
+            enum: [filled, any]
+            default: filled
+            description: "which unflagged grains count: `filled` (labelled filled in the scan's labels
+              file; an unfilled grain is thinner, one without a label could be either) or `any`
+              (every unflagged grain, for scans without labels). Flagged grains never count"
       layout:
         type: object
         default: {}
@@ -2679,8 +2765,9 @@ properties:
           measured:
             type: boolean
             default: true
-            description: 'use `results/tables/tiller_traits.tsv` (mean per landrace over its captures);
-              `false`: the external table alone'
+            description: 'use the measured tables: `results/tables/tiller_traits.tsv` (mean per landrace over
+              its captures) and, where grain scans name landraces, `results/tables/grain_landrace_traits.tsv`
+              (`grains.landrace_means`); `false`: the external table alone'
           external:
             type: [string, "null"]
             default: resources/demo/population/phenotypes.tsv

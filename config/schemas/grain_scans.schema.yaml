@@ -22,8 +22,8 @@ properties:
     description: rice only (empty for wheat, maize and the sphere)
   layout:
     type: string
-    enum: [grid, single]
-    description: grid (grains.layout's rows x columns + the single grain) or single (one object, the sphere)
+    pattern: "^(grid|single|[1-9][0-9]*x[1-9][0-9]*)$"
+    description: grid (grains.layout's rows x columns + the single grain), RxC (a grid of R rows and C columns + the single grain, e.g. 2x2 for a few grains of one landrace) or single (one object, the sphere)
   fixture_depth_mm:
     type: [number, "null"]
     minimum: 0
@@ -36,4 +36,4 @@ properties:
     description: optional TSV of manual measurements per position (position, l_mm, w_mm, h_mm), for validate_grains
   landrace:
     type: [string, "null"]
-    description: optional genotype ID (as in the .fam) of the grains' landrace
+    description: optional genotype ID (as in the .fam) of the grains' landrace; the grain traits of grains.landrace_means are averaged per landrace (results/tables/grain_landrace_traits.tsv) and enter the GWAS as grain_<trait>
