@@ -94,11 +94,6 @@ class StageLayout:
                              "outside (grains.layout.single_row: 0)")
         return layout
 
-    @property
-    def name(self) -> str:
-        """The layout as the sheet names a grid of this size (`RxC`)."""
-        return f"{self.rows}x{self.columns}"
-
     def stage_xy(self, row: int, column: int) -> tuple[float, float]:
         """Stage coordinates (x_mm, y_mm) of a (row, column) cell, indices from 1."""
         x = (column - (self.columns + 1) / 2) * self.pitch_mm

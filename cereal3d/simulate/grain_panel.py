@@ -69,5 +69,4 @@ def landrace_variety(base: VarietySpec, truth: pd.Series, traits: Mapping[str, M
 def panel_scan_spec(template: GrainScanSpec, panel: GrainPanelConfig) -> GrainScanSpec:
     """A landrace's plate from a plate `template` of its variety: the panel's small grid, no
     touching pair."""
-    rows, columns = (int(v) for v in SIZED_GRID.match(panel.layout).groups())
-    return replace(template, layout=template.layout.resized(rows, columns), sized=True, touching=None)
+    return replace(template, grid=panel.layout, touching=None)

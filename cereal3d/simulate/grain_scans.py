@@ -56,8 +56,8 @@ class ScannerConfig:
 
 @dataclass(frozen=True)
 class GrainScanSpec:
-    """What one scan holds: a plate of one variety's grains (`variety` set) in the GRID layout,
-    with `touching` pairs if set, or the reference sphere (`variety` None, `sphere` its ring) in
+    """What one scan holds: a plate of one variety's grains (`variety` set) at the positions of
+    `grid` (the GRID layout, a grid of its own `RxC`, or a single grain), with `touching` pairs if set, or the reference sphere (`variety` None, `sphere` its ring) in
     the SINGLE layout."""
 
     variety_name: str
@@ -68,13 +68,11 @@ class GrainScanSpec:
     unfilled: UnfilledSpec
     sphere: SphereConfig | None = None
     touching: TouchingConfig | None = None
-    sized: bool = False  # the layout's grid is the scan's own (sheet layout RxC), not grains.layout's
+    grid: str = GRID  # a plate's positions: GRID, a grid of its own (RxC) or one grain (SINGLE)
 
     @property
     def layout_name(self) -> str:
-        if self.variety is None:
-            return SINGLE
-        return self.layout.name if self.sized else GRID
+        return self.grid if self.variety is not None else SINGLE
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,7 +94,8 @@ def simulate_grain_scan(spec: GrainScanSpec, rng: np.random.Generator) -> GrainS
         placed = place_grains(
             spec.variety_name,
             spec.variety,
-            spec.layout,
+            spec.layout.positions(spec.grid),
+            spec.layout.pitch_mm,
             spec.fixture,
             spec.unfilled,
             spec.touching,

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import pandas as pd
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from cereal3d.grains.stage import GRID, StageLayout
 from cereal3d.grains.traits import traits_from_mesh
 from cereal3d.simulate.grain_shapes import (
     SPHERE_MESH_SECTIONS,
@@ -89,15 +89,17 @@ class Placed:
 def place_grains(
     variety_name: str,
     variety: VarietySpec,
-    layout: StageLayout,
+    positions: pd.DataFrame,
+    pitch_mm: float,
     fixture: FixtureConfig,
     unfilled: UnfilledSpec,
     touching: TouchingConfig | None,
     rng: np.random.Generator,
 ) -> list[Placed]:
-    """A plate of `variety`: one grain at each position of the GRID layout, in position order."""
+    """A plate of `variety`: one grain at each of the layout's `positions` (StageLayout.positions,
+    `pitch_mm` apart), in position order."""
     placed = []
-    for cell in layout.positions(GRID).itertuples():
+    for cell in positions.itertuples():
         filled = bool(rng.random() >= variety.unfilled_fraction)
         shape = draw_grain(variety, filled, unfilled, rng)
         vertices, triangles = grain_mesh(shape, TRUTH_MESH_SECTIONS)
@@ -110,7 +112,7 @@ def place_grains(
         record.update(traits_from_mesh(vertices, triangles))
         placed.append(Placed(cell.position, standing, triangles, record))
     for mover, neighbour in touching.pairs if touching else ():
-        _touch(placed[mover - 1], placed[neighbour - 1], touching.gap_mm, layout.pitch_mm)
+        _touch(placed[mover - 1], placed[neighbour - 1], touching.gap_mm, pitch_mm)
     return placed
 
 
