@@ -124,3 +124,38 @@ FINAL_TARGETS.extend(expand(rules.validate_sfm.output.json, sample=CAMERA_TRUTH)
 FINAL_TARGETS.extend(expand(rules.validate_scale.output.json, sample=CAMERA_TRUTH))
 if any(GRAIN_REFERENCES.values()):
     FINAL_TARGETS.extend(rules.validate_grains.output)
+
+
+# The GWAS against the demo population's planted QTLs (tiller and grain traits alike).
+GWAS_QTL_TRUTH = f"{DEMO_OUTDIR}/population/truth/qtl.tsv"
+if (
+    config["gwas"]["genotypes"]
+    and config["validation"]["against_truth"]
+    and is_demo_path(config["gwas"]["genotypes"])
+):
+
+    rule validate_gwas:
+        input:
+            qtl=GWAS_QTL_TRUTH,
+            summary="results/tables/gwas_summary.tsv",
+            leads=get_gwas_trait_outputs("leads.tsv"),
+            assoc=get_gwas_trait_outputs("assoc.tsv"),
+        output:
+            qtl="results/validation/gwas_qtl.tsv",
+            traits="results/validation/gwas_traits.tsv",
+        params:
+            window_bp=1000 * config["gwas"]["clump"]["window_kb"],
+        log:
+            "logs/validation/gwas.log",
+        benchmark:
+            "benchmarks/validation/gwas.tsv"
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=5,
+        conda:
+            "../envs/gwas.yaml"
+        script:
+            "../scripts/validate_gwas.py"
+
+    FINAL_TARGETS.extend(rules.validate_gwas.output)
