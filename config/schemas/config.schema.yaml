@@ -2920,6 +2920,8 @@ properties:
             where:
               species:
                 - rice
+              landrace:
+                - ""
           subspecies:
             label: subspecies
             kind: binary
@@ -2927,6 +2929,8 @@ properties:
             where:
               species:
                 - rice
+              landrace:
+                - ""
           variety:
             label: variety
             kind: multiclass
@@ -2934,12 +2938,15 @@ properties:
             where:
               species:
                 - rice
+              landrace:
+                - ""
             when_few_scans: plain
         minProperties: 1
         description: "classification tasks by name (default: filled, subspecies, variety), each with
           `label` (the table column holding the class), `kind` (binary, multiclass), `positive` (a
-          binary task's positive class), `where` (column -> allowed values: the grains that count)
-          and `when_few_scans` (default refuse). Folds are grouped by scan, which needs every class
+          binary task's positive class), `where` (column -> allowed values: the grains that count;
+          a `landrace` allowing only the empty value keeps to scans without a landrace, the variety plates, not the demo's
+          landrace panel) and `when_few_scans` (default refuse). Folds are grouped by scan, which needs every class
           on at least 3 scans (2 with the paper preset alone); where a class has fewer, `refuse`
           stops with an error naming it and `plain` runs plain stratified folds instead, every row of
           cv_metrics.tsv flagged `not_grouped: <why>`, a warning logged. The variety task says

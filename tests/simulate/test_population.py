@@ -12,7 +12,7 @@ import statsmodels.api as sm
 from cereal3d.gwas.plink import Genotypes, encode_bed, minor_allele_frequency, read_plink, write_plink
 from cereal3d.simulate.genome import IRGSP1_CHROMOSOME_LENGTHS_BP
 from cereal3d.simulate.population import (
-    GWAS_TRAITS, NULL_TRAIT, PopulationConfig, simulate_population,
+    GWAS_TRAITS, NULL_TRAIT, PopulationConfig, is_grain_trait, simulate_population,
 )
 from fixtures.defaults import default_config
 
@@ -110,10 +110,12 @@ def test_subpopulations_are_genetically_structured(population):
 
 
 def test_planted_qtl_association_is_significant_by_simple_regression(population):
-    measured = population.measured_traits
+    # grain traits are scanned, not field-measured: their true values
+    grain = [t for t in population.true_traits.columns if is_grain_trait(t)]
+    values = population.measured_traits.merge(population.true_traits[["landrace", *grain]], on="landrace")
     for qtl in population.qtl[population.qtl["variance_fraction"] >= 0.2].itertuples():
         index = population.genotypes.bim.index[population.genotypes.bim["snp"] == qtl.snp][0]
-        p = regression_p(population.genotypes.dosages[index], measured[qtl.trait].to_numpy(float))
+        p = regression_p(population.genotypes.dosages[index], values[qtl.trait].to_numpy(float))
         assert p < 1e-8, (qtl.qtl_id, p)
 
 
