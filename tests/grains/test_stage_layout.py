@@ -52,3 +52,14 @@ def test_single_grain_inside_the_grid_is_refused() -> None:
     cfg = {"rows": 4, "columns": 6, "pitch_mm": 20.0, "single_row": 2, "single_column": 3}
     with pytest.raises(ValueError, match="inside the 4 x 6 grid"):
         StageLayout.from_config(cfg)
+
+
+def test_a_scan_of_its_own_grid_size_keeps_the_pitch_and_the_single_grain_beyond_row_1() -> None:
+    layout = _layout()
+    positions = layout.positions("2x2")
+    assert positions["position"].tolist() == [1, 2, 3, 4, 5]
+    assert positions[["row", "column"]].to_numpy().tolist() == [[1, 1], [1, 2], [2, 1], [2, 2], [0, 1]]
+    assert np.allclose(positions[["x_mm", "y_mm"]].to_numpy()[:4].mean(axis=0), 0.0)
+    assert positions.loc[1, "x_mm"] - positions.loc[0, "x_mm"] == pytest.approx(layout.pitch_mm)
+    with pytest.raises(ValueError, match="unknown stage layout"):
+        layout.positions("2by2")
