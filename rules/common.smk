@@ -81,7 +81,8 @@ except InputError as error:
 DEMO_OUTDIR = config["demo"]["outdir"]
 # scans whose row names a landrace: their grain traits are averaged per landrace for the GWAS
 GRAIN_LANDRACE_SCANS = [
-    scan for scan, landrace in GRAIN_SCANS.get("landrace", pd.Series(dtype=object)).items()
+    scan
+    for scan, landrace in GRAIN_SCANS.get("landrace", pd.Series(dtype=object)).items()
     if isinstance(landrace, str) and landrace.strip()
 ]
 
