@@ -95,10 +95,10 @@ gwas:
 # ---------------------------------------------------------------- classify
 classify:
   enabled: true                 # add grain_classify (and grain_predict if predict.enabled) to all
-  tasks:                        # each over the grains whose label is known (non-empty); landrace "": the variety plates, not the demo's landrace panel
-    filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice], landrace: [""]}}
-    subspecies: {label: subspecies, kind: binary, positive: japonica, where: {species: [rice], landrace: [""]}}
-    variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice], landrace: [""]},
+  tasks:                        # each over the grains whose label is known (non-empty)
+    filled: {label: filled, kind: binary, positive: unfilled, where: {species: [rice]}}
+    subspecies: {label: subspecies, kind: binary, positive: japonica, where: {species: [rice]}}
+    variety: {label: variety, kind: multiclass, positive: null, where: {species: [rice]},
               when_few_scans: plain}   # grouped folds need each variety on 3 scans; with fewer (the demo: one), plain folds, flagged
   folds: 10                     # stratified folds, grouped by scan
   models: [cart, rf, svm, nb, mlp, xgboost]

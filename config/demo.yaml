@@ -186,3 +186,4 @@ demo:
       layout: 2x2                 # 2 x 2 + the single grain = 5 grains per plate
       variety: R01                # shape and thickness; length and width from the landrace's grain_l_mm, grain_w_mm
       unfilled_fraction: 0.2
+      classify: false             # the panel's plates stay out of the classification tasks (they keep to the variety plates)

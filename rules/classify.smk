@@ -2,6 +2,12 @@
 # models under two presets, stratified folds grouped by scan; grain_predict labels new scans.
 CLASSIFY = config["classify"]
 CLASSIFY_DIR = "results/grains/classify"
+# the demo's landrace panel stays out of the tasks unless demo.grains.panel.classify
+CLASSIFY_SKIP_SCANS = (
+    list(GRAIN_PANEL_SCANS)
+    if config["demo"]["enabled"] and not config["demo"]["grains"]["panel"]["classify"]
+    else []
+)
 
 
 wildcard_constraints:
@@ -34,6 +40,7 @@ rule grain_classify:
         models=directory(f"{CLASSIFY_DIR}/{{task}}/model"),
     params:
         cfg=CLASSIFY,
+        skip_scans=CLASSIFY_SKIP_SCANS,
     log:
         "logs/classify/{task}.log",
     benchmark:
@@ -64,6 +71,7 @@ rule grain_trait_figures:
         ),
     params:
         cfg=CLASSIFY,
+        skip_scans=CLASSIFY_SKIP_SCANS,
     log:
         "logs/classify/trait_figures.log",
     benchmark:

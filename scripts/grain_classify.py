@@ -14,7 +14,7 @@ cfg, task = snakemake.params.cfg, snakemake.wildcards.task  # noqa: F821
 source = snakemake.input.table  # noqa: F821
 settings = ClassifySettings.from_config(cfg, configured_traits(cfg),
                                        snakemake.threads)  # noqa: F821
-result = classify_task(read_grain_table(source), task, settings, source)
+result = classify_task(read_grain_table(source, snakemake.params.skip_scans), task, settings, source)
 log.info("task %s: %d grains on %d scans, classes %s; left out: %d flagged, %d missing a trait",
          task, len(result.data.y), len(set(result.data.groups)), ", ".join(result.data.classes),
          result.data.n_flagged_left_out, result.data.n_incomplete_left_out)

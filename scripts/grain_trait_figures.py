@@ -7,7 +7,7 @@ from cereal3d.io import script_logger
 
 log = script_logger(snakemake.log[0], "grain_trait_figures")  # noqa: F821 (snakemake injects it)
 cfg, source = snakemake.params.cfg, snakemake.input.table  # noqa: F821
-grains = read_grain_table(source)
+grains = read_grain_table(source, snakemake.params.skip_scans)
 traits = configured_traits(cfg)
 check_traits(grains, traits, source)
 if cfg["exclude_flagged"]:

@@ -189,8 +189,9 @@ def _grouping_problem(grains: pd.DataFrame, labels: np.ndarray, folds: int, min_
 LABEL_COLUMNS = ("scan", "species", "variety", "subspecies", "filled", "landrace", "flags")
 
 
-def read_grain_table(path: str) -> pd.DataFrame:
-    """A grain-traits TSV with its label and flag columns as text (empty cells: unknown)."""
+def read_grain_table(path: str, skip_scans: Sequence[str] = ()) -> pd.DataFrame:
+    """A grain-traits TSV with its label and flag columns as text (empty cells: unknown), without
+    the grains of `skip_scans` (the demo's landrace panel, unless demo.grains.panel.classify)."""
     try:
         table = pd.read_csv(path, sep="\t", dtype={c: str for c in LABEL_COLUMNS})
     except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as error:
@@ -202,4 +203,4 @@ def read_grain_table(path: str) -> pd.DataFrame:
     for column in LABEL_COLUMNS:
         if column in table.columns:
             table[column] = table[column].fillna("").astype(str)
-    return table
+    return table[~table["scan"].isin(skip_scans)].reset_index(drop=True)

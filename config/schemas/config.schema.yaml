@@ -1265,6 +1265,12 @@ properties:
                 maximum: 1
                 default: 0.2
                 description: share of unfilled grains (labelled; left out of the landrace means)
+              classify:
+                type: boolean
+                default: false
+                description: "whether the panel's plates join the classification tasks (`classify`); they
+                  do not by default, so that those keep to the variety plates (a variety task over 40
+                  landraces of 5 grains each could not run)"
 
   # ---------------------------------------------------------------- ingest
   ingest:
@@ -2920,8 +2926,6 @@ properties:
             where:
               species:
                 - rice
-              landrace:
-                - ""
           subspecies:
             label: subspecies
             kind: binary
@@ -2929,8 +2933,6 @@ properties:
             where:
               species:
                 - rice
-              landrace:
-                - ""
           variety:
             label: variety
             kind: multiclass
@@ -2938,15 +2940,12 @@ properties:
             where:
               species:
                 - rice
-              landrace:
-                - ""
             when_few_scans: plain
         minProperties: 1
         description: "classification tasks by name (default: filled, subspecies, variety), each with
           `label` (the table column holding the class), `kind` (binary, multiclass), `positive` (a
-          binary task's positive class), `where` (column -> allowed values: the grains that count;
-          a `landrace` allowing only the empty value keeps to scans without a landrace, the variety plates, not the demo's
-          landrace panel) and `when_few_scans` (default refuse). Folds are grouped by scan, which needs every class
+          binary task's positive class), `where` (column -> allowed values: the grains that count)
+          and `when_few_scans` (default refuse). Folds are grouped by scan, which needs every class
           on at least 3 scans (2 with the paper preset alone); where a class has fewer, `refuse`
           stops with an error naming it and `plain` runs plain stratified folds instead, every row of
           cv_metrics.tsv flagged `not_grouped: <why>`, a warning logged. The variety task says

@@ -154,6 +154,15 @@ def test_table_read_back_keeps_unknown_labels_empty_and_counts_only_known(grains
     assert len(task_data(read, FILLED, TRAITS, 10, True, 3, "t").y) == len(table) - 10
 
 
+def test_skipped_scans_leave_the_table_read_back(grains, tmp_path) -> None:
+    path = tmp_path / "grain_traits.tsv"
+    grains.to_csv(path, sep="\t", index=False)
+    skipped = sorted(set(grains["scan"].astype(str)))[:2]
+    read = read_grain_table(str(path), skip_scans=skipped)
+    assert not read["scan"].isin(skipped).any()
+    assert len(read) == (~grains["scan"].astype(str).isin(skipped)).sum()
+
+
 def test_unreadable_table_is_refused(tmp_path) -> None:
     path = tmp_path / "grain_traits.tsv"
     path.write_text("")
