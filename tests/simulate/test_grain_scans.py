@@ -34,7 +34,7 @@ def _small_config() -> dict[str, Any]:
     cfg = copy.deepcopy(CONFIG)
     grains = cfg["demo"]["grains"]
     grains["varieties"] = {"R03": {**grains["varieties"]["R03"], "unfilled_fraction": 0.5}}
-    grains["touching"]["variety"] = "R03"
+    grains["touching"]["variety"] = grains["panel"]["variety"] = "R03"
     return cfg
 
 
