@@ -50,9 +50,9 @@ demo:
       null_trait:
         {mean: 0.0, sd: 1.0, min: -5, max: 5, measurement_sd: 0.1, qtl_variance_fractions: []}
       grain_l_mm:                 # a landrace's mean filled-grain length; measurement_sd: the spread of its grains
-        {mean: 6.4, sd: 0.6, min: 4.8, max: 8.2, measurement_sd: 0.3, qtl_variance_fractions: [0.55]}
+        {mean: 6.4, sd: 0.6, min: 4.8, max: 8.2, measurement_sd: 0.3, qtl_variance_fractions: [0.6]}
       grain_w_mm:
-        {mean: 2.5, sd: 0.3, min: 1.8, max: 3.3, measurement_sd: 0.12, qtl_variance_fractions: [0.55]}
+        {mean: 2.5, sd: 0.3, min: 1.8, max: 3.3, measurement_sd: 0.12, qtl_variance_fractions: [0.6]}
   capture:
     n_images: 48                  # phone photos per demo capture (the paper took ~300)
     phone:

@@ -276,7 +276,7 @@ properties:
                 max: 8.2
                 measurement_sd: 0.3
                 qtl_variance_fractions:
-                  - 0.55
+                  - 0.6
               grain_w_mm:
                 mean: 2.5
                 sd: 0.3
@@ -284,7 +284,7 @@ properties:
                 max: 3.3
                 measurement_sd: 0.12
                 qtl_variance_fractions:
-                  - 0.55
+                  - 0.6
             description: 'one entry per simulated trait: `mean`, `sd`, `min`, `max` (cm or deg), `measurement_sd`
               (field-measurement noise), `qtl_variance_fractions` (one QTL per entry; they plus the polygenic
               fraction must sum to < 1). Defaults: flag leaf length 29 ± 6.8 cm in 10–47; panicle 20 ±
@@ -294,7 +294,7 @@ properties:
               mean filled-grain value, not field-measured but scanned (`demo.grains.panel`), each grain
               drawn around it with `measurement_sd` as the spread between grains; they draw from a random
               stream of their own, so adding them changes none of the other traits. Defaults: grain length
-              6.4 ± 0.6 mm (grains ± 0.3), width 2.5 ± 0.3 mm (± 0.12), one QTL of 55 % each'
+              6.4 ± 0.6 mm (grains ± 0.3), width 2.5 ± 0.3 mm (± 0.12), one QTL of 60 % each'
             additionalProperties:
               type: object
               additionalProperties: false
