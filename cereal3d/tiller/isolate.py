@@ -75,8 +75,8 @@ def isolate_tiller(points_mm: np.ndarray, colors: np.ndarray, params: TillerPara
         raise InputError(what, f"the model has only {n_input} points", "check the dense reconstruction of this sample")
     pts, cols = voxel_downsample(points_mm, brightened(colors, params), params.voxel_mm)
     _check_millimetres(pts, params, what)
-    flags: list[str] = []
-    pts, cols, wall, gains = _in_front_of_wall(pts, cols, params, flags)
+    pts, cols, wall, gains, wall_flags = _in_front_of_wall(pts, cols, params)
+    flags = list(wall_flags)
     n_wall = int(n_input - len(pts))
     graph, pieces = tiller_graph(pts, params)
     label = components(graph)
@@ -123,12 +123,13 @@ def _check_millimetres(pts: np.ndarray, params: TillerParams, what: str) -> None
                          "or check that it holds the whole tiller")
 
 
-def _in_front_of_wall(pts: np.ndarray, cols: np.ndarray, params: TillerParams, flags: list[str]
-                      ) -> tuple[np.ndarray, np.ndarray, WallPlane | None, np.ndarray | None]:
+def _in_front_of_wall(pts: np.ndarray, cols: np.ndarray, params: TillerParams
+                      ) -> tuple[np.ndarray, np.ndarray, WallPlane | None, np.ndarray | None, tuple[str, ...]]:
     """The points in front of the wall (all of them, flagged wall_not_found, without one) less
     up to `extra_planes` other large planes, their colours (white-balanced on the wall's with
-    `white_balance: wall`), the wall, and the wall's gains (colours.wall_gains)."""
+    `white_balance: wall`), the wall, the wall's gains (colours.wall_gains), and the flags."""
     gains = None
+    flags: list[str] = []
     wall = fit_wall(pts, params)
     if wall is None:
         flags.append("wall_not_found")
@@ -147,7 +148,7 @@ def _in_front_of_wall(pts: np.ndarray, cols: np.ndarray, params: TillerParams, f
         if keep is None:
             break
         pts, cols = pts[keep], cols[keep]
-    return pts, cols, wall, gains
+    return pts, cols, wall, gains, tuple(flags)
 
 
 def _skeletonised(idx: np.ndarray, pts: np.ndarray, cols: np.ndarray | None, graph: csr_matrix, bulky: np.ndarray,

@@ -17,6 +17,7 @@ from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.polyline import point_at_s, project_on_polyline
 from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.profile import Sheaths
+from cereal3d.tiller.qc_flags import GroupFlags
 from cereal3d.tiller.skeleton import Skeleton
 
 
@@ -200,13 +201,15 @@ def numbering_in_doubt(panicle_sure: bool, s_stem_end: float, sheaths: Sheaths, 
     return not panicle_sure or s_stem_end - sheaths.collars[0] > params.max_exsertion_mm
 
 
-def leaf_names(n_leaves: int, sheaths: Sheaths, flags: dict[str, list[str]]) -> list[str]:
+def leaf_names(n_leaves: int, sheaths: Sheaths) -> tuple[list[str], GroupFlags]:
     """The names of the leaves found, from the panicle down, leaving out the ranks of the sheaths
     whose blade is lost (flagged `blade_lost`; the leaves below them `renumbered_past_lost_blade`):
     past the third, "other_leaf". From a rank where such a sheath may be on, the leaves (and, from
-    the flag leaf on, node 1, sought below the flag collar) are flagged `leaf_numbering_uncertain`."""
+    the flag leaf on, node 1, sought below the flag collar) are flagged `leaf_numbering_uncertain`.
+    Returns the names and those flags."""
     bladeless = sheaths.bladeless
     ranks = [r for r in range(n_leaves + len(bladeless)) if r not in bladeless][:n_leaves]
+    flags: dict[str, list[str]] = {leaf: [] for leaf in LEAVES}
     for rank in bladeless:
         if rank < len(LEAVES):
             flags[LEAVES[rank]].append("blade_lost")
@@ -215,6 +218,6 @@ def leaf_names(n_leaves: int, sheaths: Sheaths, flags: dict[str, list[str]]) -> 
             flags[LEAVES[rank]].append("renumbered_past_lost_blade")
         if rank < len(LEAVES) and any(doubt <= rank for doubt in sheaths.doubtful):
             flags[LEAVES[rank]].append("leaf_numbering_uncertain")
-    if 0 in sheaths.doubtful:
-        flags["node_1"].append("leaf_numbering_uncertain")
-    return [LEAVES[r] if r < len(LEAVES) else "other_leaf" for r in ranks]
+    node_1 = ("leaf_numbering_uncertain",) if 0 in sheaths.doubtful else ()
+    names = [LEAVES[r] if r < len(LEAVES) else "other_leaf" for r in ranks]
+    return names, {**{leaf: tuple(f) for leaf, f in flags.items()}, "node_1": node_1}

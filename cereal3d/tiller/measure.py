@@ -21,6 +21,7 @@ from cereal3d.tiller.isolate import Isolation, isolate_tiller
 from cereal3d.tiller.organs import ORGANS
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.principal_axis import principal_axis
+from cereal3d.tiller.qc_flags import GroupFlags, merge_flags
 from cereal3d.tiller.slicings import consensus_by_trait, measure_slicings, most_agreeing
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
@@ -97,7 +98,7 @@ class AutoResult:
     qc: dict = field(default_factory=dict)
 
 
-def traits_with_flags(values: dict[str, float], method: str, group_flags: dict[str, list[str]],
+def traits_with_flags(values: dict[str, float], method: str, group_flags: GroupFlags,
                       extra_flags: dict[str, list[str]] | None = None,
                       spreads: dict[str, float | None] | None = None) -> dict[str, Trait]:
     """Every trait (`values` from traits_from_landmarks), with the flags of the landmark groups it
@@ -163,17 +164,19 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for flag in iso.flags:
         for name in ISOLATION_FLAG_TRAITS.get(flag, ()):
             extra[name].append(flag)
+    broken: GroupFlags = {}
     for leaf in (name for name in LEAVES if f"{name}_tip" in organs.landmarks):
         leaf_pts = iso.points_mm[organs.point_organ == ORGANS[leaf][0]]
         if _broken_off(organs.landmarks, leaf, leaf_pts, iso.dropped_mm, params):
-            organs.flags[f"{leaf}_tip"].append("leaf_broken")
+            broken[f"{leaf}_tip"] = ("leaf_broken",)
     values = {name: c.value for name, c in agreed.items() if c.value is not None}
     for name, flags in implausible(values, params).items():
         extra[name].extend(flags)
     for name, c in agreed.items():
         if c.value is not None and not c.stable:
             extra[name].append("slicing_unstable")
-    traits = traits_with_flags(values, "auto", organs.flags, extra, {name: c.spread for name, c in agreed.items()})
+    traits = traits_with_flags(values, "auto", merge_flags(organs.flags, broken), extra,
+                               {name: c.spread for name, c in agreed.items()})
     qc = {
         "n_points_input": iso.n_input,
         "n_points_tiller": int(len(iso.points_mm)),

@@ -13,7 +13,7 @@ and labels each point with its organ (`ORGANS`, for organs.ply).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,6 +27,7 @@ from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.polyline import NEAR_AXIS_RADII, arc_length, point_at_s, project_on_polyline
 from cereal3d.tiller.profile import (Sheaths, band_scores, chromaticity, luminance, node_bands,
                                      nodes_at_sheath_starts)
+from cereal3d.tiller.qc_flags import GroupFlags, merge_flags
 from cereal3d.tiller.skeleton import Skeleton
 
 
@@ -47,13 +48,18 @@ ORGANS: dict[str, tuple[int, tuple[int, int, int]]] = {
 #: Stem points this close to a node (mm, along the axis) are labelled node in organs.ply.
 NODE_LABEL_MM = 2.5
 
+#: The landmark groups that carry QC flags (Organs.flags), and the traits that depend on each
+#: (cereal3d.tiller.measure.TRAIT_GROUPS).
+FLAG_GROUPS: tuple[str, ...] = ("stem", "panicle", "panicle_tip", "nodes", "node_1", *LEAVES,
+                                *(f"{leaf}_tip" for leaf in LEAVES))
+
 
 @dataclass(frozen=True)
 class Organs:
     landmarks: Landmarks
     point_organ: np.ndarray  # organ code per point
     skeleton_edges: list[tuple[np.ndarray, np.ndarray, str]]  # polyline segments and their organ
-    flags: dict[str, list[str]] = field(default_factory=dict)  # per landmark group
+    flags: GroupFlags  # per landmark group, every one of FLAG_GROUPS
 
 
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
@@ -87,8 +93,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     start = stem_start(axis_line, params)
     axis, axis_line = axis[start:], axis_line[start:]
     axis_s = arc_length(axis_line)
-    flags: dict[str, list[str]] = {"stem": [], "panicle": [], "panicle_tip": [], "nodes": [], "node_1": [],
-                                   **{leaf: [] for leaf in LEAVES}, **{f"{leaf}_tip": [] for leaf in LEAVES}}
+    flags: GroupFlags = {group: () for group in FLAG_GROUPS}
     node_organ = np.full(len(skel.parent), ORGANS["unassigned"][0])
 
     leaves, others = leaves_and_others(side_branches(skel, axis, children), skel, axis_line, axis_s, params)
@@ -106,7 +111,8 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     s_on, r_on = project_on_polyline(axis_line, points[on_axis_pts])
 
     along = AlongAxis(skel, children, points, colors, axis, axis_line, axis_s)
-    panicle = find_panicle(along, leaves, others, s_half, (s_on, r_on), round_first, params, flags)
+    panicle, panicle_flags = find_panicle(along, leaves, others, s_half, (s_on, r_on), round_first, params)
+    flags = merge_flags(flags, panicle_flags)
     s_stem_end, flag_blade = float(axis_s[-1]), None
     if panicle is not None:
         landmarks["panicle_base"], landmarks["panicle_tip"] = panicle.base, panicle.tip
@@ -115,8 +121,7 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     if blade_like_run_mm(skel, axis, axis_s, s_stem_end, params) > params.max_blade_like_axis_mm:
         # a blade touching the panicle carried the geodesics to it, and the axis went along the
         # blade: the panicle base, the nodes above the collar and the flag leaf found are in doubt
-        flags["panicle"].append("axis_along_blade")
-        flags[LEAVES[0]].append("axis_along_blade")
+        flags = merge_flags(flags, {"panicle": ("axis_along_blade",), LEAVES[0]: ("axis_along_blade",)})
 
     # ---- nodes: where each sheath starts below its collar, snapped to a dark band or swelling near it;
     # a sheath whose blade is lost counts as a leaf, so the leaves below it keep their numbers
@@ -125,11 +130,12 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
     on_stem = np.isin(skel.point_node[on_axis_pts], stem_nodes)
     stem_idx = on_axis_pts[on_stem]
     s_pts, r_pts = s_on[on_stem], r_on[on_stem]
-    sheaths = stem_nodes_s(s_pts, r_pts, colors[stem_idx], [leaf.junction_s_mm for leaf in leaves], s_stem_end,
-                           params, flags)
+    sheaths, node_flags = stem_nodes_s(s_pts, r_pts, colors[stem_idx], [leaf.junction_s_mm for leaf in leaves],
+                                       s_stem_end, params)
     for k, s in enumerate(sorted(sheaths.nodes, reverse=True), start=1):
         landmarks[f"node_{k}"] = point_at_s(axis_line, s)
-    names = leaf_names(len(leaves), sheaths, flags)
+    names, name_flags = leaf_names(len(leaves), sheaths)
+    flags = merge_flags(flags, node_flags, name_flags)
 
     # ---- leaves: collar, a blade point and a stem point at the angle arm, tip
     for rank, (leaf, name) in enumerate(zip(leaves, names)):
@@ -141,20 +147,17 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         landmarks.update({f"{name}_{part}": point
                           for part, point in leaf_landmarks(leaf, leaf_pts, axis_line, axis_s, params).items()})
         if leaf.junction_s_mm > s_stem_end:
-            flags[name].append("leaf_beyond_panicle_base")
+            flags = merge_flags(flags, {name: ("leaf_beyond_panicle_base",)})
         if np.any(np.diff(skel.geodesic_mm[leaf.path]) > 2 * params.link_mm):  # the midrib jumps a hole
-            flags[f"{name}_tip"].append("leaf_broken")
-    for rank, name in enumerate(LEAVES):
-        if name not in names and rank not in sheaths.bladeless:
-            flags[name].append("leaf_not_found")
+            flags = merge_flags(flags, {f"{name}_tip": ("leaf_broken",)})
+    flags = merge_flags(flags, {name: ("leaf_not_found",) for rank, name in enumerate(LEAVES)
+                                if name not in names and rank not in sheaths.bladeless})
     # Node 1 is the flag leaf's node, sought below its collar: in doubt with the numbering
     panicle_sure = (panicle is not None and panicle.first_branch is not None
                     and "panicle_few_branches" not in flags["panicle"])
     if leaves and numbering_in_doubt(panicle_sure, s_stem_end, sheaths, params):
-        for name in names:
-            if name in LEAVES:
-                flags[name].append("leaf_numbering_uncertain")
-        flags["node_1"].append("leaf_numbering_uncertain")
+        doubt = {name: ("leaf_numbering_uncertain",) for name in names if name in LEAVES}
+        flags = merge_flags(flags, doubt, {"node_1": ("leaf_numbering_uncertain",)})
 
     point_organ = np.where(skel.point_node >= 0, node_organ[np.maximum(skel.point_node, 0)], 0)
     if flag_blade is not None:
@@ -173,26 +176,27 @@ def _off_collars(bands: list[tuple[float, float]], collars: list[float], params:
 
 
 def stem_nodes_s(s: np.ndarray, radius: np.ndarray, colors: np.ndarray, collars: list[float], s_stem_end: float,
-                 params: TillerParams, flags: dict[str, list[str]]) -> Sheaths:
+                 params: TillerParams) -> tuple[Sheaths, GroupFlags]:
     """The nodes, and the collars with those of sheaths whose blade is lost, from the stem's points
     along the axis (arc lengths, distances from it, colours) and the leaves' collars: the dark
     bands or swellings, off the collars, placed at each leaf's sheath start
     (nodes_at_sheath_starts). Only the points near the axis count (within NEAR_AXIS_RADII typical
-    radii: farther is a leaf alongside). Flags go to flags["nodes"] and flags["node_1"]."""
+    radii: farther is a leaf alongside). Returns them with their flags (groups nodes and node_1)."""
     close = radius <= NEAR_AXIS_RADII * (float(np.median(radius)) if len(radius) else 0.0)
     s, radius, colors = s[close], radius[close], colors[close]
     scores = band_scores(s, luminance(colors), radius, s_stem_end, params)
     bands = _off_collars(node_bands(scores, params), collars, params)
     swellings = _off_collars(node_bands(scores, params, both=True), collars, params)
-    sheaths = nodes_at_sheath_starts([at for at, _ in bands], swellings, collars[:len(LEAVES)], s_stem_end,
-                                     len(LEAVES), s, radius, chromaticity(colors), params, flags)
+    sheaths, flags = nodes_at_sheath_starts([at for at, _ in bands], swellings, collars[:len(LEAVES)], s_stem_end,
+                                            len(LEAVES), s, radius, chromaticity(colors), params)
+    nodes_flags = []
     if not sheaths.nodes:
-        flags["nodes"].append("node_not_found")
+        nodes_flags.append("node_not_found")
     elif sheaths.collars and sheaths.collars[0] - max(sheaths.nodes) > params.max_sheath_mm:
-        flags["nodes"].append("node_1_uncertain")
+        nodes_flags.append("node_1_uncertain")
     if len(sheaths.nodes) < min(len(sheaths.collars), 3):
-        flags["nodes"].append("nodes_incomplete")
-    return sheaths
+        nodes_flags.append("nodes_incomplete")
+    return sheaths, merge_flags(flags, {"nodes": nodes_flags})
 
 
 def _label_sheaths_and_nodes(point_organ: np.ndarray, stem_idx: np.ndarray, s_stem: np.ndarray, sheaths: Sheaths,

@@ -16,6 +16,7 @@ from cereal3d.tiller.leaves import Leaf
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.polyline import NEAR_AXIS_RADII, point_at_s, points_near_axis
 from cereal3d.tiller.profile import chromaticity, panicle_base_s
+from cereal3d.tiller.qc_flags import GroupFlags, merge_flags
 from cereal3d.tiller.skeleton import Skeleton, descendants
 
 
@@ -45,25 +46,27 @@ class Panicle(NamedTuple):
 
 
 def find_panicle(along: AlongAxis, leaves: list[Leaf], others: list[Branch], s_half: float,
-                 on_axis: tuple[np.ndarray, np.ndarray], round_first: bool, params: TillerParams,
-                 flags: dict[str, list[str]]) -> Panicle | None:
+                 on_axis: tuple[np.ndarray, np.ndarray], round_first: bool, params: TillerParams
+                 ) -> tuple[Panicle | None, GroupFlags]:
     """The panicle: its base at the first non-leaf branching beyond the last leaf's collar
     (`leaves`, from the panicle down), and past halfway `s_half` (where no leaf was found, on a
     noisy cloud, a spur near the base is no panicle), placed at the peduncle's neck from the
     axis's points within NEAR_AXIS_RADII typical radii (`on_axis`: the axis nodes' points' arc
-    lengths and distances); None when there is none (flagged panicle_not_found)."""
+    lengths and distances); None when there is none (flagged panicle_not_found). Returns it with
+    its flags (groups panicle, panicle_tip and the flag leaf's)."""
     s_last_leaf = leaves[0].junction_s_mm if leaves else 0.0
     start_index = int(np.searchsorted(along.s, max(s_last_leaf + params.collar_fit_mm / 2, s_half)))
-    panicle_index, first_branch = panicle_branching(along, others, start_index, params, flags["panicle"])
+    panicle_index, first_branch, branching_flags = panicle_branching(along, others, start_index, params)
     if panicle_index is None:
-        return None
+        return None, {"panicle": branching_flags}
     s_on, r_on = on_axis
     reach = NEAR_AXIS_RADII * float(np.median(r_on[s_on <= max(s_last_leaf, s_half)]))
-    s_pb = panicle_base_arc(along, first_branch, panicle_index, s_last_leaf, reach, params, flags["panicle"])
+    s_pb, base_flags = panicle_base_arc(along, first_branch, panicle_index, s_last_leaf, reach, params)
     base = point_at_s(along.line, s_pb)
-    nodes, in_panicle, flag_blade, tip = panicle_and_flag_blade(along, leaves, panicle_index, s_pb, base, round_first,
-                                                                params, flags)
-    return Panicle(first_branch, s_pb, base, tip, nodes, in_panicle, flag_blade)
+    (nodes, in_panicle, flag_blade, tip), extent_flags = panicle_and_flag_blade(along, leaves, panicle_index, s_pb,
+                                                                                base, round_first, params)
+    flags = merge_flags({"panicle": branching_flags + base_flags}, extent_flags)
+    return Panicle(first_branch, s_pb, base, tip, nodes, in_panicle, flag_blade), flags
 
 
 def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
@@ -81,39 +84,37 @@ def panicle_start_s(branch_s: list[float], params: TillerParams) -> float:
     return np.inf
 
 
-def panicle_branching(along: AlongAxis, others: list[Branch], start_index: int, params: TillerParams,
-                      flags: list[str]) -> tuple[int | None, Branch | None]:
+def panicle_branching(along: AlongAxis, others: list[Branch], start_index: int, params: TillerParams
+                      ) -> tuple[int | None, Branch | None, tuple[str, ...]]:
     """Where the panicle leaves the axis (an index into it) and its first branch: the first
     branching of non-leaf branches from `start_index` on (panicle_start_s). Without one, where the
     axis first grows wider than `panicle_width_mm`, flagged panicle_base_ambiguous, with no branch;
     without that either, (None, None), flagged panicle_not_found. A panicle has many branches: no
     more than `min_panicle_branches` may be the stubs of blades hanging past a panicle that is
-    missing (cut off, or not reconstructed), flagged panicle_few_branches."""
+    missing (cut off, or not reconstructed), flagged panicle_few_branches. Returns the index, the
+    branch and those flags."""
     candidates = sorted((b for b in others
                          if b.axis_index >= start_index and b.length_mm >= params.min_panicle_branch_mm),
                         key=lambda b: (b.axis_index, b.kid))
     s_first = panicle_start_s([along.s[b.axis_index] for b in candidates], params)
     if np.isfinite(s_first):
-        if sum(along.s[b.axis_index] >= s_first for b in candidates) <= params.min_panicle_branches:
-            flags.append("panicle_few_branches")
+        few = sum(along.s[b.axis_index] >= s_first for b in candidates) <= params.min_panicle_branches
         first = next(b for b in candidates if along.s[b.axis_index] == s_first)
-        return first.axis_index, first
+        return first.axis_index, first, ("panicle_few_branches",) if few else ()
     wide = np.flatnonzero(along.skel.widths_mm[along.nodes, 0] > params.panicle_width_mm)
     wide = wide[wide >= start_index]
     if len(wide):
-        flags.append("panicle_base_ambiguous")
-        return int(wide[0]), None
-    flags.append("panicle_not_found")
-    return None, None
+        return int(wide[0]), None, ("panicle_base_ambiguous",)
+    return None, None, ("panicle_not_found",)
 
 
 def panicle_base_arc(along: AlongAxis, first: Branch | None, panicle_index: int, s_last_leaf: float, reach_mm: float,
-                     params: TillerParams, flags: list[str]) -> float:
+                     params: TillerParams) -> tuple[float, tuple[str, ...]]:
     """Arc length of the panicle base: where the first branch's first stretch meets the axis
     (a branch at a small angle meets it far back, ill-defined: it separates from the axis within
     `collar_fit_mm` of where it leaves), or the branching itself without a branch; then placed by
     the peduncle's colour change or narrowing (panicle_base_s), from its points within `reach_mm`
-    of the axis."""
+    of the axis. Returns it with its flags."""
     s_branching = float(along.s[panicle_index])
     s_pb = s_branching
     if first is not None:
@@ -124,15 +125,16 @@ def panicle_base_arc(along: AlongAxis, first: Branch | None, panicle_index: int,
     idx_near, s_near, r_near = points_near_axis(along.points, along.line, s_last_leaf, s_pb + params.node_window_mm,
                                                 reach_mm)
     return panicle_base_s(s_near, r_near, chromaticity(along.colors[idx_near]), s_last_leaf + params.collar_fit_mm,
-                          s_pb, params, flags)
+                          s_pb, params)
 
 
 def panicle_and_flag_blade(along: AlongAxis, leaves: list[Leaf], panicle_index: int, s_pb: float, base: np.ndarray,
-                           round_first: bool, params: TillerParams, flags: dict[str, list[str]]
-                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+                           round_first: bool, params: TillerParams
+                           ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray], GroupFlags]:
     """The panicle's skeleton nodes (everything from the panicle base on that is not a leaf; stubs
     off the peduncle are not), its points (mask), the flag blade's points where it was followed
-    along its own course (None when it was not), and the panicle's tip."""
+    along its own course (None when it was not), and the panicle's tip; with the flags of the
+    panicle's tip and the flag leaf."""
     skel, points = along.skel, along.points
     leaf_nodes = np.concatenate([leaf.nodes for leaf in leaves]) if leaves else np.array([], int)
     first = min(panicle_index, int(np.searchsorted(along.s, s_pb - params.node_band_mm)))
@@ -143,6 +145,7 @@ def panicle_and_flag_blade(along: AlongAxis, leaves: list[Leaf], panicle_index: 
     in_leaves = np.isin(skel.point_node, leaf_nodes)
     in_flag = np.isin(skel.point_node, leaves[0].nodes) if leaves else np.zeros(len(points), bool)
     flag_blade = None
+    flags: dict[str, list[str]] = {"panicle_tip": [], LEAVES[0]: []}
     if leaves and touches(points[in_flag], points[in_panicle], params.link_mm):
         # a flag leaf touching the panicle: which side of the contact is blade and which is
         # panicle the skeleton cannot tell, nor, past the collar, blade from stem; the blade
@@ -169,7 +172,7 @@ def panicle_and_flag_blade(along: AlongAxis, leaves: list[Leaf], panicle_index: 
     tip = panicle_tip(reach_pts, base, params)
     if tip_under_leaf(leaf_pts, panicle_pts, base, tip, params):
         flags["panicle_tip"].append("panicle_tip_uncertain")
-    return panicle_nodes, in_panicle, flag_blade, tip
+    return (panicle_nodes, in_panicle, flag_blade, tip), {group: tuple(f) for group, f in flags.items()}
 
 
 def panicle_tip(panicle_pts: np.ndarray, base: np.ndarray, params: TillerParams) -> np.ndarray:

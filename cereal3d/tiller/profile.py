@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.qc_flags import GroupFlags
 
 #: Step of the searches along the stem for a step in radius or colour (mm), and the fewest points
 #: each side of a candidate place for it to count.
@@ -118,7 +119,7 @@ class Sheaths(NamedTuple):
 
 def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float, float]], collars: list[float],
                            s_panicle: float, n_leaves: int, s: np.ndarray, radius: np.ndarray, chroma: np.ndarray,
-                           params: TillerParams, flags: dict[str, list[str]]) -> Sheaths:
+                           params: TillerParams) -> tuple[Sheaths, GroupFlags]:
     """Nodes, knowing that each leaf's sheath grows from its node: below each collar (from the flag
     leaf down, the first `n_leaves`; a sheath is at most `max_sheath_mm` long), and above the next
     collar down, the node is the strongest of the `swellings` there (bands both darker and wider
@@ -134,18 +135,20 @@ def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float,
     A leaf whose blade is lost (broken off, or not reconstructed) leaves its sheath: one is sought
     between each node and the next collar down, and between the flag collar and the panicle base
     (`s_panicle`), and counts as a leaf there, so that the leaves below keep their numbers
-    (_lost_blade_between). Flags go to flags["nodes"], and node 1's doubt, which the first
-    internode alone depends on, to flags["node_1"]."""
+    (with_lost_blade). Also returns the flags, under "nodes", and node 1's doubt, which the first
+    internode alone depends on, under "node_1"."""
     sheaths = Sheaths([], list(collars), [], [])
-    collars = sheaths.collars  # grows with the collars of sheaths whose blade is lost
     if collars:
-        _lost_blade_between(0, collars[0] + params.collar_fit_mm, s_panicle - params.collar_fit_mm, s, radius,
-                            params, sheaths)
-    s_flag = collars[0] if collars else s_panicle
+        sheaths = with_lost_blade(0, collars[0] + params.collar_fit_mm, s_panicle - params.collar_fit_mm, s, radius,
+                                  params, sheaths)
+    s_flag = sheaths.collars[0] if sheaths.collars else s_panicle
     nodes, remaining = [], sorted((c for c in candidates if c < s_flag - params.node_band_mm), reverse=True)
+    nodes_flags: list[str] = []
+    node_1_flags: list[str] = []
     upper = np.inf
     k = 0
-    while k < min(len(collars), n_leaves):
+    while k < min(len(sheaths.collars), n_leaves):
+        collars = sheaths.collars  # grows with the collars of sheaths whose blade is lost
         collar = collars[k]
         # the longest sheath, plus two windows of the stem below it: a sheath nearly that long
         # still has a lower stretch to be told from
@@ -157,18 +160,20 @@ def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float,
             node = colour_change_s(s, chroma, s_lo, s_hi, params)
         below = [c for c in remaining if c < min(collar, upper) - params.node_band_mm]
         if node is None:
-            node = _node_at_widening(below, s, radius, lo, collar, params, flags["nodes"],
-                                     flags["node_1"] if k == 0 else [])
+            node, widening_flags, doubts = _node_at_widening(below, s, radius, lo, collar, params)
+            nodes_flags.extend(widening_flags)
+            if k == 0:
+                node_1_flags.extend(doubts)
         if node is None:
             break
         nodes.append(node)
         remaining = [c for c in remaining if c < node - params.node_min_internode_mm]
         upper = node
         if k + 1 < len(collars):
-            _lost_blade_between(k + 1, collars[k + 1] + params.collar_fit_mm, node - params.node_band_mm, s, radius,
-                                params, sheaths)
+            sheaths = with_lost_blade(k + 1, collars[k + 1] + params.collar_fit_mm, node - params.node_band_mm, s,
+                                      radius, params, sheaths)
         k += 1
-    return sheaths._replace(nodes=nodes + remaining)
+    return sheaths._replace(nodes=nodes + remaining), {"nodes": tuple(nodes_flags), "node_1": tuple(node_1_flags)}
 
 
 def strongest_between(bands: list[tuple[float, float]], s_lo: float, s_hi: float) -> float | None:
@@ -178,21 +183,24 @@ def strongest_between(bands: list[tuple[float, float]], s_lo: float, s_hi: float
     return max(inside)[1] if inside else None
 
 
-def _lost_blade_between(rank: int, s_lo: float, s_hi: float, s: np.ndarray, radius: np.ndarray,
-                        params: TillerParams, sheaths: Sheaths) -> None:
-    """A sheath whose blade is lost between s_lo and s_hi (bladeless_sheath_s) that fits at least
-    `bladeless_sheath_min_fit` counts as the leaf of `rank`: its top end joins the collars there.
-    One that fits at least `bladeless_sheath_doubt_fit` puts the numbering from `rank` on in doubt
-    (on a noisy stem a lost blade's sheath fits less well, and so does the noise of a bare stem)."""
+def with_lost_blade(rank: int, s_lo: float, s_hi: float, s: np.ndarray, radius: np.ndarray,
+                    params: TillerParams, sheaths: Sheaths) -> Sheaths:
+    """`sheaths` with what a sheath whose blade is lost between s_lo and s_hi (bladeless_sheath_s)
+    says: one that fits at least `bladeless_sheath_min_fit` counts as the leaf of `rank` (its top
+    end joins the collars there); one that fits at least `bladeless_sheath_doubt_fit` puts the
+    numbering from `rank` on in doubt (on a noisy stem a lost blade's sheath fits less well, and
+    so does the noise of a bare stem)."""
     found = bladeless_sheath_s(s, radius, s_lo, s_hi, params)
     if found is None:
-        return
+        return sheaths
     top, explained = found
     if explained >= params.bladeless_sheath_min_fit:
-        sheaths.collars.insert(rank, top)
-        sheaths.bladeless.append(rank)
-    elif explained >= params.bladeless_sheath_doubt_fit:
-        sheaths.doubtful.append(rank)
+        collars = list(sheaths.collars)
+        collars.insert(rank, top)
+        return sheaths._replace(collars=collars, bladeless=[*sheaths.bladeless, rank])
+    if explained >= params.bladeless_sheath_doubt_fit:
+        return sheaths._replace(doubtful=[*sheaths.doubtful, rank])
+    return sheaths
 
 
 def bladeless_sheath_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, params: TillerParams
@@ -233,23 +241,23 @@ def bladeless_sheath_s(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: flo
 
 
 def _node_at_widening(below: list[float], s: np.ndarray, radius: np.ndarray, lo: float, collar: float,
-                      params: TillerParams, flags: list[str], doubt: list[str]) -> float | None:
+                      params: TillerParams) -> tuple[float | None, tuple[str, ...], tuple[str, ...]]:
     """The candidate band (arc lengths `below`) nearest where the stem widens into the sheath
     between lo and `collar_fit_mm` below the collar (nearer, the blade's base widens the stem);
-    the widening itself when no band is near; the highest band, flagged,
-    when the stem does not widen; None when there is neither. A widening that another place far
-    from it fits within `sheath_fit_margin` as well is flagged in `doubt` (a noisy stem: the data
-    cannot say where the sheath starts)."""
+    the widening itself when no band is near; the highest band, flagged sheath_start_not_found,
+    when the stem does not widen; None when there is neither. Returns it with its flags and its
+    doubt: sheath_start_ambiguous for a widening that another place far from it fits within
+    `sheath_fit_margin` as well (a noisy stem: the data cannot say where the sheath starts)."""
     start, margin = sheath_start_s(s, radius, lo, collar - params.collar_fit_mm, params)
-    if start is not None and margin < params.sheath_fit_margin:
-        doubt.append("sheath_start_ambiguous")
-    if start is None:
-        if not below:
-            return None
-        flags.append("sheath_start_not_found")
-        start = below[0]
+    doubts = ("sheath_start_ambiguous",) if start is not None and margin < params.sheath_fit_margin else ()
+    if start is not None:
+        flags: tuple[str, ...] = ()
+    elif not below:
+        return None, (), doubts
+    else:
+        flags, start = ("sheath_start_not_found",), below[0]
     near = [c for c in below if abs(c - start) <= params.node_window_mm]
-    return min(near, key=lambda c: abs(c - start)) if near else start
+    return (min(near, key=lambda c: abs(c - start)) if near else start), flags, doubts
 
 
 def two_stretch_fit(along: np.ndarray, values: np.ndarray, s_lo: float, s_hi: float, window: float,
@@ -355,7 +363,7 @@ def radius_step(s: np.ndarray, radius: np.ndarray, s_lo: float, s_hi: float, par
 
 
 def panicle_base_s(s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, s_lo: float, s_branch: float,
-                   params: TillerParams, flags: list[str]) -> float:
+                   params: TillerParams) -> tuple[float, tuple[str, ...]]:
     """Arc length of the panicle base (the neck node), from the stem's points near the axis
     (arc lengths, distances, chromaticities) between the last collar and past the first branching
     (`s_branch`). First choice: where the peduncle's colour changes to the panicle's, when it
@@ -364,14 +372,13 @@ def panicle_base_s(s: np.ndarray, radius: np.ndarray, chroma: np.ndarray, s_lo: 
     comes late). Otherwise where the peduncle narrows to the rachis within `collar_fit_mm` before
     the first branching. Otherwise the first branching, flagged panicle_base_ambiguous; so is the
     colour change where the narrowing is found too, farther than `panicle_base_cues_mm` from it
-    (each cue alone can be wrong: on a thinned cloud the colours changed 6 cm before the neck)."""
+    (each cue alone can be wrong: on a thinned cloud the colours changed 6 cm before the neck).
+    Returns it with its flags."""
     change = colour_change_s(s, chroma, s_lo, s_branch + params.node_window_mm, params)
     neck = radius_step(s, radius, max(s_lo, s_branch - params.collar_fit_mm), s_branch + params.node_band_mm, params)
     if change is not None and change <= s_branch + params.node_band_mm:
-        if neck is not None and abs(change - neck) > params.panicle_base_cues_mm:
-            flags.append("panicle_base_ambiguous")
-        return change
+        cues_apart = neck is not None and abs(change - neck) > params.panicle_base_cues_mm
+        return change, ("panicle_base_ambiguous",) if cues_apart else ()
     if neck is None:
-        flags.append("panicle_base_ambiguous")
-        return s_branch
-    return neck
+        return s_branch, ("panicle_base_ambiguous",)
+    return neck, ()

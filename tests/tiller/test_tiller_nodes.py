@@ -60,9 +60,8 @@ def test_the_node_is_the_sheath_start_not_the_widening_where_the_blade_leaves_at
     s = np.sort(rng.uniform(0.0, 250.0, 5000))
     radius = np.where(s < 100.0, 2.0, 2.5) * np.where(s > 238.0, 1.5, 1.0) + rng.normal(0.0, 0.05, len(s))
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
-    flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-    nodes = nodes_at_sheath_starts([], [], [250.0], 250.0, 3, s, radius, chroma, tiller_params(), flags).nodes
-    assert nodes == [pytest.approx(100.0, abs=2.0)] and flags == {"nodes": [], "node_1": []}
+    sheaths, flags = nodes_at_sheath_starts([], [], [250.0], 250.0, 3, s, radius, chroma, tiller_params())
+    assert sheaths.nodes == [pytest.approx(100.0, abs=2.0)] and flags == {"nodes": (), "node_1": ()}
 
 
 def test_a_sheath_nearly_as_long_as_the_longest_allowed_still_starts_at_its_node():
@@ -74,10 +73,9 @@ def test_a_sheath_nearly_as_long_as_the_longest_allowed_still_starts_at_its_node
     s = np.sort(rng.uniform(0.0, 400.0, 8000))
     radius = np.where(s < 115.0, 2.0, 2.5) + np.where(s > 250.0, 0.3, 0.0) + rng.normal(0.0, 0.3, len(s))
     chroma = chromaticity(np.clip(np.array([0.36, 0.5, 0.2]) + rng.normal(0.0, 0.02, (len(s), 3)), 0.0, 1.0))
-    flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
     params = replace(tiller_params(), max_sheath_mm=300.0)
-    nodes = nodes_at_sheath_starts([], [], [400.0], 400.0, 3, s, radius, chroma, params, flags).nodes
-    assert nodes == [pytest.approx(115.0, abs=5.0)]
+    sheaths, _ = nodes_at_sheath_starts([], [], [400.0], 400.0, 3, s, radius, chroma, params)
+    assert sheaths.nodes == [pytest.approx(115.0, abs=5.0)]
 
 
 def _stem_below_the_flag_collar(rng: np.random.Generator, n: int = 6000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -108,13 +106,11 @@ def test_node_1_is_a_dark_swelling_where_the_colours_mislead():
     dark = colors * np.where(_band(s, 120.0, params), 0.7, 1.0)[:, None]
     assert colour_change_s(s, chromaticity(dark), 0.0, 250.0 - params.collar_fit_mm, params) == pytest.approx(
         80.0, abs=5.0)  # the premise: the colours mislead
-    flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
     swollen = radius * np.where(_band(s, 120.0, params), 1.5, 1.0)
-    nodes = stem_nodes_s(s, swollen, dark, [250.0], 250.0, params, flags).nodes
-    assert nodes[0] == pytest.approx(120.0, abs=params.node_band_mm)
-    flags = {"nodes": [], "node_1": []}
-    nodes = stem_nodes_s(s, radius, dark, [250.0], 250.0, params, flags).nodes
-    assert abs(nodes[0] - 120.0) > 20.0  # the shadow alone: the colours' (wrong) place or the widening's
+    sheaths, _ = stem_nodes_s(s, swollen, dark, [250.0], 250.0, params)
+    assert sheaths.nodes[0] == pytest.approx(120.0, abs=params.node_band_mm)
+    sheaths, _ = stem_nodes_s(s, radius, dark, [250.0], 250.0, params)
+    assert abs(sheaths.nodes[0] - 120.0) > 20.0  # the shadow alone: the colours' (wrong) place or the widening's
 
 
 def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_internode():
@@ -127,9 +123,8 @@ def test_a_stem_too_noisy_to_say_where_its_sheath_starts_flags_the_first_interno
     params = tiller_params()
     for scatter, doubtful in ((0.05, False), (1.5, True)):
         radius = 2.0 + 0.25 * (s >= 60.0) + 0.25 * (s >= 140.0) + rng.normal(0.0, scatter, len(s))
-        flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-        nodes_at_sheath_starts([], [], [250.0], 250.0, 3, s, radius, chroma, params, flags)
-        assert ("sheath_start_ambiguous" in flags["node_1"]) == doubtful and flags["nodes"] == []
+        _, flags = nodes_at_sheath_starts([], [], [250.0], 250.0, 3, s, radius, chroma, params)
+        assert ("sheath_start_ambiguous" in flags["node_1"]) == doubtful and flags["nodes"] == ()
 
 
 def test_a_sheath_whose_blade_is_lost_counts_as_a_leaf_so_the_leaves_below_keep_their_numbers():
@@ -148,8 +143,7 @@ def test_a_sheath_whose_blade_is_lost_counts_as_a_leaf_so_the_leaves_below_keep_
     for bladeless_sheath, scatter, collars, lost, doubtful in cases:
         wide = flag_sheath | (bladeless_sheath & (s >= 160.0) & (s < 300.0))
         radius = np.where(wide, 2.5, 2.0) + rng.normal(0.0, scatter, len(s))
-        flags: dict[str, list[str]] = {"nodes": [], "node_1": []}
-        sheaths = nodes_at_sheath_starts([], [], [600.0, 60.0], 700.0, 3, s, radius, chroma, tiller_params(), flags)
+        sheaths, _ = nodes_at_sheath_starts([], [], [600.0, 60.0], 700.0, 3, s, radius, chroma, tiller_params())
         assert sheaths.collars == pytest.approx(collars, abs=4.0) and sheaths.bladeless == lost
         assert sheaths.doubtful == doubtful
         assert sheaths.nodes[0] == pytest.approx(450.0, abs=3.0 if scatter < 1.0 else 12.0)

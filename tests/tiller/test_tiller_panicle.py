@@ -93,15 +93,12 @@ def test_the_panicle_base_is_where_the_colour_changes_even_when_its_first_branch
     params = tiller_params()
     rng = np.random.default_rng(5)
     pale = np.array([0.5, 0.55, 0.25])
-    flags: list[str] = []
     s, radius, chroma = _peduncle(rng, 100.0, 1.0, pale)
-    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params, flags) == pytest.approx(100.0, abs=3.0)
+    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params) == (pytest.approx(100.0, abs=3.0), ())
     s, radius, chroma = _peduncle(rng, 140.0, 0.6, np.array([0.36, 0.5, 0.2]))
-    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params, flags) == pytest.approx(140.0, abs=2.0)
-    assert flags == []
+    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params) == (pytest.approx(140.0, abs=2.0), ())
     s, radius, chroma = _peduncle(rng, 300.0, 1.0, pale)
-    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params, flags) == 160.0
-    assert flags == ["panicle_base_ambiguous"]
+    assert panicle_base_s(s, radius, chroma, 10.0, 160.0, params) == (160.0, ("panicle_base_ambiguous",))
 
 
 def test_a_colour_change_far_from_the_peduncles_narrowing_flags_the_panicle_base():
@@ -114,11 +111,9 @@ def test_a_colour_change_far_from_the_peduncles_narrowing_flags_the_panicle_base
     s, radius, chroma_140 = _peduncle(np.random.default_rng(7), 140.0, 0.6, pale)
     s_again, _, chroma_100 = _peduncle(np.random.default_rng(7), 100.0, 1.0, pale)
     assert np.array_equal(s, s_again)
-    flags: list[str] = []
-    assert panicle_base_s(s, radius, chroma_140, 10.0, 160.0, params, flags) == pytest.approx(140.0, abs=2.0)
-    assert flags == []
-    assert panicle_base_s(s, radius, chroma_100, 10.0, 160.0, params, flags) == pytest.approx(100.0, abs=3.0)
-    assert flags == ["panicle_base_ambiguous"]
+    assert panicle_base_s(s, radius, chroma_140, 10.0, 160.0, params) == (pytest.approx(140.0, abs=2.0), ())
+    assert panicle_base_s(s, radius, chroma_100, 10.0, 160.0, params) == (pytest.approx(100.0, abs=3.0),
+                                                                          ("panicle_base_ambiguous",))
 
 
 def test_without_leaves_the_panicle_base_is_past_halfway_not_a_pair_of_spurs_near_the_base():
