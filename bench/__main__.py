@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-NEEDS_RESULTS = {"scale_estimate"}  # reads results/sfm and results/ingest of an earlier run
+NEEDS_RESULTS = {"scale_estimate", "tiller_perturbed"}  # read results/ (sfm, ingest; models) of an earlier run
 
 
 def bench_names() -> list[str]:

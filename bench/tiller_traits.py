@@ -1,12 +1,13 @@
 """Benchmark: seconds per tiller for the automatic traits (isolate, skeleton, organs, traits) against
 the issue's 30 s per tiller on 2 cores, and the accuracy against the truth on the same clouds.
 
-    .venv/bin/python bench/tiller_traits.py [--tillers 6] [--seed 1] [--models results/models]
+    .venv/bin/python bench/tiller_traits.py [--tillers 6] [--seed 1] [--models results/models] [--truth-root DIR]
 
 Clouds: MVS-like samplings of simulator scenes (tiller, wall, floor, T-frame; thickened, holed,
 noisy, stray points, random rigid frame) with trait values drawn around the small test capture's;
 plus, with --models, every actual-size model results/models/{sample}.ply whose demo truth exists
-(the full photo chain). Prints a row per tiller, then medians and the accuracy metrics. The
+(the full photo chain; `<truth-root>/{sample}/truth/truth.json`, truth-root defaulting to the
+config's validation.truth_root). Prints a row per tiller, then medians and the accuracy metrics. The
 machine is shared: timings are noisy, the median is what to quote.
 """
 
@@ -51,12 +52,18 @@ def clouds(n: int, seed: int, models: Path | None, truth_root: Path):
         scene = simulated_scene_cloud(rng, draw_traits(settings["traits"], rng), settings["capture"])
         yield f"sim{i + 1:02d}", scene.points_mm, scene.colors / 255.0, traits_from_landmarks(scene.landmarks)
     if models is not None:
-        for ply in sorted(models.glob("*.ply")):
-            truth = truth_root / ply.stem / "truth" / "truth.json"
-            if truth.exists():
-                cloud = o3d.io.read_point_cloud(str(ply))
-                colors = np.asarray(cloud.colors) if cloud.has_colors() else np.zeros((len(cloud.points), 3))
-                yield ply.stem, np.asarray(cloud.points), colors, read_json(truth)["traits"]
+        yield from models_with_truth(models, truth_root)
+
+
+def models_with_truth(models: Path, truth_root: Path):
+    """(sample, points, colours, truth traits) for every model `models`/{sample}.ply whose truth
+    `truth_root`/{sample}/truth/truth.json exists."""
+    for ply in sorted(models.glob("*.ply")):
+        truth = truth_root / ply.stem / "truth" / "truth.json"
+        if truth.exists():
+            cloud = o3d.io.read_point_cloud(str(ply))
+            colors = np.asarray(cloud.colors) if cloud.has_colors() else np.zeros((len(cloud.points), 3))
+            yield ply.stem, np.asarray(cloud.points), colors, read_json(truth)["traits"]
 
 
 def main() -> None:
@@ -64,10 +71,11 @@ def main() -> None:
     parser.add_argument("--tillers", type=int, default=6)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--models", type=Path, default=None)
+    parser.add_argument("--truth-root", type=Path, default=None)
     args = parser.parse_args()
     cfg = default_config()
     params = TillerParams.from_config(cfg["tiller"]["auto"])
-    truth_root = ROOT / cfg["validation"]["truth_root"]
+    truth_root = args.truth_root or ROOT / cfg["validation"]["truth_root"]
     rows, seconds, slicing_seconds, spreads = [], [], [], {trait: [] for trait in TRAITS}
     for name, points, colors, truth in clouds(args.tillers, args.seed, args.models, truth_root):
         start = time.perf_counter()

@@ -60,6 +60,7 @@ class Organs:
     point_organ: np.ndarray  # organ code per point
     skeleton_edges: list[tuple[np.ndarray, np.ndarray, str]]  # polyline segments and their organ
     flags: GroupFlags  # per landmark group, every one of FLAG_GROUPS
+    node_1_rings: tuple[tuple[np.ndarray, float], ...] = ()  # the rings where node 1 was sought: position, score
 
 
 def find_organs(points: np.ndarray, colors: np.ndarray, skel: Skeleton, params: TillerParams) -> Organs:
@@ -165,7 +166,8 @@ def organs_along_axis(axis: list[int], children: list[list[int]], points: np.nda
         point_organ[flag_blade] = ORGANS[names[0]][0]
     _label_sheaths_and_nodes(point_organ, stem_idx, s_pts, sheaths, landmarks, axis_line)
     edges = _skeleton_edges(skel, node_organ, axis_line, landmarks, stem_nodes)
-    return Organs(landmarks, point_organ, edges, flags)
+    rings = tuple((point_at_s(axis_line, at), score) for at, score in sheaths.node_1_rings)
+    return Organs(landmarks, point_organ, edges, flags, rings)
 
 
 def _off_collars(bands: list[tuple[float, float]], collars: list[float], params: TillerParams

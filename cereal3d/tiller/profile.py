@@ -115,6 +115,7 @@ class Sheaths(NamedTuple):
     collars: list[float]  # the collars from the flag leaf down, those of sheaths whose blade is lost among them
     bladeless: list[int]  # ranks in `collars` (0 = the flag leaf) of the sheaths whose blade is lost
     doubtful: list[int]  # ranks from which on the numbering is in doubt: maybe such a sheath there
+    node_1_rings: list[tuple[float, float]]  # the swellings (arc length, score) where node 1 was sought
 
 
 def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float, float]], collars: list[float],
@@ -137,7 +138,7 @@ def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float,
     (`s_panicle`), and counts as a leaf there, so that the leaves below keep their numbers
     (with_lost_blade). Also returns the flags, under "nodes", and node 1's doubt, which the first
     internode alone depends on, under "node_1"."""
-    sheaths = Sheaths([], list(collars), [], [])
+    sheaths = Sheaths([], list(collars), [], [], [])
     if collars:
         sheaths = with_lost_blade(0, collars[0] + params.collar_fit_mm, s_panicle - params.collar_fit_mm, s, radius,
                                   params, sheaths)
@@ -155,6 +156,8 @@ def nodes_at_sheath_starts(candidates: list[float], swellings: list[tuple[float,
         reach = params.max_sheath_mm + 2 * params.node_window_mm
         lo = max(collar - reach, collars[k + 1] if k + 1 < len(collars) else 0.0, 0.0)
         s_lo, s_hi = lo + params.node_band_mm, collar - params.collar_fit_mm
+        if k == 0:
+            sheaths = sheaths._replace(node_1_rings=[(at, score) for at, score in swellings if s_lo <= at <= s_hi])
         node = strongest_between(swellings, s_lo, s_hi)
         if node is None:
             node = colour_change_s(s, chroma, s_lo, s_hi, params)

@@ -4,7 +4,8 @@ A level-set skeleton depends on where its slices are cut: at a hard place of a n
 faint node, a blade touching the stem) a third of a slice can move a landmark by centimetres, and
 so can differences in the last bits of a float between two machines. The skeleton is therefore
 built with its slices cut at phase 0 and at each of `slicing_check_phases_mm`, the organs and
-traits found on each (one reading per slicing), and each trait reported as the median of its
+traits found on each (one reading per slicing; node 1, the panicle base and the panicle tip
+pooled over the slicings first, cereal3d.tiller.pooled_cues), and each trait reported as the median of its
 readings, with their range as its spread. Where any reading lies farther than
 `slicing_tolerance_rel` (lengths) or `slicing_tolerance_deg` (angles) from that median, or no more
 than half the slicings give one, the slicings do not agree and the trait is flagged
@@ -26,6 +27,7 @@ from cereal3d.tiller.isolate import Isolation, tiller_graph
 from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks
 from cereal3d.tiller.organs import Organs, find_organs
 from cereal3d.tiller.params import TillerParams
+from cereal3d.tiller.pooled_cues import with_pooled_cues
 from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton, with_edges
 
 
@@ -56,22 +58,25 @@ class Slicing:
 
 
 def measure_slicings(iso: Isolation, params: TillerParams) -> list[Slicing]:
-    """One Slicing per phase: 0, then each of `slicing_check_phases_mm`. Raises the first
-    slicing's InputError only when the organ search fails on every one."""
+    """One Slicing per phase: 0, then each of `slicing_check_phases_mm`, with node 1 and the
+    panicle base pooled over them (cereal3d.tiller.pooled_cues). Raises the first slicing's
+    InputError only when the organ search fails on every one."""
     graph, _ = tiller_graph(iso.points_mm, params)
-    slicings, first_error = [], None
-    for phase in (0.0, *params.slicing_check_phases_mm):
+    phases = (0.0, *params.slicing_check_phases_mm)
+    found: list[Organs | None] = []
+    first_error = None
+    for phase in phases:
         skel = skeleton_from_base(iso.points_mm, iso.base_mm, params, phase, graph)
         try:
-            organs = find_organs(iso.points_mm, iso.colors, skel, params)
+            found.append(find_organs(iso.points_mm, iso.colors, skel, params))
         except InputError as error:
             first_error = first_error or error
-            slicings.append(Slicing(phase, None, {}))
-            continue
-        slicings.append(Slicing(phase, organs, traits_from_landmarks(organs.landmarks)))
-    if all(s.organs is None for s in slicings):
+            found.append(None)
+    if all(organs is None for organs in found):
         raise first_error
-    return slicings
+    pooled = with_pooled_cues(found, params)
+    return [Slicing(phase, organs, {} if organs is None else traits_from_landmarks(organs.landmarks))
+            for phase, organs in zip(phases, pooled)]
 
 
 @dataclass(frozen=True)

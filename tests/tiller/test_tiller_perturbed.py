@@ -14,16 +14,8 @@ from cereal3d.tiller.landmarks import traits_from_landmarks
 from conftest import small_capture_config
 from fixtures.tiller_clouds import CloudNoise, simulated_scene_cloud
 from test_tiller_auto import ERECT_FLAG_LEAF
+from fixtures.perturb import perturbed
 from fixtures.tiller_hand_built import CONFIG_AUTO, tiller_params
-
-
-def perturbed(points: np.ndarray, colors: np.ndarray, rng: np.random.Generator, jitter_mm: float,
-              keep_fraction: float) -> tuple[np.ndarray, np.ndarray]:
-    """The cloud with `jitter_mm` of Gaussian noise on every coordinate, `keep_fraction` of its
-    points kept at random, in a shuffled order."""
-    keep = np.flatnonzero(rng.random(len(points)) < keep_fraction)
-    keep = keep[rng.permutation(len(keep))]
-    return points[keep] + rng.normal(0.0, jitter_mm, (len(keep), 3)) if jitter_mm else points[keep], colors[keep]
 
 
 def within(name: str, value: float, reference: float, truth: float) -> bool:
