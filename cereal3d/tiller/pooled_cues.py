@@ -60,14 +60,19 @@ def with_pooled(organs: list[Organs | None], name: str, group: str, sure: list[R
     """Every slicing's organs that hold landmark `name` with it at the place the most slicings
     give (most_seen, within `reach_mm`): from the readings of the surest cue (`sure`), or, without
     any, from the slicings' own landmarks. Taken from the surest cue, it clears the doubts of the
-    weaker ones (`resolved`, flags per group); given at more than one place, it is flagged
-    slicings_disagree in `group`."""
+    weaker ones (`resolved`, flags per group). It is flagged slicings_disagree in `group` where
+    the readings it was taken from give more than one place, or where a slicing's own landmark,
+    free of those doubts, lies farther than `reach_mm` from it: a slicing that missed the surest
+    cue is no evidence against it, one whose own cue held is."""
     own = [(i, o.landmarks[name], 0.0) for i, o in enumerate(organs) if o is not None and name in o.landmarks]
     from_sure = most_seen(sure, reach_mm)
     pooled = from_sure or most_seen(own, reach_mm)
     if pooled is None:
         return organs
     position, elsewhere = pooled
+    doubted = {i for i, o in enumerate(organs) if o is not None
+               and any(set(o.flags.get(g, ())) & flags for g, flags in (resolved or {}).items())}
+    elsewhere = elsewhere or any(np.linalg.norm(at - position) > reach_mm for i, at, _ in own if i not in doubted)
     out = []
     for o in organs:
         if o is None or name not in o.landmarks:

@@ -26,12 +26,15 @@ def _organs(node_1: float, rings: tuple[float, ...] = (), flags: dict[str, tuple
 def test_node_1_is_the_ring_most_slicings_see_even_where_a_slicing_missed_it():
     """Two slicings see node 1's ring at 760 mm; on the other three it falls short of the
     threshold and they take node 1 from the sheath's widening, 90 mm higher and in doubt. Every
-    slicing takes the ring, the widening's doubt cleared, unflagged."""
+    slicing takes the ring, the widening's doubt cleared, unflagged; flagged slicings_disagree
+    where one of them found node 1 there by a cue not in doubt."""
     widening = {"node_1": ("sheath_start_ambiguous",)}
     organs = [_organs(760.0, (760.0,)), _organs(758.0, (758.0,)), *(_organs(851.0, flags=widening) for _ in range(3))]
     pooled = with_pooled_cues(organs, tiller_params())
     assert all(np.array_equal(o.landmarks["node_1"], [0.0, 0.0, 760.0]) for o in pooled)
     assert all(o.flags["node_1"] == () for o in pooled)
+    sure_elsewhere = [*organs[:4], _organs(851.0)]  # the fifth's own cue held, 90 mm higher
+    assert all(o.flags["node_1"] == ("slicings_disagree",) for o in with_pooled_cues(sure_elsewhere, tiller_params()))
 
 
 def test_rings_at_two_places_give_the_one_most_slicings_see_flagged():
