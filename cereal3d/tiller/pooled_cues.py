@@ -1,4 +1,4 @@
-"""Node 1 and the panicle base from the cues of every slicing of a tiller's skeleton.
+"""Node 1, the panicle base and the panicle tip from the cues of every slicing of a tiller's skeleton.
 
 Each slicing places node 1 and the panicle base from the stem's profile along its own axis
 (cereal3d.tiller.profile). A cue near its threshold, a node's ring that stands out from the stem
@@ -8,10 +8,11 @@ fits as well centimetres away) that can land most of a sheath away; the same hol
 panicle's neck, where the colour change and the narrowing agree on some slicings only. One
 slicing's miss is no evidence against what another saw, so the cues are pooled: node 1 is the
 ring that the most slicings see where node 1 is sought, the panicle base the neck where the most
-slicings' two cues agree, and every slicing takes them (so that they agree on them). Where the
-slicings see rings, or agreeing necks, at more than one place, the one most slicings see is taken
-and flagged (node_1_rings_disagree, panicle_base_ambiguous); where none sees one, each slicing
-keeps its own reading, flagged as it was.
+slicings' two cues agree, the tip (which has no surer cue) the place most slicings give, and
+every slicing takes them, so that the slicings agree on them. Without a surer cue on any
+slicing, the place most slicings' own readings give is taken. Where the readings give more than
+one place, or a slicing whose own cue held put it elsewhere, the landmark is flagged
+slicings_disagree: a majority is no proof.
 """
 
 from __future__ import annotations
