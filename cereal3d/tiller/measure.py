@@ -22,7 +22,9 @@ from cereal3d.tiller.organs import ORGANS
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.principal_axis import principal_axis
 from cereal3d.tiller.qc_flags import GroupFlags, merge_flags
-from cereal3d.tiller.slicings import consensus_by_trait, measure_slicings, most_agreeing
+from cereal3d.tiller.slicings import (
+    consensus_by_trait, flags_most_slicings_raise, measure_slicings, most_agreeing,
+)
 
 #: Which landmark groups (flag keys of Organs.flags) each trait depends on.
 TRAIT_GROUPS: dict[str, tuple[str, ...]] = {
@@ -147,7 +149,8 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     """Isolate the tiller, skeletonise it with its slices cut at each phase, find its organs and
     measure on each, and report per trait the value the slicings agree on with their spread
     (cereal3d.tiller.slicings); `what` names the sample. The landmarks and organs are those of
-    the slicing that agrees with the most traits.
+    the slicing that agrees with the most traits; a landmark's flags, that slicing's and those most
+    slicings raise.
 
     `colors` are RGB in [0, 1] (zeros when the model has none). Raises InputError when the scene
     holds no tiller or more than one.
@@ -175,7 +178,8 @@ def measure_auto(points_mm: np.ndarray, colors: np.ndarray, params: TillerParams
     for name, c in agreed.items():
         if c.value is not None and not c.stable:
             extra[name].append("slicing_unstable")
-    traits = traits_with_flags(values, "auto", merge_flags(organs.flags, broken), extra,
+    group_flags = merge_flags(organs.flags, flags_most_slicings_raise(slicings), broken)
+    traits = traits_with_flags(values, "auto", group_flags, extra,
                                {name: c.spread for name, c in agreed.items()})
     qc = {
         "n_points_input": iso.n_input,

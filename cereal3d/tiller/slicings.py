@@ -28,6 +28,7 @@ from cereal3d.tiller.landmarks import TRAITS, traits_from_landmarks
 from cereal3d.tiller.organs import Organs, find_organs
 from cereal3d.tiller.params import TillerParams
 from cereal3d.tiller.pooled_cues import with_pooled_cues
+from cereal3d.tiller.qc_flags import GroupFlags
 from cereal3d.tiller.skeleton import Skeleton, level_set_skeleton, with_edges
 
 
@@ -127,3 +128,22 @@ def most_agreeing(slicings: list[Slicing], agreed: dict[str, Consensus]) -> Slic
     wherever it agrees."""
     usable = [i for i, s in enumerate(slicings) if s.organs is not None]
     return slicings[max(usable, key=lambda i: (sum(i in c.agreeing for c in agreed.values()), -i))]
+
+
+def flags_most_slicings_raise(slicings: list[Slicing]) -> GroupFlags:
+    """The landmark-group flags that at least half of the slicings with organs raise.
+
+    The landmarks written come from one slicing, but a doubt (a leaf numbering, a node) that most
+    slicings raise holds for the values the slicings agree on, whether or not that one raised it.
+    """
+    usable = [s.organs for s in slicings if s.organs is not None]
+    counts: dict[tuple[str, str], int] = {}
+    for organs in usable:
+        for group, flags in organs.flags.items():
+            for flag in set(flags):
+                counts[(group, flag)] = counts.get((group, flag), 0) + 1
+    raised: dict[str, tuple[str, ...]] = {}
+    for (group, flag), n in sorted(counts.items()):
+        if 2 * n >= len(usable):
+            raised[group] = (*raised.get(group, ()), flag)
+    return raised

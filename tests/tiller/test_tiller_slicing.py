@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
 from cereal3d.errors import InputError
-from cereal3d.tiller.slicings import consensus
+from cereal3d.tiller.slicings import Slicing, consensus, flags_most_slicings_raise
 from cereal3d.tiller.skeleton import knn_graph, level_set_skeleton
 from fixtures.tiller_hand_built import tiller_params
 
@@ -80,3 +82,17 @@ def test_one_reading_has_no_spread_and_none_has_no_value():
 def test_a_check_phase_outside_one_slice_is_a_config_error(phases):
     with pytest.raises(InputError, match="slicing_check_phases_mm"):
         tiller_params(slicing_check_phases_mm=phases)
+
+
+def test_a_doubt_most_slicings_raise_is_kept_whichever_slicing_gives_the_landmarks():
+    """Five slicings: three flag the leaf numbering, one a node, one found no organs. The doubt of
+    three of the four with organs is kept; one slicing's doubt is not."""
+    def slicing(flags):
+        return Slicing(0.0, None if flags is None else SimpleNamespace(flags=flags), {})
+
+    slicings = [slicing({"leaf_2": ("leaf_numbering_uncertain",)}),
+                slicing({"leaf_2": ("leaf_numbering_uncertain",), "node_1": ("node_1_uncertain",)}),
+                slicing({}), slicing({"leaf_2": ("leaf_numbering_uncertain",)}), slicing(None)]
+    assert flags_most_slicings_raise(slicings) == {"leaf_2": ("leaf_numbering_uncertain",)}
+    assert flags_most_slicings_raise(slicings[:2]) == {
+        "leaf_2": ("leaf_numbering_uncertain",), "node_1": ("node_1_uncertain",)}
