@@ -69,8 +69,10 @@ def test_null_trait_has_no_bonferroni_hit(demo_gwas):
 def test_every_planted_qtl_of_20_percent_or_more_found_at_bonferroni_level(demo_gwas):
     population, results = demo_gwas
     window_bp = 1000 * CONFIG["gwas"]["clump"]["window_kb"]
-    big = population.qtl[population.qtl["variance_fraction"] >= 0.2]
-    assert len(big) >= 7
+    # the field-measured traits' QTLs; the grain traits' are scanned first (test_grain_qtl_loop.py)
+    field = population.qtl["trait"].isin(results)
+    big = population.qtl[field & (population.qtl["variance_fraction"] >= 0.2)]
+    assert len(big) >= 7 and set(population.qtl["trait"][~field]) == {"grain_l_mm", "grain_w_mm"}
     for qtl in big.itertuples():
         assoc = results[qtl.trait]
         near = assoc[(assoc["chr"] == qtl.chrom) & ((assoc["ps"] - qtl.pos).abs() <= window_bp)]
