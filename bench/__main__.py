@@ -3,7 +3,7 @@
 
 Each benchmark is a module of this folder with a `main()` that reads its own command line and
 prints its figure beside its baseline. Those whose docstring says they read a workflow run's
-`results/` (NEEDS_RESULTS) are run only when named.
+`results/` (NEEDS_RESULTS) and the long ones (LONG) are run only when named.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 NEEDS_RESULTS = {"scale_estimate"}  # reads results/sfm and results/ingest of an earlier run
+LONG = {"capture"}  # renders and runs whole captures of 300 and 48 photos: about an hour
 
 
 def bench_names() -> list[str]:
@@ -34,7 +35,8 @@ def run(name: str, argv: list[str]) -> int:
 def main(argv: list[str]) -> int:
     names = bench_names()
     if argv[:1] == ["--list"]:
-        print("\n".join(f"{n}{'  (needs a workflow run)' if n in NEEDS_RESULTS else ''}" for n in names))
+        notes = {**{n: "  (needs a workflow run)" for n in NEEDS_RESULTS}, **{n: "  (long: run when named)" for n in LONG}}
+        print("\n".join(f"{n}{notes.get(n, '')}" for n in names))
         return 0
     if argv:
         if argv[0] not in names:
@@ -42,7 +44,7 @@ def main(argv: list[str]) -> int:
             return 2
         return run(argv[0], argv[1:])
     failed = []
-    for name in (n for n in names if n not in NEEDS_RESULTS):
+    for name in (n for n in names if n not in NEEDS_RESULTS | LONG):
         print(f"=== bench {name}", flush=True)
         start = time.perf_counter()
         if run(name, []) != 0:

@@ -18,6 +18,7 @@ points of a stem does not erase the distant views that reconstructed it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import cv2
@@ -97,11 +98,12 @@ def foreground_edges(depth: np.ndarray, radius_px: int, jump: float) -> np.ndarr
 
 
 def consistent_points(
-    index: int, views: list[View], depth_maps: list[DepthMap], partners: list[int],
+    index: int, views: list[View], depth_maps: Mapping[int, DepthMap], partners: list[int],
     p: FusionParams,
 ) -> ViewPoints:
     """The points of view `index` that pass the geometric consistency check, averaged with the
-    partners' points that agree with them."""
+    partners' points that agree with them (`depth_maps`: by view index, for `index` and every
+    partner)."""
     view, depth = views[index], depth_maps[index].depth
     rows, cols = np.nonzero((depth > 0) & ~foreground_edges(depth, p.edge_erosion_px, p.edge_depth_jump))
     uv = np.column_stack([cols, rows]).astype(np.float64)

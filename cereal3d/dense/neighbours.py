@@ -44,16 +44,28 @@ def pair_score(ref: View, src: View, xyz_by_id: dict[int, np.ndarray], p: Neighb
 
 
 def select_source_views(
-    views: list[View], xyz_by_id: dict[int, np.ndarray], p: NeighbourParams
-) -> list[list[int]]:
-    """For each view, the indices of its best `n_source_views` source views (best first)."""
-    n = len(views)
-    scores = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1, n):
-            scores[i, j] = scores[j, i] = pair_score(views[i], views[j], xyz_by_id, p)
-    chosen = []
-    for i in range(n):
-        order = [j for j in np.argsort(-scores[i], kind="stable") if scores[i, j] > 0]
-        chosen.append([int(j) for j in order[: p.n_source_views]])
-    return chosen
+    views: list[View], xyz_by_id: dict[int, np.ndarray], references: list[int], p: NeighbourParams
+) -> tuple[list[list[int]], list[list[int]]]:
+    """For each reference view, the indices of its best `n_source_views` source views among all
+    views (best first), and its fusion partners: the references among its sources, those that
+    take it as a source, and its best `n_source_views` fellow references (fusion checks a depth
+    map only against views that have one)."""
+    scores = np.zeros((len(references), len(views)))
+    for row, i in enumerate(references):
+        for j in range(len(views)):
+            if j != i:
+                scores[row, j] = pair_score(views[i], views[j], xyz_by_id, p)
+    is_reference = np.zeros(len(views), bool)
+    is_reference[references] = True
+
+    def best(row: np.ndarray) -> list[int]:
+        order = [int(j) for j in np.argsort(-row, kind="stable") if row[j] > 0]
+        return order[: p.n_source_views]
+
+    sources = [best(scores[row]) for row in range(len(references))]
+    partners = []
+    for row, i in enumerate(references):
+        taken_by = {references[r] for r, s in enumerate(sources) if i in s}
+        fellows = best(np.where(is_reference, scores[row], 0.0))
+        partners.append(sorted({j for j in sources[row] if is_reference[j]} | taken_by | set(fellows)))
+    return sources, partners

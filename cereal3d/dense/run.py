@@ -60,7 +60,10 @@ def reconstruct_dense(
             "n_points": len(result.cloud),
             "region": {"wall_found": result.region.wall_found,
                        "n_foreground_sparse_points": result.region.n_foreground_points},
+            "n_views": result.n_views,
+            "n_reference_views": len(result.views),
             "seconds_per_megapixel": result.seconds_per_megapixel,
+            "seconds_per_input_megapixel": result.seconds_per_input_megapixel,
             "views": [asdict(v) for v in result.views],
         })
     summary["seconds"] = time.perf_counter() - start

@@ -1615,6 +1615,51 @@ properties:
                   farthest sparse depth; otherwise the wall beyond the box is matched at a wrong 
                   depth inside it (a phantom sheet in front of the wall)
                 minimum: 1
+          references:
+            type: object
+            default: {}
+            description: "the reference views, the views that get a depth map (the others serve as
+              source views only): chosen greedily so that every part of the tiller is seen from every
+              side it was photographed from by enough of them, at close to the finest resolution"
+            additionalProperties: false
+            properties:
+              enabled:
+                type: boolean
+                default: true
+                description: "choose reference views (`false`: every view gets a depth map, as many
+                  depth maps as photos)"
+              views_per_direction:
+                type: integer
+                default: 2
+                description: "each coverage point is seen by at least this many references from each
+                  direction bin that any view sees it from (or by all the views there, if fewer);
+                  fusion keeps a depth only where `fusion.min_consistent_views` other references agree
+                  with it, so the references must overlap"
+                minimum: 1
+              direction_bin_deg:
+                type: number
+                default: 90.0
+                description: width of the bins of viewing direction about the tiller's axis
+                exclusiveMinimum: 0
+                maximum: 360
+              max_footprint_ratio:
+                type: number
+                default: 2.0
+                description: "a view counts for a point and direction only if its pixel there is at
+                  most this many times the finest view's of that direction (distant overviews do not
+                  stand in for close-ups)"
+                minimum: 1
+              axis_samples:
+                type: integer
+                default: 50
+                description: "coverage points along the region's long axis, added to the foreground
+                  sparse points (the thin lower stem often has none)"
+                minimum: 0
+              max_coverage_points:
+                type: integer
+                default: 2000
+                description: foreground sparse points used as coverage points at most (evenly subsampled)
+                minimum: 1
           sweep:
             type: object
             default: {}

@@ -21,23 +21,14 @@ from cereal3d.dense.fusion import (
 from cereal3d.dense.planesweep import DepthMap, plane_homography
 from cereal3d.dense.ply import ply_vertex_count, write_cloud_ply
 from cereal3d.dense.region import RegionParams, tiller_region, view_depth_limits
-from cereal3d.dense.views import View, load_views
+from cereal3d.dense.views import load_views
 from cereal3d.evaluation.dense import dense_accuracy
 from fixtures.cylinder_scene import render_cylinder_scene
 from fixtures.defaults import default_config
+from fixtures.pinhole import pinhole_view
 
 ROOT = Path(__file__).resolve().parents[2]
 DENSE_CONFIG = default_config()["dense"]
-
-
-def pinhole_view(name: str, centre: np.ndarray, target: np.ndarray, size=(320, 240), f=300.0) -> View:
-    forward = (target - centre) / np.linalg.norm(target - centre)
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    R = np.stack([right, np.cross(forward, right), forward])
-    K = np.array([[f, 0, size[0] / 2 - 0.5], [0, f, size[1] / 2 - 0.5], [0, 0, 1]])
-    image = np.zeros((size[1], size[0], 3), np.uint8)
-    return View(name, K, R, -R @ centre, image, frozenset())
 
 
 @pytest.fixture(scope="module")
@@ -145,7 +136,7 @@ def test_geometric_consistency_keeps_agreeing_depths_and_drops_view_dependent_on
     corrupted[100:140, 150:170] *= 0.9  # a patch 10 % too near, in one view only
     maps[1] = DepthMap(corrupted, maps[1].score, 10, maps[1].roi_px, 0.0)
     params = FusionParams(**{**DENSE_CONFIG["cpu"]["fusion"], "min_consistent_views": 2})
-    kept = consistent_points(1, views, maps, [0, 2], params)
+    kept = consistent_points(1, views, dict(enumerate(maps)), [0, 2], params)
     patch = views[1].backproject(np.array([[160.0, 120.0]]), np.array([corrupted[120, 160]]))[0]
     assert np.min(np.linalg.norm(kept.xyz - patch, axis=1)) > 5.0
     assert len(kept.xyz) > 0.8 * 320 * 240 - 40 * 20 * 1.2
