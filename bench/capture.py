@@ -197,11 +197,15 @@ def main() -> int:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--keep", type=Path, help="render and work here (kept) instead of a temporary folder")
+    parser.add_argument("--render-only", action="store_true",
+                        help="with --keep: render the captures there and stop (a later run reuses them)")
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
     log = logging.getLogger("bench.capture")
     cfg = default_config()
     capture_cfg = CaptureConfig.from_config(cfg["demo"]["capture"])
+    if args.render_only and not args.keep:
+        raise SystemExit("--render-only needs --keep")
     runs = []
     with tempfile.TemporaryDirectory(prefix="bench_capture_") as tmp:
         root = args.keep or Path(tmp)
@@ -211,6 +215,8 @@ def main() -> int:
                 log.info("rendering %d photos (not counted)", n)
                 write_capture(capture, TRAITS, "L001", "B01", dataclasses.replace(capture_cfg, n_images=n),
                               args.seed)
+            if args.render_only:
+                continue
             work = root / f"N{n:03d}" / "work"
             if work.exists():
                 raise SystemExit(f"{work} exists: remove it, or --keep another folder")

@@ -156,7 +156,7 @@ def fit_dominant_plane(
         if inliers.sum() > best.sum():
             best = inliers
     centroid = points[best].mean(axis=0)
-    normal = np.linalg.svd(points[best] - centroid)[2][2]
+    normal = np.linalg.svd(points[best] - centroid, full_matrices=False)[2][2]
     return normal, float(normal @ centroid), best
 
 
@@ -239,7 +239,7 @@ def tiller_region(points: np.ndarray, views: list[View], p: RegionParams) -> Reg
             aims = aim_points(views, normal, offset, float(np.median(height[front])))
             on_tiller = np.vstack([points[front], aims])
             flat = on_tiller - np.outer(on_tiller @ normal, normal)  # on the wall
-            u = np.linalg.svd(flat - flat.mean(axis=0))[2][0]  # the tiller's long direction
+            u = np.linalg.svd(flat - flat.mean(axis=0), full_matrices=False)[2][0]  # the tiller's long direction
             u -= (u @ normal) * normal
             u /= np.linalg.norm(u)
             axes = np.array([u, np.cross(normal, u), normal])
