@@ -77,17 +77,25 @@ def pinhole_from_colmap(camera: pycolmap.Camera, scale: float) -> np.ndarray:
     )
 
 
-def undistort(image: np.ndarray, camera: pycolmap.Camera) -> np.ndarray:
-    """Resample `image` onto the pinhole camera with the same focal length and principal point."""
+def undistortion_map(camera: pycolmap.Camera) -> np.ndarray | None:
+    """Per pixel of the pinhole camera with the same focal length and principal point, where to
+    sample the distorted image (H x W x 2, float32); None for a camera without distortion. It
+    depends on the camera only, so images that share a camera share it."""
     if camera.model.name in ("SIMPLE_PINHOLE", "PINHOLE"):
-        return image
+        return None
     K = pinhole_from_colmap(camera, 1.0)
     v, u = np.mgrid[0 : camera.height, 0 : camera.width].astype(np.float64)
     rays = np.column_stack(
         [(u.ravel() - K[0, 2]) / K[0, 0], (v.ravel() - K[1, 2]) / K[1, 1], np.ones(u.size)]
     )
     distorted = camera.img_from_cam(rays, check_cheirality=False) - 0.5
-    map_xy = distorted.reshape(camera.height, camera.width, 2).astype(np.float32)
+    return distorted.reshape(camera.height, camera.width, 2).astype(np.float32)
+
+
+def undistort(image: np.ndarray, map_xy: np.ndarray | None) -> np.ndarray:
+    """Resample `image` onto its pinhole camera by its `undistortion_map`."""
+    if map_xy is None:
+        return image
     return cv2.remap(image, map_xy[..., 0], map_xy[..., 1], cv2.INTER_LINEAR, cv2.BORDER_REPLICATE)
 
 
@@ -98,6 +106,7 @@ def load_views(
     `max_image_size_px` (0 keeps the full size), sorted by image name for reproducible output."""
     image_dir = Path(image_dir)
     views = []
+    maps: dict[int, np.ndarray | None] = {}
     for image in sorted(reconstruction.images.values(), key=lambda im: im.name):
         if not image.has_pose:
             continue
@@ -117,7 +126,9 @@ def load_views(
                 f"{camera.width}x{camera.height}",
                 "rerun SfM on the current images",
             )
-        rgb = undistort(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), camera)
+        if image.camera_id not in maps:
+            maps[image.camera_id] = undistortion_map(camera)
+        rgb = undistort(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), maps[image.camera_id])
         scale = 1.0
         long_side = max(camera.width, camera.height)
         if max_image_size_px and long_side > max_image_size_px:
