@@ -2,9 +2,12 @@
 of N photos at the demo's image size, side by side: per stage wall seconds, CPU seconds and peak
 memory, and the accuracy figures against the capture's truth.
 
-    .venv/bin/python bench/capture.py                       # 300 photos beside 48 (issue targets)
-    .venv/bin/python bench/capture.py --images 300 48       # the same
-    .venv/bin/python bench/capture.py --images 16 --keep /tmp/bench_capture   # a quick check
+    .venv/bin/python bench/capture.py                       # 48 photos, then 300 (issue targets)
+    .venv/bin/python bench/capture.py --images 48 300       # the same
+    .venv/bin/python bench/capture.py --images 24 --keep /tmp/bench_capture   # a quick check
+    .venv/bin/python bench/capture.py --captures resources/demo/captures/D01 --images 300 --keep DIR
+                                                            # a rendered capture (here the demo's
+                                                            # D01, 48 photos) beside a new one
 
 Each capture is rendered first with `cereal3d.simulate.capture.write_capture` (the demo.capture
 schema defaults except n_images; rendering is not counted), then taken through the library entry
@@ -166,7 +169,8 @@ def cell(value: Any) -> str:
 
 
 def print_table(runs: list[ChainRun]) -> None:
-    """Stages and figures, one column per capture, the first against the last as a ratio."""
+    """Stages and figures, one column per capture; the largest capture against the targets and
+    the others (wall ratios)."""
     header = ["", *(f"{r.n_images} photos" for r in runs)]
     rows: list[list[str]] = []
     for stage in STAGES:
@@ -182,18 +186,22 @@ def print_table(runs: list[ChainRun]) -> None:
     widths = [max(len(row[i]) for row in [header, *rows]) for i in range(len(header))]
     for row in [header, *rows]:
         print("  ".join(text.ljust(width) for text, width in zip(row, widths)))
-    first = totals[0]
-    print(f"capture: {runs[0].n_images} photos to traits in {first[0]:.0f} s wall (target "
-          f"{TARGET_WALL_S:.0f} s, ratio {first[0] / TARGET_WALL_S:.2f}), peak {first[2]:.2f} GB "
-          f"(target {TARGET_PEAK_GB:.0f} GB, ratio {first[2] / TARGET_PEAK_GB:.2f})"
-          + "".join(f"; {r.n_images} photos {t[0]:.0f} s wall ({first[0] / t[0]:.2f}x), "
-                    f"{t[1]:.0f} s CPU" for r, t in zip(runs[1:], totals[1:])))
+    largest = max(range(len(runs)), key=lambda i: runs[i].n_images)
+    wall, _, peak = totals[largest]
+    print(f"capture: {runs[largest].n_images} photos to traits in {wall:.0f} s wall (target "
+          f"{TARGET_WALL_S:.0f} s, ratio {wall / TARGET_WALL_S:.2f}), peak {peak:.2f} GB "
+          f"(target {TARGET_PEAK_GB:.0f} GB, ratio {peak / TARGET_PEAK_GB:.2f})"
+          + "".join(f"; {r.n_images} photos {t[0]:.0f} s wall (ratio {wall / t[0]:.2f}), {t[1]:.0f} s CPU"
+                    for i, (r, t) in enumerate(zip(runs, totals)) if i != largest))
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--images", type=int, nargs="+", default=[300, 48],
-                        help="photo counts, one capture each (the first is compared with the others)")
+    parser.add_argument("--images", type=int, nargs="*", default=[48, 300],
+                        help="photo counts, one capture each, run in this order (the largest is held to "
+                             "the targets and compared with the others)")
+    parser.add_argument("--captures", type=Path, nargs="*", default=[],
+                        help="already rendered captures (images/, depth/, truth/), run before --images")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--keep", type=Path, help="render and work here (kept) instead of a temporary folder")
@@ -209,19 +217,19 @@ def main() -> int:
     runs = []
     with tempfile.TemporaryDirectory(prefix="bench_capture_") as tmp:
         root = args.keep or Path(tmp)
-        for n in args.images:
-            capture = root / f"N{n:03d}" / "B01"
-            if not (capture / "truth" / "landmarks.json").exists():
+        captures = [(path, root / f"{path.name}_work", None) for path in args.captures]
+        captures += [(root / f"N{n:03d}" / "B01", root / f"N{n:03d}" / "work", n) for n in args.images]
+        for capture, work, n in captures:
+            if n is not None and not (capture / "truth" / "landmarks.json").exists():
                 log.info("rendering %d photos (not counted)", n)
                 write_capture(capture, TRAITS, "L001", "B01", dataclasses.replace(capture_cfg, n_images=n),
                               args.seed)
             if args.render_only:
                 continue
-            work = root / f"N{n:03d}" / "work"
             if work.exists():
                 raise SystemExit(f"{work} exists: remove it, or --keep another folder")
             work.mkdir(parents=True)
-            log.info("chain on %d photos", n)
+            log.info("chain on %s", capture)
             runs.append(run_chain(capture, work, cfg, args.threads, log))
             print_table(runs)  # as it goes: a long run still reports what it finished
     return 0

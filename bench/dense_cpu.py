@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 import pycolmap
+import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
@@ -89,11 +90,23 @@ def main() -> int:
     parser.add_argument("--write", type=Path, help="save the cloud to this PLY (SfM units)")
     parser.add_argument("--baseline", action="store_true",
                         help="also run with every view a reference (dense.cpu.references.enabled false)")
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="override dense.cpu keys, e.g. references.views_per_direction=3")
     parser.add_argument("--views", type=int, default=8, help="synthetic scene: number of views")
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    params = CpuParams.from_config(default_config()["dense"]["cpu"])
+    cfg = default_config()["dense"]["cpu"]
+    for item in args.set:
+        key, value = item.split("=", 1)
+        *path, last = key.split(".")
+        section = cfg
+        for name in path:
+            section = section[name]
+        if last not in section:
+            raise SystemExit(f"no key dense.cpu.{key}")
+        section[last] = yaml.safe_load(value)
+    params = CpuParams.from_config(cfg)
     with tempfile.TemporaryDirectory() as tmp:
         if args.sample:
             reconstruction = pycolmap.Reconstruction(str(args.results / "sfm" / args.sample / "sparse"))
