@@ -1630,11 +1630,13 @@ properties:
                   depth maps as photos)"
               views_per_direction:
                 type: integer
-                default: 2
+                default: 3
                 description: "each coverage point is seen by at least this many references from each
                   direction bin that any view sees it from (or by all the views there, if fewer);
                   fusion keeps a depth only where `fusion.min_consistent_views` other references agree
-                  with it, so the references must overlap"
+                  with it, so keep it above that: on demo capture D01 (48 photos) `3` chose 29 views
+                  (stem surface within 2 mm 99.5 %, median 0.72 mm; every view: 99.4 %, 0.91 mm), `2`
+                  chose 21 but each close-up lacked a second partner (96.1 %, 0.69 mm)"
                 minimum: 1
               direction_bin_deg:
                 type: number
