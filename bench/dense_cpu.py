@@ -5,7 +5,11 @@ views, 0.8 MP: about 16 s per view on 2 cores = 20 s/MP).
     .venv/bin/python bench/dense_cpu.py                      # synthetic 4 mm rod, 0.8 MP views
     .venv/bin/python bench/dense_cpu.py --sample D01         # results/sfm/D01 + results/ingest/D01
     .venv/bin/python bench/dense_cpu.py --sample D01 --results DIR \\
-        --truth resources/demo/captures/D01/truth --baseline
+        --truth resources/demo/captures/D01/truth --set references.enabled=true --baseline
+
+The first run uses the config's defaults with --set applied (the reference-view choice is off by
+default: pass references.enabled=true to measure it); --baseline adds a run with every view a
+reference.
 
 Two rates: per reference view (median sweep seconds per megapixel of a reference view's
 downscaled image, so the time saved by sweeping only the tiller region counts) and per input
@@ -119,7 +123,8 @@ def main() -> int:
             score = lambda xyz: dense_accuracy(  # noqa: E731
                 xyz, scene.axis_mm, scene.rod_vertices, scene.rod_triangles)
         views = load_views(reconstruction, image_dir, params.max_image_size_px)
-        runs = [run_backend("references", reconstruction, views, params, args.threads, score)]
+        label = "references" if params.references.enabled else "every view"
+        runs = [run_backend(label, reconstruction, views, params, args.threads, score)]
         describe(runs[0])
         if args.write:
             write_cloud_ply(args.write, runs[0].result.cloud)

@@ -1625,9 +1625,13 @@ properties:
             properties:
               enabled:
                 type: boolean
-                default: true
+                default: false
                 description: "choose reference views (`false`: every view gets a depth map, as many
-                  depth maps as photos)"
+                  depth maps as photos). Off by default: on demo capture D01 the 29 references of 49
+                  views kept the stem (99.5 % of its surface within 2 mm, median 0.72 mm) in 0.59 of
+                  the sweep time, but the tiller traits measured on that cloud were worse (flag leaf
+                  -11.7 cm, first internode -15.5 cm, second leaf angle -35 deg; every view: within
+                  1.7 cm and 1.5 deg), so the leaves lose more than the stem measure shows"
               views_per_direction:
                 type: integer
                 default: 3

@@ -10,7 +10,7 @@ from cereal3d.dense.views import View
 from fixtures.defaults import default_config
 from fixtures.pinhole import pinhole_view
 
-PARAMS = ReferenceParams(**default_config()["dense"]["cpu"]["references"])
+PARAMS = ReferenceParams(**{**default_config()["dense"]["cpu"]["references"], "enabled": True})
 WALL_NORMAL = np.array([0.0, 1.0, 0.0])
 TILLER_AXIS = np.array([0.0, 0.0, 1.0])
 
