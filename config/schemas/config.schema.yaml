@@ -1677,6 +1677,57 @@ properties:
                   farthest sparse depth; otherwise the wall beyond the box is matched at a wrong 
                   depth inside it (a phantom sheet in front of the wall)
                 minimum: 1
+          references:
+            type: object
+            default: {}
+            description: "the reference views, the views that get a depth map (the others serve as
+              source views only): chosen greedily so that every part of the tiller is seen from every
+              side it was photographed from by enough of them, at close to the finest resolution"
+            additionalProperties: false
+            properties:
+              enabled:
+                type: boolean
+                default: false
+                description: "choose reference views (`false`: every view gets a depth map, as many
+                  depth maps as photos). Off by default: on demo capture D01 the 29 references of 49
+                  views kept the stem (99.5 % of its surface within 2 mm, median 0.72 mm) in 0.59 of
+                  the sweep time, but the tiller traits measured on that cloud were worse (flag leaf
+                  -11.7 cm, first internode -15.5 cm, second leaf angle -35 deg; every view: within
+                  1.7 cm and 1.5 deg), so the leaves lose more than the stem measure shows"
+              views_per_direction:
+                type: integer
+                default: 3
+                description: "each coverage point is seen by at least this many references from each
+                  direction bin that any view sees it from (or by all the views there, if fewer);
+                  fusion keeps a depth only where `fusion.min_consistent_views` other references agree
+                  with it, so keep it above that: on demo capture D01 (48 photos) `3` chose 29 views
+                  (stem surface within 2 mm 99.5 %, median 0.72 mm; every view: 99.4 %, 0.91 mm), `2`
+                  chose 21 but each close-up lacked a second partner (96.1 %, 0.69 mm)"
+                minimum: 1
+              direction_bin_deg:
+                type: number
+                default: 90.0
+                description: width of the bins of viewing direction about the tiller's axis
+                exclusiveMinimum: 0
+                maximum: 360
+              max_footprint_ratio:
+                type: number
+                default: 2.0
+                description: "a view counts for a point and direction only if its pixel there is at
+                  most this many times the finest view's of that direction (distant overviews do not
+                  stand in for close-ups)"
+                minimum: 1
+              axis_samples:
+                type: integer
+                default: 50
+                description: "coverage points along the region's long axis, added to the foreground
+                  sparse points (the thin lower stem often has none)"
+                minimum: 0
+              max_coverage_points:
+                type: integer
+                default: 2000
+                description: foreground sparse points used as coverage points at most (evenly subsampled)
+                minimum: 1
           sweep:
             type: object
             default: {}
