@@ -30,9 +30,7 @@ import pandas as pd
 import yaml
 
 from cereal3d.gwas import gemma
-from cereal3d.gwas.phenotypes import aligned
 from cereal3d.gwas.plink import read_fam, write_plink
-from cereal3d.gwas.stats import kinship_principal_components
 from cereal3d.io import write_tsv
 from cereal3d.simulate.genome import write_gff3
 from cereal3d.simulate.population import GWAS_TRAITS, PopulationConfig, simulate_population

@@ -11,7 +11,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cereal3d.gwas import gemma
 from cereal3d.gwas.plink import Genotypes, write_plink
 from helpers_workflow import copy_workflow, snakemake, write_yaml
 

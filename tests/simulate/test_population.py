@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import statsmodels.api as sm
 
-from cereal3d.gwas.plink import Genotypes, encode_bed, minor_allele_frequency, read_plink, write_plink
+from cereal3d.gwas.plink import encode_bed, minor_allele_frequency, read_plink, write_plink
 from cereal3d.simulate.genome import IRGSP1_CHROMOSOME_LENGTHS_BP
 from cereal3d.simulate.population import (
     GWAS_TRAITS, NULL_TRAIT, PopulationConfig, is_grain_trait, simulate_population,

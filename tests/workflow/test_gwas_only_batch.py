@@ -18,7 +18,7 @@ from cereal3d.simulate.genome import write_gff3
 from cereal3d.simulate.population import PopulationConfig, simulate_population
 from helpers_browser import check_report
 from helpers_workflow import (
-    REPO, build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml,
+    build_report, copy_workflow, dry_run, run_figures, snakemake, write_yaml,
 )
 from fixtures.defaults import default_config
 
