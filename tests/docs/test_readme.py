@@ -71,7 +71,10 @@ def test_every_flag_in_the_readme_is_emitted_by_the_tiller_code() -> None:
 
 
 def test_every_flag_the_tiller_code_appends_is_in_the_readme() -> None:
-    appended = set(re.findall(r"(?:append|add)\(\s*\"([a-z0-9_]+)\"", tiller_sources()))
-    assert {"slicing_unstable", "leaf_not_found"} <= appended  # the pattern finds the flags
-    assert not appended - set(flag_table()) - {"wall_not_found", "colour_not_used"}
+    """Flags are appended to a list, or returned as a group's one-flag tuple (qc_flags)."""
+    code = tiller_sources()
+    appended = set(re.findall(r"(?:append|add)\(\s*\"([a-z0-9_]+)\"", code))
+    returned = set(re.findall(r"\(\"([a-z0-9_]+)\",\)", code)) - {"flag_leaf", "leaf2", "leaf3"}
+    assert {"slicing_unstable"} <= appended and {"leaf_not_found", "slicings_disagree"} <= returned
+    assert not (appended | returned) - set(flag_table()) - {"wall_not_found", "colour_not_used"}
     assert "`wall_not_found`" in README and "`colour_not_used`" in README
