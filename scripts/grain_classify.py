@@ -6,7 +6,8 @@ from cereal3d.classify.figures import confusion_figure, roc_figure
 from cereal3d.plotting import save_figure
 from cereal3d.classify.persist import save_model
 from cereal3d.classify.run import ClassifySettings, classify_task
-from cereal3d.classify.tasks import configured_traits, read_grain_table
+from cereal3d.classify.tasks import configured_traits
+from cereal3d.grains.table import read_grain_table
 from cereal3d.io import atomic_directory, script_logger, write_tsv
 
 log = script_logger(snakemake.log[0], "grain_classify")  # noqa: F821 (snakemake injects it)

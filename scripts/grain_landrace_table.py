@@ -1,7 +1,7 @@
 """Rule grain_landrace_table: grain traits averaged per landrace, with how many grains counted."""
 
-from cereal3d.classify.tasks import read_grain_table
 from cereal3d.grains.landraces import LandraceMeanRules, landrace_means
+from cereal3d.grains.table import read_grain_table
 from cereal3d.io import script_logger, write_tsv
 
 log = script_logger(snakemake.log[0], "grain_landrace_table")  # noqa: F821 (snakemake injects it)

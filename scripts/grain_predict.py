@@ -4,7 +4,8 @@ from pathlib import Path
 
 from cereal3d.classify.persist import load_model
 from cereal3d.classify.predict import predict_grains
-from cereal3d.classify.tasks import configured_traits, read_grain_table
+from cereal3d.classify.tasks import configured_traits
+from cereal3d.grains.table import read_grain_table
 from cereal3d.errors import InputError
 from cereal3d.io import script_logger, write_tsv
 

@@ -2,7 +2,8 @@
 
 from cereal3d.classify.figures import correlation_figure, filled_figure
 from cereal3d.plotting import save_figure
-from cereal3d.classify.tasks import check_traits, configured_traits, read_grain_table
+from cereal3d.classify.tasks import check_traits, configured_traits
+from cereal3d.grains.table import read_grain_table
 from cereal3d.io import script_logger
 
 log = script_logger(snakemake.log[0], "grain_trait_figures")  # noqa: F821 (snakemake injects it)

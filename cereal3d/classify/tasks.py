@@ -184,23 +184,3 @@ def _grouping_problem(grains: pd.DataFrame, labels: np.ndarray, folds: int, min_
                 "that each training fold" + (" and its inner folds hold it" if min_scans > 2
                                              else " holds it"))
     return ""
-
-
-LABEL_COLUMNS = ("scan", "species", "variety", "subspecies", "filled", "landrace", "flags")
-
-
-def read_grain_table(path: str, skip_scans: Sequence[str] = ()) -> pd.DataFrame:
-    """A grain-traits TSV with its label and flag columns as text (empty cells: unknown), without
-    the grains of `skip_scans` (the demo's landrace panel, unless demo.grains.panel.classify)."""
-    try:
-        table = pd.read_csv(path, sep="\t", dtype={c: str for c in LABEL_COLUMNS})
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as error:
-        raise InputError(path, f"cannot be read as a TSV table ({error})",
-                         "point classify.table at the grains stage's grain_traits.tsv") from None
-    if "scan" not in table.columns:
-        raise InputError(path, "no 'scan' column",
-                         "the table needs one row per grain with its scan")
-    for column in LABEL_COLUMNS:
-        if column in table.columns:
-            table[column] = table[column].fillna("").astype(str)
-    return table[~table["scan"].isin(skip_scans)].reset_index(drop=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -40,3 +41,24 @@ def _filled(row: dict, positions: pd.Series) -> pd.Series:
         raise InputError(f"scan {row['scan']} ({path})", "the labels file has no position and filled columns",
                          "write a TSV with columns position and filled (filled / unfilled)")
     return positions.map(labels.set_index("position")["filled"])
+
+
+#: The grain table's text columns: labels and flags (empty cells: unknown, none).
+LABEL_COLUMNS = ("scan", "species", "variety", "subspecies", "filled", "landrace", "flags")
+
+
+def read_grain_table(path: str, skip_scans: Sequence[str] = ()) -> pd.DataFrame:
+    """A grain-traits TSV with its label and flag columns as text (empty cells: unknown), without
+    the grains of `skip_scans` (the demo's landrace panel, unless demo.grains.panel.classify)."""
+    try:
+        table = pd.read_csv(path, sep="\t", dtype={c: str for c in LABEL_COLUMNS})
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as error:
+        raise InputError(path, f"cannot be read as a TSV table ({error})",
+                         "point classify.table at the grains stage's grain_traits.tsv") from None
+    if "scan" not in table.columns:
+        raise InputError(path, "no 'scan' column",
+                         "the table needs one row per grain with its scan")
+    for column in LABEL_COLUMNS:
+        if column in table.columns:
+            table[column] = table[column].fillna("").astype(str)
+    return table[~table["scan"].isin(skip_scans)].reset_index(drop=True)

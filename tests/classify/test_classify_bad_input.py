@@ -10,7 +10,8 @@ import pytest
 from cereal3d.classify import persist
 from cereal3d.classify.predict import predict_grains
 from cereal3d.classify.run import ClassifySettings, classify_task
-from cereal3d.classify.tasks import TaskSpec, read_grain_table, task_data
+from cereal3d.classify.tasks import TaskSpec, task_data
+from cereal3d.grains.table import read_grain_table
 from cereal3d.errors import InputError
 from fixtures.grain_table import TRAITS, GrainTableDesign, classify_config, make_grain_table
 
